@@ -1,0 +1,1 @@
+"""Exudyn reference model of the wing (ANCF thin plate on a torsion-sprung root)."""

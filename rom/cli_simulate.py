@@ -1,0 +1,149 @@
+"""``twistwing simulate``: one reduced-model simulation; also the case options shared with the reference."""
+from __future__ import annotations
+
+import math
+import time
+
+from .io import write_csv, write_json
+from .params import Case, FluidParams, Kinematics, ModelParams, SolverSettings, WingParams
+
+_W, _K, _S = WingParams(), Kinematics(), SolverSettings()
+
+
+def add_case_arguments(p) -> None:
+    """Options for every parameter of a :class:`rom.params.Case` (angles in degrees here, radians inside)."""
+    g = p.add_argument_group("wing")
+    g.add_argument("--span", type=float, default=_W.span, metavar="M", help="span R [m] (%(default)s)")
+    g.add_argument("--chord", type=float, default=_W.chord, metavar="M", help="chord c [m] (%(default)s)")
+    g.add_argument("--thickness", type=float, default=_W.thickness, metavar="M", help="thickness h [m] (%(default)s)")
+    m = g.add_mutually_exclusive_group()
+    m.add_argument("--density", type=float, default=None, metavar="KG_PER_M3",
+                   help=f"wing density [kg/m^3] ({_W.density})")
+    m.add_argument("--mass", type=float, default=None, metavar="KG", help="wing mass [kg] (instead of --density)")
+    g.add_argument("--young-modulus", type=float, default=_W.young_modulus, metavar="PA",
+                   help="Young's modulus E [Pa] (%(default)s)")
+    g.add_argument("--poisson-ratio", type=float, default=_W.poisson_ratio, metavar="NU", help="(%(default)s)")
+    g.add_argument("--root-stiffness", type=float, default=_W.root_stiffness, metavar="NM_PER_RAD",
+                   help="root torsional stiffness k_eta [N m/rad] (%(default)s)")
+    g = p.add_argument_group("kinematics and fluid")
+    g.add_argument("--frequency", type=float, default=_K.frequency, metavar="HZ", help="flapping frequency (%(default)s)")
+    g.add_argument("--sweep-amplitude", type=float, default=math.degrees(_K.sweep_amplitude), metavar="DEG",
+                   help="sweep amplitude phi_m [deg] (%(default)s)")
+    g.add_argument("--heave-amplitude", type=float, default=0.0, metavar="DEG", help="heave amplitude [deg] (0)")
+    g.add_argument("--heave-phase", type=float, default=0.0, metavar="DEG", help="heave phase [deg] (0)")
+    g.add_argument("--heave-harmonic", type=int, default=_K.heave_harmonic, metavar="N",
+                   help="heave frequency / flapping frequency (%(default)s)")
+    g.add_argument("--fluid-density", type=float, default=FluidParams().density, metavar="KG_PER_M3",
+                   help="air density [kg/m^3] (%(default)s); 0 for vacuum")
+    g = p.add_argument_group("model and discretisation")
+    g.add_argument("--order", type=int, default=ModelParams().order, metavar="N", help="twist order 1..5 (%(default)s)")
+    g.add_argument("--rigid", action="store_true", help="rigid wing (no twist, no shortening)")
+    g.add_argument("--strips", type=int, default=_S.strips, metavar="N", help="aerodynamic strips (%(default)s)")
+    g.add_argument("--gauss-points", type=int, default=_S.gauss_points, metavar="N",
+                   help="spanwise Gauss points of the structural integrals (%(default)s)")
+    g.add_argument("--steps-per-cycle", type=int, default=_S.steps_per_cycle, metavar="N", help="(%(default)s)")
+    g.add_argument("--cycles", type=int, default=_S.cycles, metavar="N", help="simulated cycles; the last is analysed (%(default)s)")
+    g.add_argument("--newton-tol", type=float, default=_S.newton_tol, metavar="TOL", help="(%(default)s)")
+    g.add_argument("--newton-max-iter", type=int, default=_S.newton_max_iter, metavar="N", help="(%(default)s)")
+    g.add_argument("--newmark-gamma", type=float, default=_S.newmark_gamma, help="(%(default)s)")
+    g.add_argument("--newmark-beta", type=float, default=_S.newmark_beta, help="(%(default)s)")
+
+
+def case_from_args(a) -> Case:
+    """Build (and so validate) the Case named by the options of :func:`add_case_arguments`."""
+    wkw = dict(span=a.span, chord=a.chord, thickness=a.thickness, young_modulus=a.young_modulus,
+               poisson_ratio=a.poisson_ratio, root_stiffness=a.root_stiffness)
+    if a.mass is not None:
+        wing = WingParams.from_mass(a.mass, **wkw)
+    else:
+        wing = WingParams(density=_W.density if a.density is None else a.density, **wkw)
+    kin = Kinematics(frequency=a.frequency, sweep_amplitude=math.radians(a.sweep_amplitude),
+                     heave_amplitude=math.radians(a.heave_amplitude), heave_phase=math.radians(a.heave_phase),
+                     heave_harmonic=a.heave_harmonic)
+    return Case(wing=wing, kinematics=kin, fluid=FluidParams(density=a.fluid_density),
+                model=ModelParams(order=a.order, rigid=a.rigid),
+                solver=SolverSettings(strips=a.strips, gauss_points=a.gauss_points,
+                                      steps_per_cycle=a.steps_per_cycle, cycles=a.cycles, newton_tol=a.newton_tol,
+                                      newton_max_iter=a.newton_max_iter, newmark_gamma=a.newmark_gamma,
+                                      newmark_beta=a.newmark_beta))
+
+
+def add_output_arguments(p) -> None:
+    p.add_argument("--json", metavar="PATH", help="write the cycle metrics and parameters as JSON")
+    p.add_argument("--csv", metavar="PATH", help="write the time histories as CSV")
+    p.add_argument("--plot", metavar="PATH", help="write a PNG of pitch, twist, lift, drag and power")
+
+
+def metrics_record(metrics, case: Case, wall_time_s: float, model: str) -> dict:
+    """The JSON object of ``twistwing simulate`` (and ``twistwing reference simulate``): same keys for both."""
+    return {
+        "model": model,
+        "lift_mean_N": metrics.lift_mean_N,
+        "lift_mean_g": metrics.lift_mean_g,
+        "drag_mean_N": metrics.drag_mean_N,
+        "power_kers_W": metrics.power_kers_W,
+        "power_nonkers_W": metrics.power_nonkers_W,
+        "power_kers_W_per_kg": metrics.power_kers_W_per_kg,
+        "power_nonkers_W_per_kg": metrics.power_nonkers_W_per_kg,
+        "power_aero_W": metrics.power_aero_W,
+        "power_inertial_W": metrics.power_inertial_W,
+        "power_elastic_W": metrics.power_elastic_W,
+        "pitch_amplitude_deg": math.degrees(metrics.pitch_amplitude),
+        "twist_amplitude_deg": math.degrees(metrics.twist_amplitude),
+        "tip_pitch_amplitude_deg": math.degrees(metrics.tip_pitch_amplitude),
+        "wall_time_s": wall_time_s,
+        "parameters": case.as_dict(),
+    }
+
+
+def history_columns(res) -> dict:
+    """CSV columns of a simulation's histories (SI units, radians)."""
+    cols = {"t_s": res.t}
+    names = ["phi_rad", "theta_rad", "eta_rad"] + [f"q{i + 1}_rad" for i in range(res.n_twist)]
+    if res.n_twist:
+        names.append("u_tip_m")
+    for j, nm in enumerate(names):
+        cols[nm] = res.q[:, j]
+    for j, nm in enumerate(names):
+        cols[nm.replace("_rad", "_dot_rad_per_s").replace("_m", "_dot_m_per_s")] = res.qd[:, j]
+    cols.update(tip_twist_rad=res.tip_twist, lift_N=res.lift, drag_N=res.drag, torque_sweep_Nm=res.torque_sweep,
+                torque_heave_Nm=res.torque_heave, torque_pitch_Nm=res.torque_pitch, power_total_W=res.power_total,
+                power_aero_W=res.power_aero, power_inertial_W=res.power_inertial,
+                power_elastic_W=res.power_elastic)
+    return cols
+
+
+def summary_text(rec: dict) -> str:
+    return (f"{rec['model']}: mean lift {rec['lift_mean_g']:.4g} g ({rec['lift_mean_N'] * 1e3:.4g} mN); "
+            f"power KERS {rec['power_kers_W'] * 1e3:.4g} mW ({rec['power_kers_W_per_kg']:.4g} W/kg), "
+            f"non-KERS {rec['power_nonkers_W'] * 1e3:.4g} mW ({rec['power_nonkers_W_per_kg']:.4g} W/kg)\n"
+            f"  amplitudes: root pitch {rec['pitch_amplitude_deg']:.2f} deg, tip twist "
+            f"{rec['twist_amplitude_deg']:.2f} deg, tip pitch {rec['tip_pitch_amplitude_deg']:.2f} deg; "
+            f"wall time {rec['wall_time_s']:.3g} s")
+
+
+def _run(a) -> int:
+    from .simulation import simulate
+
+    case = case_from_args(a)
+    t0 = time.perf_counter()
+    res = simulate(case)
+    wall = time.perf_counter() - t0
+    rec = metrics_record(res.metrics(), case, wall, "rom-rigid" if case.model.rigid else f"rom-order{case.model.order}")
+    print(summary_text(rec))
+    if a.json:
+        write_json(a.json, rec)
+    if a.csv:
+        write_csv(a.csv, history_columns(res))
+    if a.plot:
+        from .plots import plot_histories
+
+        plot_histories(res, a.plot, title=rec["model"])
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("simulate", help="simulate the reduced model for one wing", allow_abbrev=False)
+    add_case_arguments(p)
+    add_output_arguments(p)
+    p.set_defaults(func=_run)

@@ -1,0 +1,70 @@
+"""Result files: atomic writes (temp file, then rename), JSON and CSV. No physics here."""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+
+def atomic_write_bytes(path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` through a temporary file in the same directory and a rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, (np.floating, float)):
+        x = float(x)
+        return x if math.isfinite(x) else None
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, np.bool_):
+        return bool(x)
+    return x
+
+
+def write_json(path, obj) -> Path:
+    """Atomic JSON write; non-finite floats become null."""
+    return atomic_write_bytes(path, (json.dumps(_jsonable(obj), indent=2, sort_keys=False) + "\n").encode())
+
+
+def write_csv(path, columns: dict) -> Path:
+    """Atomic CSV write of equal-length columns {header: array}."""
+    names = list(columns)
+    arrs = [np.asarray(columns[k]) for k in names]
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(names)
+    for row in zip(*arrs):
+        w.writerow([f"{v:.10g}" if isinstance(v, (float, np.floating)) else v for v in row])
+    return atomic_write_bytes(path, buf.getvalue().encode())
+
+
+def save_figure(fig, path) -> Path:
+    """Save a matplotlib figure atomically (PNG by the path's suffix)."""
+    path = Path(path)
+    buf = io.BytesIO()
+    fig.savefig(buf, format=path.suffix.lstrip(".") or "png", dpi=130, bbox_inches="tight")
+    return atomic_write_bytes(path, buf.getvalue())

@@ -1,0 +1,99 @@
+"""Rotations, frames and chord kinematics (paper Sec. 2.1, Eq. 1-9).
+
+Frames: inertial ``i``; the sweep-heave frame ``A`` = R_phi R_theta (called x_theta y_theta z_theta rotated by
+phi in the paper); the co-rotating frame ``c`` = A R_eta; the elastic frame ``e`` of a chord = c R_x(eta_ela).
+Because pitch and twist both turn about the leading edge (x axis), R_eta R_e = R_x(psi) with the chord's total
+pitch psi = eta + eta_ela(x). A chord is therefore fully described by psi and its spanwise position s along the
+leading edge; everything below is written in those two "local" variables.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import njit
+
+
+@njit
+def rot_x(a):
+    """R_eta (Eq. 1): rotation about x by a [rad]; also the twist rotation R_e."""
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+@njit
+def rot_y(a):
+    """R_theta (Eq. 1): heave rotation about y by a [rad]."""
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+@njit
+def rot_z(a):
+    """R_phi (Eq. 1): sweep rotation about z by a [rad]."""
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+@njit
+def sweep_heave_frame(phi, theta, phid, thetad, phidd, thetadd):
+    """Frame A = R_phi R_theta: rotation to inertial, angular velocity and acceleration in A components (Eq. 8-9).
+
+    Returns (R_A_to_i, Om_A, Omd_A, dTheta_phi) where dTheta_phi = R_theta^T e_z is the virtual rotation (in A
+    components) per unit virtual sweep; the virtual rotation of a virtual heave is e_y.
+    """
+    st, ct = math.sin(theta), math.cos(theta)
+    R_A = rot_z(phi) @ rot_y(theta)
+    Om_A = np.array([-st * phid, thetad, ct * phid])
+    Omd_A = np.array([-ct * thetad * phid - st * phidd, thetadd, -st * thetad * phid + ct * phidd])
+    dTheta_phi = np.array([-st, 0.0, ct])
+    return R_A, Om_A, Omd_A, dTheta_phi
+
+
+@njit
+def chord_kinematics(Om_A, Omd_A, psi, psid, psidd, x):
+    """Velocity, angular velocity, acceleration and angular acceleration of a chord, in its elastic frame (Eq. 6-9).
+
+    The chord at span position x [m] (its point on the pitching axis, [x, 0, 0]_e) has total pitch psi [rad].
+    omega_e = R_x(psi)^T Om_A + [psid, 0, 0] (Eq. 8); v_e = omega_e x (x e_x) (Eq. 6); a_e = R^T R'' [x,0,0]
+    (Eq. 7); alpha_e is the exact time derivative of omega_e (it equals Eq. 9's alpha_xe when the heave rate is 0).
+    Returns four 3-vectors (v_e, omega_e, a_e, alpha_e).
+    """
+    c, s = math.cos(psi), math.sin(psi)
+    wx = Om_A[0] + psid
+    wy = c * Om_A[1] + s * Om_A[2]
+    wz = -s * Om_A[1] + c * Om_A[2]
+    ax = Omd_A[0] + psidd
+    ay = c * Omd_A[1] + s * Omd_A[2] + psid * wz
+    az = -s * Omd_A[1] + c * Omd_A[2] - psid * wy
+    v_e = np.array([0.0, x * wz, -x * wy])
+    w_e = np.array([wx, wy, wz])
+    a_e = np.array([x * (wx * wx - (wx * wx + wy * wy + wz * wz)), x * (az + wx * wy), x * (-ay + wx * wz)])
+    al_e = np.array([ax, ay, az])
+    return v_e, w_e, a_e, al_e
+
+
+@njit
+def chord_kinematics_derivatives(Om_A, Omd_A, psi, x):
+    """Derivatives of (v_ye, v_ze, a_ye) with respect to psi, at fixed psid, psidd (from Eq. 6-8).
+
+    d v_ye/d psi = v_ze, d v_ze/d psi = -v_ye and d a_ye/d psi = x(-cos psi Omd_y - sin psi Omd_z + Om_x omega_ze);
+    omega_xe and alpha_xe depend only on psid and psidd (with unit derivative), and a_ye not on psid.
+    """
+    c, s = math.cos(psi), math.sin(psi)
+    wy = c * Om_A[1] + s * Om_A[2]
+    wz = -s * Om_A[1] + c * Om_A[2]
+    dvy = -x * wy
+    dvz = -x * wz
+    day = x * (-c * Omd_A[1] - s * Omd_A[2] + Om_A[0] * wz)
+    return dvy, dvz, day
+
+
+def strip_frames(phi, theta, psi):
+    """R_{e->i} = R_phi R_theta R_eta R_e (Eq. 6) for arrays of chords: shape (..., 3, 3). Vectorised numpy."""
+    phi, theta, psi = np.broadcast_arrays(np.asarray(phi, float), np.asarray(theta, float), np.asarray(psi, float))
+    out = np.empty(phi.shape + (3, 3))
+    for idx in np.ndindex(phi.shape):
+        out[idx] = rot_z(phi[idx]) @ rot_y(theta[idx]) @ rot_x(psi[idx])
+    return out

@@ -1,0 +1,124 @@
+"""Newmark time integration with Newton iterations on the full nonlinear residual (paper Sec. 4).
+
+Unknowns of a step are the body accelerations z''_{k+1}; displacements and velocities follow from Newmark's
+formulas (gamma, beta), and the Jacobian of :func:`rom.model.assemble` is consistent with them.
+"""
+from __future__ import annotations
+
+import math
+import numpy as np
+
+from ._jit import njit
+from .model import OUT_DRAG, OUT_EK, OUT_EP, OUT_LIFT, OUT_QPHI_A, OUT_QPHI_I, OUT_QTH_A, OUT_QTH_I, OUT_SIZE, assemble
+
+# columns of the per-step history array filled by the kernel
+H_LIFT, H_DRAG, H_QPHI, H_QTH, H_QETA, H_PTOT, H_PAERO, H_PINER, H_PELA, H_EK, H_EP, H_ITER, H_SIZE = range(13)
+
+
+class NewtonError(RuntimeError):
+    """Newton's method did not converge in a time step."""
+
+
+@njit
+def integrate(M, pres, free0, h, gamma, beta, tol, maxit, z, zd, zdd, hist):
+    """Newmark-Newton time loop over the steps of ``pres`` (in place).
+
+    M: ModelArrays; pres[k] = (phi, theta, eta, phid, thetad, etad, phidd, thetadd, etadd) at step k (eta used
+    only if free0 == 1, i.e. the pitch is prescribed); z, zd, zdd (nt, nz) with row 0 holding the initial
+    state; hist (nt, H_SIZE). Returns (status, step, residual): status 0 if all steps converged, 1 if Newton
+    failed at ``step`` with free-residual norm ``residual``.
+    """
+    nt, nz = z.shape
+    G, Kf, A = np.empty(nz), np.empty(nz), np.empty(nz)
+    J = np.empty((nz, nz))
+    out = np.empty(OUT_SIZE)
+    nf = nz - free0
+    scale = np.ones(nz)
+    if nz > 1:
+        scale[nz - 1] = M.span  # u_tip is measured against the span
+    for k in range(nt):
+        if free0 == 1:
+            z[k, 0], zd[k, 0], zdd[k, 0] = pres[k, 2], pres[k, 5], pres[k, 8]
+        if k == 0:
+            cv, cq = 0.0, 0.0  # initial accelerations from the equations of motion at the given state
+            hh = h * h
+        else:
+            cv, cq = gamma * h, beta * h * h
+            hh = cq
+            for i in range(free0, nz):
+                zdd[k, i] = zdd[k - 1, i]
+        it = 0
+        res = 0.0
+        while True:
+            if k > 0:
+                for i in range(free0, nz):
+                    z[k, i] = z[k - 1, i] + h * zd[k - 1, i] + h * h * ((0.5 - beta) * zdd[k - 1, i] + beta * zdd[k, i])
+                    zd[k, i] = zd[k - 1, i] + h * ((1.0 - gamma) * zdd[k - 1, i] + gamma * zdd[k, i])
+            assemble(M, pres[k, 0], pres[k, 1], pres[k, 3], pres[k, 4], pres[k, 6], pres[k, 7],
+                     z[k], zd[k], zdd[k], cv, cq, True, G, Kf, A, J, out)
+            res = 0.0
+            for i in range(free0, nz):
+                r = G[i] + Kf[i] - A[i]
+                res += r * r
+            res = math.sqrt(res)
+            if not math.isfinite(res):
+                return 1, k, res
+            if nf == 0:
+                break
+            Rf = np.empty(nf)
+            Jf = np.empty((nf, nf))
+            for i in range(nf):
+                Rf[i] = -(G[free0 + i] + Kf[free0 + i] - A[free0 + i])
+                for j in range(nf):
+                    Jf[i, j] = J[free0 + i, free0 + j]
+            dx = np.linalg.solve(Jf, Rf)
+            step = 0.0
+            for i in range(nf):
+                zdd[k, free0 + i] += dx[i]
+                step = max(step, abs(dx[i]) * hh / scale[free0 + i])
+            it += 1
+            if not math.isfinite(step):
+                return 1, k, res
+            if step < tol:
+                if k > 0:
+                    for i in range(free0, nz):
+                        z[k, i] = (z[k - 1, i] + h * zd[k - 1, i]
+                                   + h * h * ((0.5 - beta) * zdd[k - 1, i] + beta * zdd[k, i]))
+                        zd[k, i] = zd[k - 1, i] + h * ((1.0 - gamma) * zdd[k - 1, i] + gamma * zdd[k, i])
+                # outputs at the converged state
+                assemble(M, pres[k, 0], pres[k, 1], pres[k, 3], pres[k, 4], pres[k, 6], pres[k, 7],
+                         z[k], zd[k], zdd[k], cv, cq, False, G, Kf, A, J, out)
+                break
+            if it >= maxit:
+                return 1, k, res
+        _record(M, pres, k, free0, z, zd, G, Kf, A, out, it, hist)
+    return 0, nt - 1, 0.0
+
+
+@njit
+def _record(M, pres, k, free0, z, zd, G, Kf, A, out, it, hist):
+    """Drive torques (Eq. 32) and the power split P_total = P_iner + P_ela + P_aero (Eq. 35) of step k."""
+    nz = z.shape[1]
+    phid, thetad = pres[k, 3], pres[k, 4]
+    Q_phi = out[OUT_QPHI_I] - out[OUT_QPHI_A]
+    Q_th = out[OUT_QTH_I] - out[OUT_QTH_A]
+    Q_eta = G[0] + Kf[0] - A[0] if free0 == 1 else 0.0
+    p_iner = phid * out[OUT_QPHI_I] + thetad * out[OUT_QTH_I]
+    p_aero = -(phid * out[OUT_QPHI_A] + thetad * out[OUT_QTH_A])
+    p_ela = 0.0
+    for i in range(nz):
+        p_iner += G[i] * zd[k, i]
+        p_aero -= A[i] * zd[k, i]
+        p_ela += Kf[i] * zd[k, i]
+    hist[k, H_LIFT] = out[OUT_LIFT]
+    hist[k, H_DRAG] = out[OUT_DRAG]
+    hist[k, H_QPHI] = Q_phi
+    hist[k, H_QTH] = Q_th
+    hist[k, H_QETA] = Q_eta
+    hist[k, H_PTOT] = phid * Q_phi + thetad * Q_th + zd[k, 0] * Q_eta
+    hist[k, H_PAERO] = p_aero
+    hist[k, H_PINER] = p_iner
+    hist[k, H_PELA] = p_ela
+    hist[k, H_EK] = out[OUT_EK]
+    hist[k, H_EP] = out[OUT_EP]
+    hist[k, H_ITER] = it

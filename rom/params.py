@@ -1,0 +1,309 @@
+"""Parameters of the reduced model as frozen dataclasses (SI units, radians).
+
+Vary them with :func:`dataclasses.replace`; every field is validated in ``__post_init__`` so that a
+non-physical value is refused where it is given, with a message naming the field and the value.
+The defaults are the paper's Sec. 3 wing (see ``../shared/notes/reading-the-paper.md``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+from typing import Callable, Protocol
+
+import numpy as np
+
+G0 = 9.80665  # standard gravity [m/s^2], used to express lift in grams and power per kg of lift
+
+
+class ParameterError(ValueError):
+    """A parameter has a non-physical or unsupported value."""
+
+
+def _finite(owner: str, name: str, value) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{owner}.{name} must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise ParameterError(f"{owner}.{name} must be finite, got {value!r}")
+    return v
+
+
+def _positive(owner: str, name: str, value) -> float:
+    v = _finite(owner, name, value)
+    if v <= 0.0:
+        raise ParameterError(f"{owner}.{name} must be > 0, got {value!r}")
+    return v
+
+
+def _nonnegative(owner: str, name: str, value) -> float:
+    v = _finite(owner, name, value)
+    if v < 0.0:
+        raise ParameterError(f"{owner}.{name} must be >= 0, got {value!r}")
+    return v
+
+
+def _integer(owner: str, name: str, value, lo: int, hi: int | None = None) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ParameterError(f"{owner}.{name} must be an integer, got {value!r}")
+    if value < lo or (hi is not None and value > hi):
+        rng = f">= {lo}" if hi is None else f"in {lo}..{hi}"
+        raise ParameterError(f"{owner}.{name} must be {rng}, got {value!r}")
+    return int(value)
+
+
+def as_dict(obj) -> dict:
+    """Plain-dict view of a parameter dataclass (laws shown by their repr), for JSON output."""
+    out = {}
+    for f in fields(obj):
+        v = getattr(obj, f.name)
+        if hasattr(v, "__dataclass_fields__"):
+            v = as_dict(v)
+        elif callable(v) or (v is not None and not isinstance(v, (int, float, str, bool))):
+            v = repr(v)
+        out[f.name] = v
+    return out
+
+
+# --------------------------------------------------------------------------------------------------
+# Prescribed angle laws
+# --------------------------------------------------------------------------------------------------
+class AngleLaw(Protocol):
+    """A prescribed angle: ``law(t) -> (angle [rad], rate [rad/s], acceleration [rad/s^2])``, vectorised in t."""
+
+    def __call__(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+
+@dataclass(frozen=True)
+class Harmonic:
+    """angle(t) = offset + amplitude * sin(2 pi frequency t + phase).
+
+    amplitude: [rad]; frequency: [Hz]; phase: [rad]; offset: [rad].
+    """
+
+    amplitude: float
+    frequency: float
+    phase: float = 0.0
+    offset: float = 0.0
+
+    def __post_init__(self):
+        _nonnegative("Harmonic", "amplitude", self.amplitude)
+        _positive("Harmonic", "frequency", self.frequency)
+        _finite("Harmonic", "phase", self.phase)
+        _finite("Harmonic", "offset", self.offset)
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=float)
+        w = 2.0 * math.pi * self.frequency
+        arg = w * t + self.phase
+        s, c = np.sin(arg), np.cos(arg)
+        return (self.offset + self.amplitude * s, self.amplitude * w * c, -self.amplitude * w * w * s)
+
+
+@dataclass(frozen=True)
+class CustomLaw:
+    """Any periodic law from three callables of t: angle [rad], rate [rad/s], acceleration [rad/s^2]."""
+
+    angle: Callable
+    rate: Callable
+    acceleration: Callable
+    name: str = "custom"
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=float)
+        out = tuple(np.broadcast_to(np.asarray(f(t), dtype=float), t.shape).copy()
+                    for f in (self.angle, self.rate, self.acceleration))
+        for label, arr in zip(("angle", "rate", "acceleration"), out):
+            if not np.all(np.isfinite(arr)):
+                raise ParameterError(f"CustomLaw {self.name!r}: {label} is not finite for some t")
+        return out
+
+
+# --------------------------------------------------------------------------------------------------
+# The wing, its motion, the fluid, the model and the solver
+# --------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class WingParams:
+    """Rectangular, uniform plate wing on a torsion-sprung root (paper Sec. 2-3)."""
+
+    span: float = 0.05  # R [m], root to tip
+    chord: float = 0.02  # c [m], leading to trailing edge
+    thickness: float = 1.0e-3  # h [m]
+    density: float = 50.0  # rho_w [kg/m^3]; 50 mg for the paper's 50 x 20 x 1 mm wing
+    young_modulus: float = 1.0e6  # E [Pa]
+    poisson_ratio: float = 0.3  # nu [-], not given in the paper
+    root_stiffness: float = 5.0e-4  # k_eta [N m/rad], torsional spring of the pitch joint
+
+    def __post_init__(self):
+        for name in ("span", "chord", "thickness", "density", "young_modulus", "root_stiffness"):
+            _positive("WingParams", name, getattr(self, name))
+        nu = _finite("WingParams", "poisson_ratio", self.poisson_ratio)
+        if not (-1.0 < nu < 0.5):
+            raise ParameterError(f"WingParams.poisson_ratio must be in (-1, 0.5), got {self.poisson_ratio!r}")
+
+    @classmethod
+    def from_mass(cls, mass: float, **kw) -> "WingParams":
+        """Wing with a given total mass [kg] instead of a density."""
+        base = cls(**kw)
+        m = _positive("WingParams", "mass", mass)
+        return cls(**{**kw, "density": m / (base.span * base.chord * base.thickness)})
+
+    @property
+    def mass(self) -> float:
+        """Wing mass [kg]."""
+        return self.density * self.thickness * self.span * self.chord
+
+    @property
+    def aspect_ratio(self) -> float:
+        """R/c [-] (Eq. A.3)."""
+        return self.span / self.chord
+
+    @property
+    def areal_density(self) -> float:
+        """mu = rho_w h [kg/m^2]."""
+        return self.density * self.thickness
+
+    @property
+    def membrane_stiffness(self) -> float:
+        """E h / (1 - nu^2) [N/m] (Eq. 21 integrated over the thickness)."""
+        return self.young_modulus * self.thickness / (1.0 - self.poisson_ratio**2)
+
+    @property
+    def bending_stiffness(self) -> float:
+        """D = E h^3 / (12 (1 - nu^2)) [N m] (Eq. 21 integrated over the thickness)."""
+        return self.young_modulus * self.thickness**3 / (12.0 * (1.0 - self.poisson_ratio**2))
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """Prescribed sweep phi(t) and heave theta(t) (paper Sec. 3: phi = phi_m sin(2 pi f t), theta = 0).
+
+    ``sweep_law``/``heave_law`` override the harmonic defaults with any law of period 1/frequency.
+    """
+
+    frequency: float = 25.0  # f [Hz], flapping frequency
+    sweep_amplitude: float = math.radians(60.0)  # phi_m [rad]
+    heave_amplitude: float = 0.0  # theta_m [rad]
+    heave_phase: float = 0.0  # [rad], phase of the heave against the sweep
+    heave_harmonic: int = 2  # heave frequency as a multiple of f (2 for a figure-of-eight)
+    sweep_law: AngleLaw | None = None
+    heave_law: AngleLaw | None = None
+
+    def __post_init__(self):
+        _positive("Kinematics", "frequency", self.frequency)
+        _nonnegative("Kinematics", "sweep_amplitude", self.sweep_amplitude)
+        _nonnegative("Kinematics", "heave_amplitude", self.heave_amplitude)
+        _finite("Kinematics", "heave_phase", self.heave_phase)
+        _integer("Kinematics", "heave_harmonic", self.heave_harmonic, 1)
+        for name in ("sweep_law", "heave_law"):
+            law = getattr(self, name)
+            if law is None:
+                continue
+            if not callable(law):
+                raise ParameterError(f"Kinematics.{name} must be callable, got {law!r}")
+            t = np.array([0.0, 0.37 / self.frequency, 1.0 / self.frequency, 1.37 / self.frequency])
+            vals = np.asarray(law(t), dtype=float)
+            if vals.shape != (3, 4) or not np.all(np.isfinite(vals)):
+                raise ParameterError(f"Kinematics.{name} must return finite (angle, rate, acceleration)")
+            if not np.allclose(vals[:, :2], vals[:, 2:], atol=1e-9 * (1 + np.abs(vals).max())):
+                raise ParameterError(f"Kinematics.{name} is not periodic with period 1/frequency")
+
+    @property
+    def period(self) -> float:
+        """T = 1/f [s]."""
+        return 1.0 / self.frequency
+
+    def sweep(self, t):
+        """phi, phi_dot, phi_ddot at times t [rad, rad/s, rad/s^2]."""
+        law = self.sweep_law or Harmonic(self.sweep_amplitude, self.frequency)
+        return law(t)
+
+    def heave(self, t):
+        """theta, theta_dot, theta_ddot at times t [rad, rad/s, rad/s^2]."""
+        law = self.heave_law or Harmonic(self.heave_amplitude, self.frequency * self.heave_harmonic,
+                                         self.heave_phase)
+        return law(t)
+
+
+@dataclass(frozen=True)
+class FluidParams:
+    """The surrounding fluid; density 0 is vacuum (no aerodynamic load)."""
+
+    density: float = 1.225  # rho_f [kg/m^3], not given in the paper
+
+    def __post_init__(self):
+        _nonnegative("FluidParams", "density", self.density)
+
+
+@dataclass(frozen=True)
+class ModelParams:
+    """Which reduced model: polynomial twist of order 1..5 (Eq. 4) or a rigid wing; passive or prescribed pitch."""
+
+    order: int = 2  # n, degree of the twist polynomial (Eq. 4); ignored when rigid
+    rigid: bool = False  # True: no elastic DOFs (no twist, no shortening)
+    prescribed_pitch: AngleLaw | None = None  # None: passive pitch on k_eta; else eta(t) is prescribed
+
+    def __post_init__(self):
+        _integer("ModelParams", "order", self.order, 1, 5)
+        if not isinstance(self.rigid, (bool, np.bool_)):
+            raise ParameterError(f"ModelParams.rigid must be True or False, got {self.rigid!r}")
+        if self.prescribed_pitch is not None and not callable(self.prescribed_pitch):
+            raise ParameterError(f"ModelParams.prescribed_pitch must be callable, got {self.prescribed_pitch!r}")
+
+    @property
+    def n_elastic(self) -> int:
+        """Number of elastic DOFs: n twist angles + the tip shortening (Eq. 10), 0 if rigid."""
+        return 0 if self.rigid else self.order + 1
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Discretisation and Newmark-Newton settings.
+
+    Chordwise integrals are done in closed form (the chordwise coordinate enters Eq. 3 linearly), so there is no
+    chordwise quadrature to choose; ``gauss_points`` sets the spanwise Gauss-Legendre rule of the structural
+    (mass, inertia, strain-energy) integrals and ``strips`` the blade-element strips of the loads.
+    """
+
+    strips: int = 50  # number of blade-element strips (midpoint rule over the span)
+    gauss_points: int = 12  # spanwise Gauss-Legendre points of the structural integrals
+    steps_per_cycle: int = 500  # Newmark steps per flapping cycle
+    cycles: int = 3  # simulated cycles; the last one is analysed
+    newmark_gamma: float = 0.5  # [-]
+    newmark_beta: float = 0.25  # [-]
+    newton_tol: float = 1e-10  # on the update of the coordinates (angles in rad, u_tip/R) [-]
+    newton_max_iter: int = 30
+
+    def __post_init__(self):
+        _integer("SolverSettings", "strips", self.strips, 1)
+        _integer("SolverSettings", "gauss_points", self.gauss_points, 2, 64)
+        _integer("SolverSettings", "steps_per_cycle", self.steps_per_cycle, 4)
+        _integer("SolverSettings", "cycles", self.cycles, 1)
+        _integer("SolverSettings", "newton_max_iter", self.newton_max_iter, 1)
+        _positive("SolverSettings", "newton_tol", self.newton_tol)
+        g = _positive("SolverSettings", "newmark_gamma", self.newmark_gamma)
+        b = _positive("SolverSettings", "newmark_beta", self.newmark_beta)
+        if g < 0.5 or b < 0.25 * (g + 0.5) ** 2 - 1e-12:
+            raise ParameterError(
+                f"SolverSettings: Newmark (gamma={g!r}, beta={b!r}) is not unconditionally stable; "
+                "need gamma >= 1/2 and beta >= (gamma + 1/2)^2 / 4")
+
+
+@dataclass(frozen=True)
+class Case:
+    """Everything one simulation needs."""
+
+    wing: WingParams = field(default_factory=WingParams)
+    kinematics: Kinematics = field(default_factory=Kinematics)
+    fluid: FluidParams = field(default_factory=FluidParams)
+    model: ModelParams = field(default_factory=ModelParams)
+    solver: SolverSettings = field(default_factory=SolverSettings)
+
+    def __post_init__(self):
+        for name, cls in (("wing", WingParams), ("kinematics", Kinematics), ("fluid", FluidParams),
+                          ("model", ModelParams), ("solver", SolverSettings)):
+            if not isinstance(getattr(self, name), cls):
+                raise ParameterError(f"Case.{name} must be a {cls.__name__}, got {getattr(self, name)!r}")
+
+    def as_dict(self) -> dict:
+        return as_dict(self)

@@ -1,0 +1,138 @@
+"""Run the reduced model: time histories and cycle metrics of one case."""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import newmark as nm
+from .metrics import CycleMetrics, cycle_metrics
+from .model import ModelArrays, build_model
+from .params import Case, ParameterError
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Time histories of a simulation (SI units, radians). q columns: phi, theta, eta, q_1..q_n, u_tip (Eq. 10)."""
+
+    case: Case
+    t: np.ndarray  # [s]
+    q: np.ndarray  # generalised coordinates [rad, m]
+    qd: np.ndarray  # rates [rad/s, m/s]
+    qdd: np.ndarray  # accelerations [rad/s^2, m/s^2]
+    lift: np.ndarray  # L along z_i [N] (Eq. A.8)
+    drag: np.ndarray  # D along y_i [N] (Eq. A.8)
+    torque_sweep: np.ndarray  # drive torque on phi [N m] (Eq. 32)
+    torque_heave: np.ndarray  # drive torque on theta [N m] (Eq. 32)
+    torque_pitch: np.ndarray  # drive torque on eta if the pitch is prescribed, else 0 [N m]
+    power_total: np.ndarray  # q_c' . Q_drive [W] (Eq. 35)
+    power_aero: np.ndarray  # power given to the air, -q' . Q_aero [W]
+    power_inertial: np.ndarray  # d E_k / dt [W]
+    power_elastic: np.ndarray  # d E_p / dt [W]
+    kinetic_energy: np.ndarray  # E_k [J] (Eq. 12)
+    potential_energy: np.ndarray  # E_p [J] (Eq. 17)
+    newton_iterations: np.ndarray  # per step
+    wall_time_s: float
+
+    @property
+    def n_twist(self) -> int:
+        return 0 if self.case.model.rigid else self.case.model.order
+
+    @property
+    def pitch(self) -> np.ndarray:
+        """Root pitch eta [rad]."""
+        return self.q[:, 2]
+
+    @property
+    def tip_twist(self) -> np.ndarray:
+        """Tip twist eta_ela(R) [rad]: the last twist DOF, at x = nR/n = R (Eq. 5)."""
+        n = self.n_twist
+        return self.q[:, 2 + n] if n else np.zeros_like(self.t)
+
+    @property
+    def tip_pitch(self) -> np.ndarray:
+        """eta + eta_ela(R) [rad]."""
+        return self.pitch + self.tip_twist
+
+    @property
+    def tip_shortening(self) -> np.ndarray:
+        """u_tip [m] (negative when the wing shortens)."""
+        return self.q[:, -1] if self.n_twist else np.zeros_like(self.t)
+
+    @property
+    def analysed(self) -> slice:
+        """Samples of the analysed (last) cycle, both ends included."""
+        s = self.case.solver
+        k0 = (s.cycles - 1) * s.steps_per_cycle
+        return slice(k0, k0 + s.steps_per_cycle + 1)
+
+    def metrics(self) -> CycleMetrics:
+        return cycle_metrics(self)
+
+
+def time_grid(case: Case) -> np.ndarray:
+    s = case.solver
+    nt = s.cycles * s.steps_per_cycle + 1
+    return np.arange(nt) * (case.kinematics.period / s.steps_per_cycle)
+
+
+def prescribed_motion(case: Case, t: np.ndarray) -> np.ndarray:
+    """pres[k] = (phi, theta, eta, phid, thetad, etad, phidd, thetadd, etadd) at the times t."""
+    phi = case.kinematics.sweep(t)
+    theta = case.kinematics.heave(t)
+    law = case.model.prescribed_pitch
+    eta = law(t) if law is not None else (np.zeros_like(t),) * 3
+    pres = np.empty((t.size, 9))
+    for j in range(3):
+        pres[:, 3 * j + 0] = phi[j]
+        pres[:, 3 * j + 1] = theta[j]
+        pres[:, 3 * j + 2] = eta[j]
+    return pres
+
+
+def simulate(case: Case | None = None, z0=None, zd0=None, model: ModelArrays | None = None) -> SimulationResult:
+    """Integrate the equations of motion (Eq. 33) with Newmark-Newton and return the histories.
+
+    z0, zd0: initial body coordinates [eta, q_1..q_n, u_tip] and rates (default: undeformed, at rest, eta = 0;
+    see the notes: an impulsive start at the sweep's prescribed velocity). With a prescribed pitch, eta comes
+    from the law. Raises :class:`NewtonError` with the time, step and residual if a step does not converge.
+    """
+    case = case or Case()
+    if not isinstance(case, Case):
+        raise ParameterError(f"simulate: case must be a rom.params.Case, got {case!r}")
+    t0 = time.perf_counter()
+    M = model if model is not None else build_model(case)
+    t = time_grid(case)
+    pres = prescribed_motion(case, t)
+    nt, nz = t.size, M.nz
+    z = np.zeros((nt, nz))
+    zd = np.zeros((nt, nz))
+    zdd = np.zeros((nt, nz))
+    for name, init, arr in (("z0", z0, z), ("zd0", zd0, zd)):
+        if init is not None:
+            v = np.asarray(init, dtype=float).ravel()
+            if v.size != nz or not np.all(np.isfinite(v)):
+                raise ParameterError(f"simulate: {name} must be {nz} finite numbers, got {init!r}")
+            arr[0] = v
+    free0 = 1 if case.model.prescribed_pitch is not None else 0
+    hist = np.zeros((nt, nm.H_SIZE))
+    s = case.solver
+    h = float(t[1] - t[0])
+    status, k, res = nm.integrate(M, pres, free0, h, s.newmark_gamma, s.newmark_beta, s.newton_tol,
+                                  s.newton_max_iter, z, zd, zdd, hist)
+    if status != 0:
+        raise nm.NewtonError(
+            f"Newton did not converge at t = {t[k]:.6g} s (step {k} of {nt - 1}); free-residual norm {res:.3e} "
+            f"after {s.newton_max_iter} iterations or a non-finite update. Try more steps per cycle "
+            f"(steps_per_cycle={s.steps_per_cycle}) or check the parameters.")
+    q = np.concatenate([pres[:, [0, 1]], z if free0 == 0 else z], axis=1)
+    qd = np.concatenate([pres[:, [3, 4]], zd], axis=1)
+    qdd = np.concatenate([pres[:, [6, 7]], zdd], axis=1)
+    return SimulationResult(
+        case=case, t=t, q=q, qd=qd, qdd=qdd,
+        lift=hist[:, nm.H_LIFT], drag=hist[:, nm.H_DRAG], torque_sweep=hist[:, nm.H_QPHI],
+        torque_heave=hist[:, nm.H_QTH], torque_pitch=hist[:, nm.H_QETA], power_total=hist[:, nm.H_PTOT],
+        power_aero=hist[:, nm.H_PAERO], power_inertial=hist[:, nm.H_PINER], power_elastic=hist[:, nm.H_PELA],
+        kinetic_energy=hist[:, nm.H_EK], potential_energy=hist[:, nm.H_EP],
+        newton_iterations=hist[:, nm.H_ITER].astype(int), wall_time_s=time.perf_counter() - t0)
