@@ -61,19 +61,13 @@ def qs_terms(vy, vz, wx, ay, alx, chord, K, rho, F, d):
 
 
 @njit
-def qs_pitch_moment(vy, vz, wx, ay, alx, chord, K, rho):
-    """Moment per unit span about the leading edge, M = c sum_k F_k d_k [N m/m] (Eq. 27-28), and its derivatives.
+def qs_moment_derivatives(vy, vz, wx, chord, K, rho, F, d):
+    """Derivatives of a strip's moment about the leading edge, M = c sum_k F_k d_k (Eq. 27-28).
 
-    Returns (M, dM/dv_ye, dM/dv_ze, dM/domega_xe, dM/da_ye, dM/dalpha_xe): the generalised force of a strip on its
-    own pitch and the consistent Jacobian the Newton iterations need.
+    F, d: the parts and centres of pressure :func:`qs_terms` computed for the same kinematics. Returns
+    (dM/dv_ye, dM/dv_ze, dM/domega_xe, dM/da_ye, dM/dalpha_xe): the consistent Jacobian of Newton's iterations.
     """
-    F = np.empty(N_TERMS)
-    d = np.empty(N_TERMS)
-    qs_terms(vy, vz, wx, ay, alx, chord, K, rho, F, d)
     c = chord
-    M = 0.0
-    for k in range(N_TERMS):
-        M += c * F[k] * d[k]
     vbar = math.sqrt(vy * vy + vz * vz)
     a = 0.5 * rho * c * K
     if vbar > 0.0:
@@ -85,15 +79,30 @@ def qs_pitch_moment(vy, vz, wx, ay, alx, chord, K, rho):
     else:
         dF0_vy = dF0_vz = dd0_vy = dd0_vz = 0.0
     pq = math.pi * rho * c * c
-    dq_wx = pq * vz
-    dq_vz = pq * wx
-    cI = -0.75 if vz >= 0.0 else 0.25  # F2 = cI q, F3 = -q/4
+    cI = -0.75 if vz >= 0.0 else 0.25  # F2 = cI q, F3 = -q/4 with q = pi rho c^2 omega_x v_z
+    cc = cI * d[2] - 0.25 * d[3]
     dM_vy = c * (dF0_vy * d[0] + F[0] * dd0_vy)
-    dM_vz = c * (dF0_vz * d[0] + F[0] * dd0_vz + (cI * d[2] - 0.25 * d[3]) * dq_vz)
-    dM_wx = c * (-rho * K * c**3 / 3.0 * abs(wx) * d[1] + (cI * d[2] - 0.25 * d[3]) * dq_wx)
+    dM_vz = c * (dF0_vz * d[0] + F[0] * dd0_vz + cc * pq * wx)
+    dM_wx = c * (-rho * K * c**3 / 3.0 * abs(wx) * d[1] + cc * pq * vz)
     dM_ay = c * (-0.25 * math.pi * rho * c * c) * d[4]
     dM_alx = c * (-0.125 * math.pi * rho * c**3) * d[5]
-    return M, dM_vy, dM_vz, dM_wx, dM_ay, dM_alx
+    return dM_vy, dM_vz, dM_wx, dM_ay, dM_alx
+
+
+@njit
+def qs_pitch_moment(vy, vz, wx, ay, alx, chord, K, rho):
+    """Moment per unit span about the leading edge, M = c sum_k F_k d_k [N m/m] (Eq. 27-28), and its derivatives.
+
+    Returns (M, dM/dv_ye, dM/dv_ze, dM/domega_xe, dM/da_ye, dM/dalpha_xe).
+    """
+    F = np.empty(N_TERMS)
+    d = np.empty(N_TERMS)
+    qs_terms(vy, vz, wx, ay, alx, chord, K, rho, F, d)
+    M = 0.0
+    for k in range(N_TERMS):
+        M += chord * F[k] * d[k]
+    dvy, dvz, dwx, day, dalx = qs_moment_derivatives(vy, vz, wx, chord, K, rho, F, d)
+    return M, dvy, dvz, dwx, day, dalx
 
 
 @njit

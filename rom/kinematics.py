@@ -37,28 +37,39 @@ def rot_z(a):
 
 
 @njit
-def sweep_heave_frame(phi, theta, phid, thetad, phidd, thetadd):
-    """Frame A = R_phi R_theta: rotation to inertial, angular velocity and acceleration in A components (Eq. 8-9).
+def frame_rates(phi, theta, phid, thetad, phidd, thetadd):
+    """Frame A = R_phi R_theta (Eq. 1): its rotation to inertial (rows), angular velocity and acceleration in A
+    components (Eq. 8-9), and the virtual rotation per unit virtual sweep, R_theta^T e_z; all as tuples.
 
-    Returns (R_A_to_i, Om_A, Omd_A, dTheta_phi) where dTheta_phi = R_theta^T e_z is the virtual rotation (in A
-    components) per unit virtual sweep; the virtual rotation of a virtual heave is e_y.
+    The virtual rotation of a virtual heave is e_y.
     """
     st, ct = math.sin(theta), math.cos(theta)
-    R_A = rot_z(phi) @ rot_y(theta)
-    Om_A = np.array([-st * phid, thetad, ct * phid])
-    Omd_A = np.array([-ct * thetad * phid - st * phidd, thetadd, -st * thetad * phid + ct * phidd])
-    dTheta_phi = np.array([-st, 0.0, ct])
+    sp, cp = math.sin(phi), math.cos(phi)
+    R_A = ((cp * ct, -sp, cp * st), (sp * ct, cp, sp * st), (-st, 0.0, ct))
+    Om_A = (-st * phid, thetad, ct * phid)
+    Omd_A = (-ct * thetad * phid - st * phidd, thetadd, -st * thetad * phid + ct * phidd)
+    dTheta_phi = (-st, 0.0, ct)
     return R_A, Om_A, Omd_A, dTheta_phi
 
 
 @njit
-def chord_kinematics(Om_A, Omd_A, psi, psid, psidd, x):
-    """Velocity, angular velocity, acceleration and angular acceleration of a chord, in its elastic frame (Eq. 6-9).
+def sweep_heave_frame(phi, theta, phid, thetad, phidd, thetadd):
+    """:func:`frame_rates` as numpy arrays: (R_A_to_i (3, 3), Om_A, Omd_A, dTheta_phi) (Eq. 1, 8-9)."""
+    R_A, Om, Omd, dTh = frame_rates(phi, theta, phid, thetad, phidd, thetadd)
+    R = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            R[i, j] = R_A[i][j]
+    return R, np.array(Om), np.array(Omd), np.array(dTh)
+
+
+@njit
+def chord_rates(Om_A, Omd_A, psi, psid, psidd, x):
+    """Chord kinematics in its elastic frame (Eq. 6-9), as 3-tuples (v_e, omega_e, a_e, alpha_e).
 
     The chord at span position x [m] (its point on the pitching axis, [x, 0, 0]_e) has total pitch psi [rad].
     omega_e = R_x(psi)^T Om_A + [psid, 0, 0] (Eq. 8); v_e = omega_e x (x e_x) (Eq. 6); a_e = R^T R'' [x,0,0]
     (Eq. 7); alpha_e is the exact time derivative of omega_e (it equals Eq. 9's alpha_xe when the heave rate is 0).
-    Returns four 3-vectors (v_e, omega_e, a_e, alpha_e).
     """
     c, s = math.cos(psi), math.sin(psi)
     wx = Om_A[0] + psid
@@ -67,11 +78,19 @@ def chord_kinematics(Om_A, Omd_A, psi, psid, psidd, x):
     ax = Omd_A[0] + psidd
     ay = c * Omd_A[1] + s * Omd_A[2] + psid * wz
     az = -s * Omd_A[1] + c * Omd_A[2] - psid * wy
-    v_e = np.array([0.0, x * wz, -x * wy])
-    w_e = np.array([wx, wy, wz])
-    a_e = np.array([x * (wx * wx - (wx * wx + wy * wy + wz * wz)), x * (az + wx * wy), x * (-ay + wx * wz)])
-    al_e = np.array([ax, ay, az])
-    return v_e, w_e, a_e, al_e
+    v_e = (0.0, x * wz, -x * wy)
+    w_e = (wx, wy, wz)
+    a_e = (-x * (wy * wy + wz * wz), x * (az + wx * wy), x * (-ay + wx * wz))
+    return v_e, w_e, a_e, (ax, ay, az)
+
+
+@njit
+def chord_kinematics(Om_A, Omd_A, psi, psid, psidd, x):
+    """:func:`chord_rates` as four numpy 3-vectors (v_e, omega_e, a_e, alpha_e) (Eq. 6-9)."""
+    Om = (Om_A[0], Om_A[1], Om_A[2])
+    Omd = (Omd_A[0], Omd_A[1], Omd_A[2])
+    v, w, a, al = chord_rates(Om, Omd, psi, psid, psidd, x)
+    return np.array(v), np.array(w), np.array(a), np.array(al)
 
 
 @njit

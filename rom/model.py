@@ -19,9 +19,9 @@ from typing import NamedTuple
 import numpy as np
 
 from ._jit import njit
-from .aero import N_TERMS, force_coefficient_slope, qs_pitch_moment, qs_terms
+from .aero import N_TERMS, force_coefficient_slope, qs_moment_derivatives, qs_terms
 from .inertia import station_inertia, station_kinetic_energy
-from .kinematics import chord_kinematics, chord_kinematics_derivatives, sweep_heave_frame
+from .kinematics import chord_kinematics_derivatives, chord_rates, frame_rates
 from .params import Case
 from .structure import assemble_strain_energy
 from .twist import shape_functions
@@ -83,32 +83,30 @@ OUT_LIFT, OUT_DRAG, OUT_EK, OUT_EP, OUT_QPHI_I, OUT_QTH_I, OUT_QPHI_A, OUT_QTH_A
 
 
 @njit
-def assemble(M, phi, theta, phid, thetad, phidd, thetadd, z, zd, zdd, cv, cq, want_jac, G, Kf, A, J, out):
+def assemble(M, phi, theta, phid, thetad, phidd, thetadd, z, zd, zdd, cv, cq, want_jac, G, Kf, A, J, out, work):
     """Generalised forces of one instant (Eq. 30-32) and their Newmark-effective Jacobian.
 
     M: ModelArrays; phi, theta and rates: prescribed frame [rad, rad/s, rad/s^2]; z, zd, zdd: body coordinates.
     Writes G (inertial, M q'' + Q_v, Eq. 15), Kf (elastic, Q_ela incl. the root spring, Eq. 18-22) and A
     (aerodynamic, Q_aero, Eq. 27-29) on z; J = d(G + Kf - A)/dz'' (cv = gamma h, cq = beta h^2) if want_jac;
     and out[:] = lift, drag [N] (Eq. A.8), E_k, E_p [J] (Eq. 12, 17), and the inertial and aerodynamic
-    generalised forces on phi and theta [N m].
+    generalised forces on phi and theta [N m]. ``work`` is scratch space from :func:`workspace`.
     """
     nz, n = M.nz, M.n
     R, c = M.span, M.chord
     has_u = nz > 1
-    R_A, Om, Omd, dTh_phi = sweep_heave_frame(phi, theta, phid, thetad, phidd, thetadd)
+    R_A, Om, Omd, dTh_phi = frame_rates(phi, theta, phid, thetad, phidd, thetadd)
+    Bp, Bs, F, dcp, grad, hess = work
     for i in range(nz):
         G[i] = 0.0
         Kf[i] = 0.0
         A[i] = 0.0
+        Bs[i] = 0.0
         for j in range(nz):
             J[i, j] = 0.0
-    G_Th = np.zeros(3)
-    A_Th = np.zeros(3)
-    gT = np.empty(3)
-    D = np.empty((2, 2))
-    Bp = np.zeros(nz)
     Bp[0] = 1.0
-    Bs = np.zeros(nz)
+    G_Th0 = G_Th1 = G_Th2 = 0.0
+    A_Th0 = A_Th1 = A_Th2 = 0.0
     u, ud, udd = (z[nz - 1], zd[nz - 1], zdd[nz - 1]) if has_u else (0.0, 0.0, 0.0)
     Ek = 0.0
     # inertia, spanwise Gauss quadrature (Eq. 13-16)
@@ -123,24 +121,22 @@ def assemble(M, phi, theta, phid, thetad, phidd, thetadd, z, zd, zdd, cv, cq, wa
         s, sd, sdd = x * (1.0 + u / R), x * ud / R, x * udd / R
         if has_u:
             Bs[nz - 1] = x / R
-        g_psi, g_s = station_inertia(Om, Omd, psi, psid, psidd, s, sd, sdd, M.m0, M.m1, M.m2, cv, cq, gT, D)
+        g_psi, g_s, gT, D = station_inertia(Om, Omd, psi, psid, psidd, s, sd, sdd, M.m0, M.m1, M.m2, cv, cq)
         Ek += w * station_kinetic_energy(Om, psi, psid, s, sd, M.m0, M.m1, M.m2)
         for i in range(nz):
             G[i] += w * (Bp[i] * g_psi + Bs[i] * g_s)
-        for i in range(3):
-            G_Th[i] += w * gT[i]
+        G_Th0 += w * gT[0]
+        G_Th1 += w * gT[1]
+        G_Th2 += w * gT[2]
         if want_jac:
             for i in range(nz):
                 for j in range(nz):
-                    J[i, j] += w * (Bp[i] * (D[0, 0] * Bp[j] + D[0, 1] * Bs[j])
-                                    + Bs[i] * (D[1, 0] * Bp[j] + D[1, 1] * Bs[j]))
+                    J[i, j] += w * (Bp[i] * (D[0] * Bp[j] + D[1] * Bs[j]) + Bs[i] * (D[2] * Bp[j] + D[3] * Bs[j]))
     # elasticity (Eq. 17-22): root spring on eta, plate energy on (q, u_tip)
     Ep = 0.5 * M.k_eta * z[0] * z[0]
     Kf[0] = M.k_eta * z[0]
     J[0, 0] += cq * M.k_eta
     if has_u:
-        grad = np.empty(n + 1)
-        hess = np.empty((n + 1, n + 1))
         Ep += assemble_strain_energy(z[1:n + 1], u, R, c, M.Dm, M.Db, M.nu, M.wg, M.Ng, M.dNg, M.ddNg, grad, hess)
         for i in range(n + 1):
             Kf[1 + i] = grad[i]
@@ -149,8 +145,6 @@ def assemble(M, phi, theta, phid, thetad, phidd, thetadd, z, zd, zdd, cv, cq, wa
     # quasi-steady aerodynamics on the strips (Eq. 25-29, Appendix A)
     lift = 0.0
     drag = 0.0
-    F = np.empty(N_TERMS)
-    dcp = np.empty(N_TERMS)
     if M.rho_f > 0.0:
         for k in range(M.xs.shape[0]):
             x, w = M.xs[k], M.ws[k]
@@ -160,7 +154,7 @@ def assemble(M, phi, theta, phid, thetad, phidd, thetadd, z, zd, zdd, cv, cq, wa
                 psid += M.Ns[k, j] * zd[1 + j]
                 psidd += M.Ns[k, j] * zdd[1 + j]
                 Bp[1 + j] = M.Ns[k, j]
-            v_e, w_e, a_e, al_e = chord_kinematics(Om, Omd, psi, psid, psidd, x)
+            v_e, w_e, a_e, al_e = chord_rates(Om, Omd, psi, psid, psidd, x)
             qs_terms(v_e[1], v_e[2], w_e[0], a_e[1], al_e[0], c, M.K, M.rho_f, F, dcp)
             Ftot = 0.0
             Mx = 0.0  # moment about the leading edge (the strip's own pitch), Eq. 27-28
@@ -170,32 +164,38 @@ def assemble(M, phi, theta, phid, thetad, phidd, thetadd, z, zd, zdd, cv, cq, wa
             Mz = x * Ftot  # moment about z_e of the forces at [x, 0, -c d]
             cp, sp = math.cos(psi), math.sin(psi)
             # strip moment vector [Mx, 0, Mz]_e in A components: R_x(psi) [Mx, 0, Mz]
-            A_Th[0] += w * Mx
-            A_Th[1] += w * (-sp * Mz)
-            A_Th[2] += w * (cp * Mz)
+            A_Th0 += w * Mx
+            A_Th1 += w * (-sp * Mz)
+            A_Th2 += w * (cp * Mz)
             for i in range(nz):
                 A[i] += w * Bp[i] * Mx
             f_A1 = w * Ftot * cp  # force along y_e = [0, cos psi, sin psi]_A
             f_A2 = w * Ftot * sp
-            lift += R_A[2, 1] * f_A1 + R_A[2, 2] * f_A2
-            drag += R_A[1, 1] * f_A1 + R_A[1, 2] * f_A2
+            lift += R_A[2][1] * f_A1 + R_A[2][2] * f_A2
+            drag += R_A[1][1] * f_A1 + R_A[1][2] * f_A2
             if want_jac:
-                _, dvy, dvz, dwx, day, dalx = qs_pitch_moment(v_e[1], v_e[2], w_e[0], a_e[1], al_e[0], c, M.K,
-                                                               M.rho_f)
+                dvy, dvz, dwx, day, dalx = qs_moment_derivatives(v_e[1], v_e[2], w_e[0], c, M.K, M.rho_f, F, dcp)
                 kvy, kvz, kay = chord_kinematics_derivatives(Om, Omd, psi, x)
                 dM_dpsi = dvy * kvy + dvz * kvz + day * kay
-                Deff = dalx + cv * dwx + cq * dM_dpsi
+                Deff = w * (dalx + cv * dwx + cq * dM_dpsi)
                 for i in range(nz):
                     for j in range(nz):
-                        J[i, j] -= w * Deff * Bp[i] * Bp[j]
+                        J[i, j] -= Deff * Bp[i] * Bp[j]
     out[OUT_LIFT] = lift
     out[OUT_DRAG] = drag
     out[OUT_EK] = Ek
     out[OUT_EP] = Ep
-    out[OUT_QPHI_I] = np.dot(dTh_phi, G_Th)
-    out[OUT_QTH_I] = G_Th[1]
-    out[OUT_QPHI_A] = np.dot(dTh_phi, A_Th)
-    out[OUT_QTH_A] = A_Th[1]
+    out[OUT_QPHI_I] = dTh_phi[0] * G_Th0 + dTh_phi[1] * G_Th1 + dTh_phi[2] * G_Th2
+    out[OUT_QTH_I] = G_Th1
+    out[OUT_QPHI_A] = dTh_phi[0] * A_Th0 + dTh_phi[1] * A_Th1 + dTh_phi[2] * A_Th2
+    out[OUT_QTH_A] = A_Th1
+
+
+@njit
+def workspace(M):
+    """Scratch arrays for :func:`assemble` (allocated once per time loop, not per call)."""
+    return (np.zeros(M.nz), np.zeros(M.nz), np.empty(N_TERMS), np.empty(N_TERMS), np.empty(M.n + 1),
+            np.empty((M.n + 1, M.n + 1)))
 
 
 class Forces(NamedTuple):
@@ -222,5 +222,5 @@ def evaluate(M: ModelArrays, frame, z, zd, zdd, cv: float = 0.0, cq: float = 0.0
     G, Kf, A = np.empty(nz), np.empty(nz), np.empty(nz)
     J = np.empty((nz, nz))
     out = np.empty(OUT_SIZE)
-    assemble(M, *map(float, frame), z, zd, zdd, float(cv), float(cq), True, G, Kf, A, J, out)
+    assemble(M, *map(float, frame), z, zd, zdd, float(cv), float(cq), True, G, Kf, A, J, out, workspace(M))
     return Forces(G, Kf, A, J, *out[:8])

@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from ._jit import njit
-from .model import OUT_DRAG, OUT_EK, OUT_EP, OUT_LIFT, OUT_QPHI_A, OUT_QPHI_I, OUT_QTH_A, OUT_QTH_I, OUT_SIZE, assemble
+from .model import OUT_DRAG, OUT_EK, OUT_EP, OUT_LIFT, OUT_QPHI_A, OUT_QPHI_I, OUT_QTH_A, OUT_QTH_I, OUT_SIZE, assemble, workspace
 
 # columns of the per-step history array filled by the kernel
 H_LIFT, H_DRAG, H_QPHI, H_QTH, H_QETA, H_PTOT, H_PAERO, H_PINER, H_PELA, H_EK, H_EP, H_ITER, H_SIZE = range(13)
@@ -20,19 +20,50 @@ class NewtonError(RuntimeError):
 
 
 @njit
+def solve_small(A, b):
+    """Solve A x = b for a small dense system by Gaussian elimination with partial pivoting (in place)."""
+    n = b.shape[0]
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(A[i, k]) > abs(A[p, k]):
+                p = i
+        if p != k:
+            for j in range(n):
+                A[k, j], A[p, j] = A[p, j], A[k, j]
+            b[k], b[p] = b[p], b[k]
+        for i in range(k + 1, n):
+            f = A[i, k] / A[k, k]
+            for j in range(k, n):
+                A[i, j] -= f * A[k, j]
+            b[i] -= f * b[k]
+    for k in range(n - 1, -1, -1):
+        s = b[k]
+        for j in range(k + 1, n):
+            s -= A[k, j] * b[j]
+        b[k] = s / A[k, k]
+    return b
+
+
+@njit
 def integrate(M, pres, free0, h, gamma, beta, tol, maxit, z, zd, zdd, hist):
     """Newmark-Newton time loop over the steps of ``pres`` (in place).
 
     M: ModelArrays; pres[k] = (phi, theta, eta, phid, thetad, etad, phidd, thetadd, etadd) at step k (eta used
     only if free0 == 1, i.e. the pitch is prescribed); z, zd, zdd (nt, nz) with row 0 holding the initial
-    state; hist (nt, H_SIZE). Returns (status, step, residual): status 0 if all steps converged, 1 if Newton
-    failed at ``step`` with free-residual norm ``residual``.
+    state; hist (nt, H_SIZE). Newton stops when the largest update of a coordinate (angles in rad, u_tip / R)
+    is below ``tol``; the recorded forces are those of the last residual evaluation, which differs from the
+    converged state by less than that. Returns (status, step, residual): status 0 if all steps converged, 1 if
+    Newton failed at ``step`` with free-residual norm ``residual``.
     """
     nt, nz = z.shape
     G, Kf, A = np.empty(nz), np.empty(nz), np.empty(nz)
     J = np.empty((nz, nz))
     out = np.empty(OUT_SIZE)
+    work = workspace(M)
     nf = nz - free0
+    Rf = np.empty(nf)
+    Jf = np.empty((nf, nf))
     scale = np.ones(nz)
     if nz > 1:
         scale[nz - 1] = M.span  # u_tip is measured against the span
@@ -48,30 +79,27 @@ def integrate(M, pres, free0, h, gamma, beta, tol, maxit, z, zd, zdd, hist):
             for i in range(free0, nz):
                 zdd[k, i] = zdd[k - 1, i]
         it = 0
-        res = 0.0
         while True:
             if k > 0:
                 for i in range(free0, nz):
                     z[k, i] = z[k - 1, i] + h * zd[k - 1, i] + h * h * ((0.5 - beta) * zdd[k - 1, i] + beta * zdd[k, i])
                     zd[k, i] = zd[k - 1, i] + h * ((1.0 - gamma) * zdd[k - 1, i] + gamma * zdd[k, i])
             assemble(M, pres[k, 0], pres[k, 1], pres[k, 3], pres[k, 4], pres[k, 6], pres[k, 7],
-                     z[k], zd[k], zdd[k], cv, cq, True, G, Kf, A, J, out)
+                     z[k], zd[k], zdd[k], cv, cq, nf > 0, G, Kf, A, J, out, work)
             res = 0.0
-            for i in range(free0, nz):
-                r = G[i] + Kf[i] - A[i]
-                res += r * r
+            for i in range(nf):
+                Rf[i] = -(G[free0 + i] + Kf[free0 + i] - A[free0 + i])
+                res += Rf[i] * Rf[i]
+                for j in range(nf):
+                    Jf[i, j] = J[free0 + i, free0 + j]
             res = math.sqrt(res)
             if not math.isfinite(res):
                 return 1, k, res
             if nf == 0:
                 break
-            Rf = np.empty(nf)
-            Jf = np.empty((nf, nf))
-            for i in range(nf):
-                Rf[i] = -(G[free0 + i] + Kf[free0 + i] - A[free0 + i])
-                for j in range(nf):
-                    Jf[i, j] = J[free0 + i, free0 + j]
-            dx = np.linalg.solve(Jf, Rf)
+            if it >= maxit:
+                return 1, k, res
+            dx = solve_small(Jf, Rf)
             step = 0.0
             for i in range(nf):
                 zdd[k, free0 + i] += dx[i]
@@ -85,12 +113,7 @@ def integrate(M, pres, free0, h, gamma, beta, tol, maxit, z, zd, zdd, hist):
                         z[k, i] = (z[k - 1, i] + h * zd[k - 1, i]
                                    + h * h * ((0.5 - beta) * zdd[k - 1, i] + beta * zdd[k, i]))
                         zd[k, i] = zd[k - 1, i] + h * ((1.0 - gamma) * zdd[k - 1, i] + gamma * zdd[k, i])
-                # outputs at the converged state
-                assemble(M, pres[k, 0], pres[k, 1], pres[k, 3], pres[k, 4], pres[k, 6], pres[k, 7],
-                         z[k], zd[k], zdd[k], cv, cq, False, G, Kf, A, J, out)
                 break
-            if it >= maxit:
-                return 1, k, res
         _record(M, pres, k, free0, z, zd, G, Kf, A, out, it, hist)
     return 0, nt - 1, 0.0
 
