@@ -7,7 +7,7 @@ from __future__ import annotations
 import importlib
 
 #: modules adding `twistwing reference <cmd>` subcommands
-_SUBCOMMANDS: tuple[str, ...] = ()
+_SUBCOMMANDS: tuple[str, ...] = ("reference.cli_static",)
 
 
 def register(sub) -> None:
