@@ -47,6 +47,8 @@ def add_case_arguments(p) -> None:
     g.add_argument("--newton-max-iter", type=int, default=_S.newton_max_iter, metavar="N", help="(%(default)s)")
     g.add_argument("--newmark-gamma", type=float, default=_S.newmark_gamma, help="(%(default)s)")
     g.add_argument("--newmark-beta", type=float, default=_S.newmark_beta, help="(%(default)s)")
+    g.add_argument("--start", choices=("relaxed", "undeformed"), default=_S.start,
+                   help="initial elastic state (%(default)s; see rom.params.SolverSettings)")
 
 
 def case_from_args(a) -> Case:
@@ -65,7 +67,7 @@ def case_from_args(a) -> Case:
                 solver=SolverSettings(strips=a.strips, gauss_points=a.gauss_points,
                                       steps_per_cycle=a.steps_per_cycle, cycles=a.cycles, newton_tol=a.newton_tol,
                                       newton_max_iter=a.newton_max_iter, newmark_gamma=a.newmark_gamma,
-                                      newmark_beta=a.newmark_beta))
+                                      newmark_beta=a.newmark_beta, start=a.start))
 
 
 def add_output_arguments(p) -> None:

@@ -263,6 +263,13 @@ class SolverSettings:
     Chordwise integrals are done in closed form (the chordwise coordinate enters Eq. 3 linearly), so there is no
     chordwise quadrature to choose; ``gauss_points`` sets the spanwise Gauss-Legendre rule of the structural
     (mass, inertia, strain-energy) integrals and ``strips`` the blade-element strips of the loads.
+
+    ``start``: the motion starts at eta = 0, at rest but for the prescribed sweep velocity (an impulsive start).
+    "undeformed" also starts the twist and shortening at zero, as the notes read the paper; "relaxed" (default)
+    starts them in quasi-static equilibrium with the initial loads (zero elastic accelerations). The impulsive
+    start of an undeformed wing kicks the elastic modes, and Newmark's trapezoidal rule keeps the modes it cannot
+    resolve (omega h >> 1: stiff wings, the shortening mode) as a period-2 oscillation of the accelerations that
+    never decays and does not vanish as E grows; the relaxed start does not excite it.
     """
 
     strips: int = 50  # number of blade-element strips (midpoint rule over the span)
@@ -273,6 +280,7 @@ class SolverSettings:
     newmark_beta: float = 0.25  # [-]
     newton_tol: float = 1e-10  # on the update of the coordinates (angles in rad, u_tip/R) [-]
     newton_max_iter: int = 30
+    start: str = "relaxed"  # "relaxed" or "undeformed": how the elastic coordinates start (see below)
 
     def __post_init__(self):
         _integer("SolverSettings", "strips", self.strips, 1)
@@ -281,6 +289,8 @@ class SolverSettings:
         _integer("SolverSettings", "cycles", self.cycles, 1)
         _integer("SolverSettings", "newton_max_iter", self.newton_max_iter, 1)
         _positive("SolverSettings", "newton_tol", self.newton_tol)
+        if self.start not in ("relaxed", "undeformed"):
+            raise ParameterError(f"SolverSettings.start must be 'relaxed' or 'undeformed', got {self.start!r}")
         g = _positive("SolverSettings", "newmark_gamma", self.newmark_gamma)
         b = _positive("SolverSettings", "newmark_beta", self.newmark_beta)
         if g < 0.5 or b < 0.25 * (g + 0.5) ** 2 - 1e-12:

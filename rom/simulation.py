@@ -91,12 +91,48 @@ def prescribed_motion(case: Case, t: np.ndarray) -> np.ndarray:
     return pres
 
 
+def relaxed_start(case: Case, M: ModelArrays, pres0: np.ndarray, z: np.ndarray, zd: np.ndarray) -> np.ndarray:
+    """Elastic coordinates in quasi-static equilibrium with the loads at t = 0 (SolverSettings.start = 'relaxed').
+
+    Solves the body equations (Eq. 33) at the initial state for (eta'', q_1..q_n, u_tip) with zero elastic
+    accelerations; eta'' is left to the integrator. Returns the new z (eta and the velocities unchanged).
+    """
+    from .model import evaluate
+
+    nz = M.nz
+    if nz == 1:
+        return z
+    free0 = 1 if case.model.prescribed_pitch is not None else 0
+    frame = (pres0[0], pres0[1], pres0[3], pres0[4], pres0[6], pres0[7])
+    z, zdd = z.copy(), np.zeros(nz)
+    if free0:
+        zdd[0] = pres0[8]
+    scale = np.ones(nz)
+    scale[-1] = M.span
+    for _ in range(50):
+        f0 = evaluate(M, frame, z, zd, zdd, 0.0, 0.0)  # J = d/dz''
+        f1 = evaluate(M, frame, z, zd, zdd, 0.0, 1.0)  # J = d/dz'' + d/dz
+        r = (f0.G + f0.K - f0.A)[free0:]
+        Jm = f1.J - f0.J  # d/dz
+        Jm[:, 0] = f0.J[:, 0]  # the pitch's unknown is its acceleration
+        dx = np.linalg.solve(Jm[free0:, free0:], -r)
+        if free0 == 0:
+            zdd[0] += dx[0]
+        z[1:] += dx[-(nz - 1):]
+        if not np.all(np.isfinite(z)):
+            break
+        if np.max(np.abs(dx[-(nz - 1):]) / scale[1:]) < case.solver.newton_tol:
+            return z
+    raise nm.NewtonError("the relaxed start (quasi-static elastic state at t = 0) did not converge; "
+                         "try SolverSettings(start='undeformed')")
+
+
 def simulate(case: Case | None = None, z0=None, zd0=None, model: ModelArrays | None = None) -> SimulationResult:
     """Integrate the equations of motion (Eq. 33) with Newmark-Newton and return the histories.
 
-    z0, zd0: initial body coordinates [eta, q_1..q_n, u_tip] and rates (default: undeformed, at rest, eta = 0;
-    see the notes: an impulsive start at the sweep's prescribed velocity). With a prescribed pitch, eta comes
-    from the law. Raises :class:`NewtonError` with the time, step and residual if a step does not converge.
+    z0, zd0: initial body coordinates [eta, q_1..q_n, u_tip] and rates (default: eta = 0 at rest, an impulsive
+    start at the sweep's prescribed velocity, the elastic coordinates as ``case.solver.start`` says; a given z0
+    is used as it is). With a prescribed pitch, eta comes from the law. Raises :class:`NewtonError` with the time, step and residual if a step does not converge.
     """
     case = case or Case()
     if not isinstance(case, Case):
@@ -116,6 +152,10 @@ def simulate(case: Case | None = None, z0=None, zd0=None, model: ModelArrays | N
                 raise ParameterError(f"simulate: {name} must be {nz} finite numbers, got {init!r}")
             arr[0] = v
     free0 = 1 if case.model.prescribed_pitch is not None else 0
+    if free0:
+        z[0, 0], zd[0, 0] = pres[0, 2], pres[0, 5]
+    if z0 is None and case.solver.start == "relaxed":
+        z[0] = relaxed_start(case, M, pres[0], z[0], zd[0])
     hist = np.zeros((nt, nm.H_SIZE))
     s = case.solver
     h = float(t[1] - t[0])
@@ -126,7 +166,7 @@ def simulate(case: Case | None = None, z0=None, zd0=None, model: ModelArrays | N
             f"Newton did not converge at t = {t[k]:.6g} s (step {k} of {nt - 1}); free-residual norm {res:.3e} "
             f"after {s.newton_max_iter} iterations or a non-finite update. Try more steps per cycle "
             f"(steps_per_cycle={s.steps_per_cycle}) or check the parameters.")
-    q = np.concatenate([pres[:, [0, 1]], z if free0 == 0 else z], axis=1)
+    q = np.concatenate([pres[:, [0, 1]], z], axis=1)
     qd = np.concatenate([pres[:, [3, 4]], zd], axis=1)
     qdd = np.concatenate([pres[:, [6, 7]], zdd], axis=1)
     return SimulationResult(
