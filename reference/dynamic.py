@@ -1,0 +1,677 @@
+"""Dynamic flapping model of the reference: the ANCF plate wing on a torsion-sprung pitch joint, driven by a
+prescribed sweep (and heave), under the quasi-steady strip loads of :func:`rom.aero.strip_loads` (the reference's
+own modelling of the paper's Sec. 2-3 wing; the loads are the paper's Appendix A through rom).
+
+Model (Exudyn, one fresh SystemContainer per run)
+-------------------------------------------------
+* Root body. One generic node ``nFrame`` carries three angle coordinates [phi, theta, eta]: sweep about z_i,
+  heave about y, pitch about the leading edge (the frame A = R_phi R_theta, Eq. 1; the root chord's frame
+  A R_x(eta)). A diagonal tiny inertia (``DynamicSettings.frame_inertia_ratio`` times the wing's pitch inertia
+  mu c^3 R / 3) keeps its mass matrix regular; it is subtracted from the reported drive torques.
+* Prescribed sweep and heave: ``CoordinateConstraint`` of phi and theta to the ground with ``offsetUserFunction``
+  and ``offsetUserFunction_t`` from ``case.kinematics.sweep/heave``. The drive torque on the sweep axis is that
+  constraint's reaction (its Lagrange multiplier is the generalised force on phi, i.e. the torque about z_i).
+* Pitch joint: eta is the joint angle itself, so a ``CoordinateSpringDamper`` on eta of stiffness k_eta is a
+  torsional spring that is exact at any angle (no linearisation in slopes).
+* Plate: ``ObjectANCFThinPlate`` elements (``reference.plate``), undeformed in the x-z plane (LE z = 0 along +x,
+  TE at z = -c). Attachment by coordinate-vector constraints with Python constraint/Jacobian user functions
+  that act on [phi, theta, eta] and one plate node's total coordinates [r, r_x, r_y] (no rotational GenericJoint
+  axes on slope nodes):
+  - root chord nodes (x = 0, chord point z): r = R_A R_x(eta) [0, 0, z] and r_y = R_A R_x(eta) e_z (the root
+    chord is straight, unstretched and turns with the pitch; its spanwise slope is free: hinged root);
+  - leading-edge nodes (z = 0): r and r_x have no component along R_A e_y, R_A e_z (the LE stays on the pitch
+    axis, and straight, since the cubic LE interpolant of collinear nodes with collinear slopes is a line;
+    spanwise stretch of the LE is free).
+  These depend on the coordinates only (no explicit time), so the velocity-level forms are J q_t exactly.
+* Start (as rom): undeformed, eta = 0, the whole wing at the prescribed phi(0), theta(0) and moving rigidly with
+  the frame's prescribed angular velocity (impulsive start); initial accelerations from the equations of motion.
+
+Loads: pre-step user function and a generalised force vector
+------------------------------------------------------------
+Once per time step, a ``PreStepUserFunction`` reads the converged state (coordinates, velocities and the solver's
+acceleration coordinates) of t_n, evaluates each strip's kinematics on the deformed plate, calls
+:func:`rom.aero.strip_loads`, and writes the work-consistent generalised forces of the strip load parts (each
+part's force F_k w e_y at its own centre of pressure, the material chord point c d_k behind the LE, times the
+plate's shape functions there) into the ``forceVector`` of a massless ``ObjectGenericODE2`` on the plate nodes.
+Why: a per-Newton-iteration load user function would make the loads implicit but leaves them out of the Newton
+Jacobian (modified Newton then converges only linearly, the added-mass term being about 0.4 of the plate's
+mass), costs a Python call per residual, and cannot place a load at a centre of pressure that moves (d_0 varies
+with the angle of attack, d_2/d_3 switch with the flow direction): a marker has a fixed position.
+Lag: the loads applied over the step t_n -> t_{n+1} are computed from a Taylor prediction of the state at
+t_{n+1} (q + h q' + h^2/2 q'', q' + h q''; ``DynamicSettings.load_predictor``), so positions and velocities lag by
+O(h^2) and accelerations (added mass only) by one step h; with ``load_predictor=False`` all lag one step h.
+The recorded lift, drag and aerodynamic power are the exact quasi-steady loads of each recorded state.
+
+Strip kinematics (reference's own modelling of rom's Eq. 6-9 on a deformable plate)
+-----------------------------------------------------------------------------------
+For strip j (centre x_j = (j + 1/2) R / n_s in the undeformed plate, width R / n_s): LE point p = r(x_j, 0);
+e_x along the LE tangent r_x(x_j, 0); e_z along the chord secant p - r(x_j, -c) from TE to LE, made orthogonal
+to e_x; e_y = e_z x e_x. Velocities and accelerations of p come from the velocity and acceleration coordinates
+through the same shape functions; omega = 1/2 sum_i e_i x de_i/dt (exact, from the analytic rates of the
+normalised vectors); the angular acceleration is the time derivative of omega along the state's rates
+(q', q''), by a central directional difference of step 1e-6 T (truncation ~ (omega 1e-6 T)^2, negligible).
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from rom.aero import strip_loads
+from rom.metrics import CycleMetrics, cycle_metrics
+from rom.params import Case, ParameterError, _finite, _integer, _positive
+
+from .plate import SLOPE_CHORD, SLOPE_SPAN, MeshParams, Plate, build_plate
+
+DEFAULT_MESH = "8x4"
+
+
+# --------------------------------------------------------------------------------------------------
+# settings
+# --------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class DynamicSettings:
+    """Settings of the Exudyn dynamic run that rom's SolverSettings do not cover."""
+
+    mesh: MeshParams = MeshParams()  # plate elements spanwise x chordwise, and the integration rule
+    spectral_radius: float = 0.8  # generalised-alpha spectral radius at infinity [-]
+    load_predictor: bool = True  # loads from the Taylor-predicted state at t_{n+1} (else from t_n)
+    frame_inertia_ratio: float = 1e-6  # inertia of each root angle / the wing's pitch inertia mu c^3 R/3 [-]
+    newton_relative_tolerance: float = 1e-8  # Exudyn Newton relative tolerance [-]
+    newton_max_iterations: int = 25  # [-]
+
+    def __post_init__(self):
+        if not isinstance(self.mesh, MeshParams):
+            raise ParameterError(f"DynamicSettings.mesh must be a reference.plate.MeshParams, got {self.mesh!r}")
+        r = _finite("DynamicSettings", "spectral_radius", self.spectral_radius)
+        if not 0.0 <= r <= 1.0:
+            raise ParameterError(f"DynamicSettings.spectral_radius must be in [0, 1], got {self.spectral_radius!r}")
+        if not isinstance(self.load_predictor, (bool, np.bool_)):
+            raise ParameterError(f"DynamicSettings.load_predictor must be True or False, got {self.load_predictor!r}")
+        _positive("DynamicSettings", "frame_inertia_ratio", self.frame_inertia_ratio)
+        _positive("DynamicSettings", "newton_relative_tolerance", self.newton_relative_tolerance)
+        _integer("DynamicSettings", "newton_max_iterations", self.newton_max_iterations, 1)
+
+    @classmethod
+    def with_mesh(cls, mesh, **kw) -> "DynamicSettings":
+        """Settings with a mesh given as 'NXxNY' or a MeshParams."""
+        return cls(mesh=MeshParams.parse(mesh), **kw)
+
+
+# --------------------------------------------------------------------------------------------------
+# plate geometry: shape functions of ObjectANCFThinPlate and evaluation maps
+# --------------------------------------------------------------------------------------------------
+def _shape12(xi, eta, sx, sy):
+    """The 12 position shape functions of ObjectANCFThinPlate at local (xi, eta) in [-1, 1]^2 (vectorised).
+
+    Per node (order (-1,-1), (1,-1), (1,1), (-1,1)): [position, x-slope * sx, y-slope * sy]; sx, sy are the
+    element side lengths (Exudyn's slopesScaling for flat elements). Returns (..., 12). Reference's own
+    transcription; checked against Exudyn's ``GetObjectOutputBody(Position)`` in the tests.
+    """
+    xi = np.asarray(xi, float)
+    eta = np.asarray(eta, float)
+    Lx1, Lx2, Ly1, Ly2 = 0.5 * (1 - xi), 0.5 * (1 + xi), 0.5 * (1 - eta), 0.5 * (1 + eta)
+    hx1, hx2 = 0.25 * (2 - 3 * xi + xi**3), 0.25 * (2 + 3 * xi - xi**3)
+    hy1, hy2 = 0.25 * (2 - 3 * eta + eta**3), 0.25 * (2 + 3 * eta - eta**3)
+    gx1, gx2 = 0.125 * (1 - xi - xi**2 + xi**3), 0.125 * (-1 - xi + xi**2 + xi**3)
+    gy1, gy2 = 0.125 * (1 - eta - eta**2 + eta**3), 0.125 * (-1 - eta + eta**2 + eta**3)
+    return np.stack([hx1 * Ly1 + hy1 * Lx1 - Lx1 * Ly1, gx1 * Ly1 * sx, gy1 * Lx1 * sy,
+                     hx2 * Ly1 + hy1 * Lx2 - Lx2 * Ly1, gx2 * Ly1 * sx, gy1 * Lx2 * sy,
+                     hx2 * Ly2 + hy2 * Lx2 - Lx2 * Ly2, gx2 * Ly2 * sx, gy2 * Lx2 * sy,
+                     hx1 * Ly2 + hy2 * Lx1 - Lx1 * Ly2, gx1 * Ly2 * sx, gy2 * Lx1 * sy], axis=-1)
+
+
+def _shape12_dxi(xi, eta, sx, sy):
+    """d/dxi of :func:`_shape12` (vectorised)."""
+    xi = np.asarray(xi, float)
+    eta = np.asarray(eta, float)
+    Lx1, Lx2, Ly1, Ly2 = 0.5 * (1 - xi), 0.5 * (1 + xi), 0.5 * (1 - eta), 0.5 * (1 + eta)
+    dL1, dL2 = -0.5 + 0 * xi, 0.5 + 0 * xi
+    dhx1, dhx2 = 0.75 * (xi**2 - 1), 0.75 * (1 - xi**2)
+    hy1, hy2 = 0.25 * (2 - 3 * eta + eta**3), 0.25 * (2 + 3 * eta - eta**3)
+    dgx1, dgx2 = 0.125 * (-1 - 2 * xi + 3 * xi**2), 0.125 * (-1 + 2 * xi + 3 * xi**2)
+    gy1, gy2 = 0.125 * (1 - eta - eta**2 + eta**3), 0.125 * (-1 - eta + eta**2 + eta**3)
+    return np.stack([dhx1 * Ly1 + hy1 * dL1 - dL1 * Ly1, dgx1 * Ly1 * sx, gy1 * dL1 * sy,
+                     dhx2 * Ly1 + hy1 * dL2 - dL2 * Ly1, dgx2 * Ly1 * sx, gy1 * dL2 * sy,
+                     dhx2 * Ly2 + hy2 * dL2 - dL2 * Ly2, dgx2 * Ly2 * sx, gy2 * dL2 * sy,
+                     dhx1 * Ly2 + hy2 * dL1 - dL1 * Ly2, dgx1 * Ly2 * sx, gy2 * dL1 * sy], axis=-1)
+
+
+class PlateMap:
+    """Linear maps from the plate's nodal coordinates to mid-surface points given by undeformed (x, z0).
+
+    ``reference.plate`` evaluates points one at a time through Exudyn outputs; the loads need, at every step,
+    positions, velocities, accelerations and spanwise slopes at all strips and the generalised forces of loads at
+    moving points, so this class holds the same interpolation as vectorised shape-function weights (reference's
+    own addition to ``reference.plate``; checked against ``Plate.position`` in the tests).
+    Nodal coordinates are held as Q of shape (3 n_nodes, 3): row 3 k + a is, for node ``nodes[k]`` (the plate's
+    nodes in ``self.nodes`` order), a = 0 position, 1 spanwise slope dr/dx, 2 chordwise slope dr/ds (s = -z0);
+    columns xyz. The value at a point is W @ Q for its weight row W.
+    """
+
+    def __init__(self, plate: Plate):
+        self.plate = plate
+        mbs = plate.mbs
+        self.R, self.c = plate.wing.span, plate.wing.chord
+        self.nx, self.ny = plate.mesh.spanwise, plate.mesh.chordwise
+        self.dx, self.ds = plate.dx, plate.ds
+        self.nodes = [int(n) for n in plate.nodes.T.ravel()]  # plate node numbers, x fastest
+        row = {n: k for k, n in enumerate(self.nodes)}
+        self.n_nodes = len(self.nodes)
+        self.elem_nodes = np.empty((self.nx, self.ny, 4), dtype=int)  # rows of each element's 4 nodes
+        for (i, j), e in np.ndenumerate(plate.elements):
+            self.elem_nodes[i, j] = [row[int(n)] for n in mbs.GetObject(int(e))["nodeNumbers"]]
+
+    def locate(self, x, z0):
+        """Element node rows (..., 4) and local (xi, eta) of undeformed points (x [m], z0 [m] in [-c, 0]).
+
+        The same element choice and local coordinates as ``Plate.locate``, vectorised.
+        """
+        x = np.clip(np.asarray(x, float), 0.0, self.R)
+        sc = np.clip(-np.asarray(z0, float), 0.0, self.c)
+        i = np.minimum((x / self.dx).astype(int), self.nx - 1)
+        j = np.minimum((sc / self.ds).astype(int), self.ny - 1)
+        xi = 2.0 * (x - i * self.dx) / self.dx - 1.0
+        eta = 2.0 * (sc - j * self.ds) / self.ds - 1.0
+        return self.elem_nodes[i, j], xi, eta
+
+    def weights(self, x, z0, derivative: str | None = None):
+        """Sparse weights of points: (rows (..., 12) into Q, values (..., 12)); derivative None or 'x' (d/dx)."""
+        nodes, xi, eta = self.locate(x, z0)
+        if derivative is None:
+            S = _shape12(xi, eta, self.dx, self.ds)
+        elif derivative == "x":
+            S = _shape12_dxi(xi, eta, self.dx, self.ds) * (2.0 / self.dx)
+        else:
+            raise ValueError(f"derivative must be None or 'x', got {derivative!r}")
+        rows = (3 * nodes[..., :, None] + np.arange(3)).reshape(nodes.shape[:-1] + (12,))
+        return rows, S
+
+    def dense(self, x, z0, derivative: str | None = None) -> np.ndarray:
+        """Dense weight matrix (n_points, 3 n_nodes) of points given by 1-D arrays x, z0."""
+        rows, S = self.weights(np.atleast_1d(x), np.atleast_1d(z0), derivative)
+        W = np.zeros((rows.shape[0], 3 * self.n_nodes))
+        for k in range(rows.shape[0]):
+            np.add.at(W[k], rows[k], S[k])
+        return W
+
+    def scatter_forces(self, x, z0, forces) -> np.ndarray:
+        """Work-consistent generalised forces (3 n_nodes, 3) of point forces (n, 3) [N] at undeformed (x, z0)."""
+        rows, S = self.weights(x, z0)
+        Q = np.zeros((3 * self.n_nodes, 3))
+        np.add.at(Q, rows.ravel(), (S[..., None] * np.asarray(forces)[:, None, :]).reshape(-1, 3))
+        return Q
+
+
+# --------------------------------------------------------------------------------------------------
+# strip kinematics on the deformed plate and the strip loads
+# --------------------------------------------------------------------------------------------------
+def _unit_and_rate(u, ud):
+    """u/|u| and its time derivative for rows of u (n, 3) with rates ud."""
+    nrm = np.linalg.norm(u, axis=1)[:, None]
+    e = u / nrm
+    ed = (ud - e * np.sum(e * ud, axis=1)[:, None]) / nrm
+    return e, ed
+
+
+def strip_frame(t, td, b, bd):
+    """Elastic frames E (n, 3, 3) (columns e_x, e_y, e_z) and angular velocities omega (n, 3) [rad/s].
+
+    t: LE tangent, b: chord secant TE -> LE, with their rates td, bd. e_x = t/|t|; e_z = the part of b normal to
+    e_x, normalised; e_y = e_z x e_x; omega = 1/2 sum_i e_i x de_i/dt (reference's own modelling).
+    """
+    ex, exd = _unit_and_rate(t, td)
+    bx = np.sum(b * ex, axis=1)[:, None]
+    bxd = (np.sum(bd * ex, axis=1) + np.sum(b * exd, axis=1))[:, None]
+    u = b - bx * ex
+    ud = bd - bxd * ex - bx * exd
+    ez, ezd = _unit_and_rate(u, ud)
+    ey = np.cross(ez, ex)
+    eyd = np.cross(ezd, ex) + np.cross(ez, exd)
+    omega = 0.5 * (np.cross(ex, exd) + np.cross(ey, eyd) + np.cross(ez, ezd))
+    return np.stack([ex, ey, ez], axis=2), omega
+
+
+@dataclass(frozen=True)
+class StripState:
+    """Strip kinematics in the elastic frames (n_s, 3) each, the frames E (n_s, 3, 3), and LE positions."""
+
+    E: np.ndarray
+    p: np.ndarray  # LE point [m]
+    v_e: np.ndarray  # [m/s]
+    omega_e: np.ndarray  # [rad/s]
+    a_e: np.ndarray  # [m/s^2]
+    alpha_e: np.ndarray  # [rad/s^2]
+
+
+class StripLoads:
+    """Quasi-steady strip loads on the plate (rom.aero.strip_loads on the plate's strip kinematics)."""
+
+    def __init__(self, case: Case, pmap: PlateMap):
+        w = case.wing
+        self.case, self.pmap = case, pmap
+        ns = case.solver.strips
+        self.x = (np.arange(ns) + 0.5) * w.span / ns  # strip centres [m], as rom
+        self.width = w.span / ns  # [m]
+        zeros = np.zeros(ns)
+        self.W_le = pmap.dense(self.x, zeros)
+        self.W_te = pmap.dense(self.x, zeros - w.chord)
+        self.W_tan = pmap.dense(self.x, zeros, derivative="x")
+        self.W_b = self.W_le - self.W_te
+        self.eps = 1e-6 * case.kinematics.period  # [s], directional-difference step of alpha
+
+    def kinematics(self, Q, Qd, Qdd) -> StripState:
+        """Strip kinematics from nodal coordinates, velocities and accelerations, each (3 n_nodes, 3)."""
+        p, pd, pdd = self.W_le @ Q, self.W_le @ Qd, self.W_le @ Qdd
+        t, td, tdd = self.W_tan @ Q, self.W_tan @ Qd, self.W_tan @ Qdd
+        b, bd, bdd = self.W_b @ Q, self.W_b @ Qd, self.W_b @ Qdd
+        E, om = strip_frame(t, td, b, bd)
+        e = self.eps
+        _, om_p = strip_frame(t + e * td, td + e * tdd, b + e * bd, bd + e * bdd)
+        _, om_m = strip_frame(t - e * td, td - e * tdd, b - e * bd, bd - e * bdd)
+        al = (om_p - om_m) / (2.0 * e)
+        Et = np.transpose(E, (0, 2, 1))
+        loc = lambda v: np.einsum("nij,nj->ni", Et, v)  # noqa: E731
+        return StripState(E=E, p=p, v_e=loc(pd), omega_e=loc(om), a_e=loc(pdd), alpha_e=loc(al))
+
+    def loads(self, st: StripState):
+        """(F, d) of rom.aero.strip_loads for the strip state [N/m, chords]."""
+        w, f = self.case.wing, self.case.fluid
+        return strip_loads(st.v_e, st.omega_e, st.a_e, st.alpha_e, w.chord, w.aspect_ratio, f.density)
+
+    def point_forces(self, st: StripState, F, d):
+        """Each strip part's force (n_s * 6, 3) [N] along e_y and its undeformed application point (x, z) [m]."""
+        ey = st.E[:, :, 1]
+        forces = (F[:, :, None] * self.width) * ey[:, None, :]
+        xs = np.repeat(self.x, F.shape[1])
+        zs = -self.case.wing.chord * np.clip(d, 0.0, 1.0).ravel()
+        return forces.reshape(-1, 3), xs, zs
+
+    def generalised(self, Q, Qd, Qdd):
+        """Generalised forces (3 n_nodes, 3), total force (3,) [N], strip state and (F, d) of one state."""
+        st = self.kinematics(Q, Qd, Qdd)
+        if self.case.fluid.density == 0.0:
+            F = np.zeros((self.x.size, 6))
+            d = np.full((self.x.size, 6), 0.5)
+        else:
+            F, d = self.loads(st)
+        forces, xs, zs = self.point_forces(st, F, d)
+        return self.pmap.scatter_forces(xs, zs, forces), forces.sum(axis=0), st, (F, d)
+
+
+# --------------------------------------------------------------------------------------------------
+# rigid-frame helpers
+# --------------------------------------------------------------------------------------------------
+def _rz(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _ry(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def _drz(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[-s, -c, 0.0], [c, -s, 0.0], [0.0, 0.0, 0.0]])
+
+
+def _dry(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[-s, 0.0, c], [0.0, 0.0, 0.0], [-c, 0.0, -s]])
+
+
+def frame_A(phi, theta):
+    """R_A = R_phi R_theta (Eq. 1) and its derivatives with respect to phi and theta."""
+    Rz, Ry = _rz(phi), _ry(theta)
+    return Rz @ Ry, _drz(phi) @ Ry, Rz @ _dry(theta)
+
+
+def frame_omega(phi, theta, phid, thetad):
+    """Angular velocity of the frame A in inertial components [rad/s] (Eq. 8)."""
+    st, ct = math.sin(theta), math.cos(theta)
+    Om_A = np.array([-st * phid, thetad, ct * phid])
+    return frame_A(phi, theta)[0] @ Om_A
+
+
+# --------------------------------------------------------------------------------------------------
+# constraints of the plate attachment (user functions of ObjectConnectorCoordinateVector)
+# --------------------------------------------------------------------------------------------------
+class _NodeConstraint:
+    """Constraint equations on q = [phi, theta, eta, r(3), r_x(3), r_s(3)] of one plate node (total coordinates;
+    r_s = dr/ds is the chordwise slope from LE to TE, s = -z0, reference [0, 0, -1]).
+
+    root (x = 0, chord point z0): R_A^T r - R_x(eta) [0,0,z0] = 0 and R_A^T r_s + R_x(eta) e_z = 0;
+    le (z0 = 0): (R_A^T r)_{y,z} = 0 (except at the root, where the root equations already hold it) and
+    (R_A^T r_x)_{y,z} = 0. Reference's own modelling.
+    """
+
+    def __init__(self, root: bool, le: bool, z: float):
+        self.root, self.le, self.z = root, le, float(z)
+        self.le_vectors = ((6,) if root else (3, 6)) if le else ()
+        self.n = (6 if root else 0) + 2 * len(self.le_vectors)
+
+    def _parts(self, q):
+        phi, theta, eta = q[0], q[1], q[2]
+        RA, dRp, dRt = frame_A(phi, theta)
+        r, ry = q[3:6], q[9:12]
+        ce, se = math.cos(eta), math.sin(eta)
+        g = np.empty(self.n)
+        J = np.zeros((self.n, 12))
+        k = 0
+        if self.root:
+            z = self.z
+            for vec, col, target, dtarget in ((r, 3, (0.0, -se * z, ce * z), (0.0, -ce * z, -se * z)),
+                                              (ry, 9, (0.0, se, -ce), (0.0, ce, se))):
+                g[k:k + 3] = RA.T @ vec - np.array(target)
+                J[k:k + 3, 0] = dRp.T @ vec
+                J[k:k + 3, 1] = dRt.T @ vec
+                J[k:k + 3, 2] = -np.array(dtarget)
+                J[k:k + 3, col:col + 3] = RA.T
+                k += 3
+        for col in self.le_vectors:
+            vec = q[col:col + 3]
+            for a in (1, 2):
+                g[k] = RA[:, a] @ vec
+                J[k, 0] = dRp[:, a] @ vec
+                J[k, 1] = dRt[:, a] @ vec
+                J[k, col:col + 3] = RA[:, a]
+                k += 1
+        return g, J
+
+    def constraint(self, mbs, t, itemNumber, q, q_t, velocityLevel):
+        g, J = self._parts(np.asarray(q))
+        return J @ np.asarray(q_t) if velocityLevel else g
+
+    def jacobian(self, mbs, t, itemNumber, q, q_t, velocityLevel):
+        return self._parts(np.asarray(q))[1]
+
+
+# --------------------------------------------------------------------------------------------------
+# results
+# --------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ReferenceResult:
+    """Histories of a reference run, named as rom's SimulationResult where they mean the same (SI, radians)."""
+
+    case: Case
+    settings: DynamicSettings
+    t: np.ndarray  # [s]
+    phi: np.ndarray  # sweep [rad]
+    theta: np.ndarray  # heave [rad]
+    pitch: np.ndarray  # root pitch eta [rad]
+    tip_twist: np.ndarray  # tip chord angle about the LE minus eta [rad]
+    lift: np.ndarray  # z_i component of the total aerodynamic force [N]
+    drag: np.ndarray  # y_i component [N]
+    torque_sweep: np.ndarray  # drive torque on the sweep axis (constraint reaction) [N m]
+    torque_heave: np.ndarray  # drive torque on the heave axis [N m]
+    power_total: np.ndarray  # drive power torque_sweep phi' + torque_heave theta' [W]
+    power_aero: np.ndarray  # power given to the air, -Q_aero . q' [W]
+    power_inertial: np.ndarray  # d E_k/dt = q' M q'' (constant ANCF mass matrix) [W]
+    power_elastic: np.ndarray  # remainder P_total - P_aero - P_inertial: elastic + numerical dissipation [W]
+    kinetic_energy: np.ndarray  # E_k [J]
+    tip_shortening: np.ndarray  # spanwise displacement of the tip LE point along the LE axis [m]
+    wall_time_s: float
+
+    @property
+    def tip_pitch(self) -> np.ndarray:
+        """eta + tip twist [rad]."""
+        return self.pitch + self.tip_twist
+
+    @property
+    def analysed(self) -> slice:
+        """Samples of the analysed (last) cycle, both ends included (as rom)."""
+        s = self.case.solver
+        k0 = (s.cycles - 1) * s.steps_per_cycle
+        return slice(k0, k0 + s.steps_per_cycle + 1)
+
+    def metrics(self) -> CycleMetrics:
+        return cycle_metrics(self)
+
+
+# --------------------------------------------------------------------------------------------------
+# the model
+# --------------------------------------------------------------------------------------------------
+class DynamicModel:
+    """The Exudyn system of one case (built in __init__, run by :meth:`run`)."""
+
+    def __init__(self, case: Case, settings: DynamicSettings | None = None):
+        import exudyn as exu
+        import exudyn.itemInterface as eii
+
+        if not isinstance(case, Case):
+            raise ParameterError(f"simulate_reference: case must be a rom.params.Case, got {case!r}")
+        if case.model.prescribed_pitch is not None:
+            raise ParameterError("the reference does not support a prescribed pitch (ModelParams.prescribed_pitch)")
+        self.settings = settings = settings or DynamicSettings()
+        if not isinstance(settings, DynamicSettings):
+            raise ParameterError(f"settings must be a DynamicSettings, got {settings!r}")
+        self.case = case
+        self.exu = exu
+        w, kin = case.wing, case.kinematics
+        R, c = w.span, w.chord
+        self.SC = exu.SystemContainer()
+        self.mbs = mbs = self.SC.AddSystem()
+
+        # initial frame state (rom's start)
+        phi0, phid0, _ = (float(v) for v in kin.sweep(0.0))
+        th0, thd0, _ = (float(v) for v in kin.heave(0.0))
+        RA0 = frame_A(phi0, th0)[0]
+        om0 = frame_omega(phi0, th0, phid0, thd0)
+
+        # root body: [phi, theta, eta]
+        self.J_frame = settings.frame_inertia_ratio * w.areal_density * c**3 * R / 3.0
+        self.nFrame = mbs.AddNode(eii.NodeGenericODE2(
+            numberOfODE2Coordinates=3, referenceCoordinates=[0.0] * 3, initialCoordinates=[phi0, th0, 0.0],
+            initialCoordinates_t=[phid0, thd0, 0.0]))
+        self.oFrame = mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=[self.nFrame],
+                                                          massMatrix=np.eye(3) * self.J_frame))
+        nGround = mbs.AddNode(eii.NodePointGround())
+        mGround = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=nGround, coordinate=0))
+        mPhi, mTheta, mEta = (mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=self.nFrame, coordinate=i))
+                              for i in range(3))
+        self.oSweep = mbs.AddObject(eii.CoordinateConstraint(
+            markerNumbers=[mGround, mPhi],
+            offsetUserFunction=lambda mbs_, t, item, off: float(kin.sweep(t)[0]),
+            offsetUserFunction_t=lambda mbs_, t, item, off: float(kin.sweep(t)[1])))
+        self.oHeave = mbs.AddObject(eii.CoordinateConstraint(
+            markerNumbers=[mGround, mTheta],
+            offsetUserFunction=lambda mbs_, t, item, off: float(kin.heave(t)[0]),
+            offsetUserFunction_t=lambda mbs_, t, item, off: float(kin.heave(t)[1])))
+        self.oPitchSpring = mbs.AddObject(eii.CoordinateSpringDamper(markerNumbers=[mGround, mEta],
+                                                                     stiffness=w.root_stiffness))
+
+        # plate (reference.plate), at the start's frame position and rigid-frame velocity
+        self.plate = plate = build_plate(mbs, w, settings.mesh)
+        self.pmap = pmap = PlateMap(plate)
+        self.plate_nodes = pmap.nodes
+        for n in self.plate_nodes:
+            ref = np.array(mbs.GetNodeParameter(n, "referenceCoordinates"), float).reshape(3, 3)
+            cur = ref @ RA0.T  # rows r, r_x, r_s rotated by R_A(0)
+            mbs.SetNodeParameter(n, "initialCoordinates", (cur - ref).ravel().tolist())
+            mbs.SetNodeParameter(n, "initialVelocities", np.cross(om0, cur).ravel().tolist())
+        mFrame = mbs.AddMarker(eii.MarkerNodeCoordinates(nodeNumber=self.nFrame))
+        self._constraints = []
+        for (i, j), node in np.ndenumerate(plate.nodes):
+            root, le = i == 0, j == 0
+            if root or le:
+                con = _NodeConstraint(root, le, z=-j * plate.ds)
+                mNode = mbs.AddMarker(eii.MarkerNodeCoordinates(nodeNumber=int(node)))
+                mbs.AddObject(eii.ObjectConnectorCoordinateVector(
+                    markerNumbers=[mFrame, mNode], scalingMarker0=np.zeros((con.n, 1)),
+                    constraintUserFunction=con.constraint, jacobianUserFunction=con.jacobian,
+                    visualization={"show": False}))
+                self._constraints.append(con)
+
+        # aerodynamic loads: a massless generic object on the plate nodes, its forceVector set before each step
+        nq = 9 * pmap.n_nodes
+        mc = exu.MatrixContainer()
+        mc.SetWithSparseMatrixCSR(nq, nq, np.zeros((0, 3)), useDenseMatrix=False)
+        self.oLoads = mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=list(self.plate_nodes), massMatrix=mc,
+                                                          forceVector=np.zeros(nq)))
+        self.strips = StripLoads(case, pmap)
+        mbs.Assemble()
+        self.ltg = np.array([mbs.systemData.GetNodeLTGODE2(n) for n in self.plate_nodes])  # (n_nodes, 9)
+        self.ltg_frame = np.array(mbs.systemData.GetNodeLTGODE2(self.nFrame))
+        self.q_ref = np.array([mbs.GetNodeParameter(n, "referenceCoordinates") for n in self.plate_nodes])
+        self.M_plate = None
+
+    # ---- state access -------------------------------------------------------------------------
+    def plate_state(self):
+        """Current nodal coordinates (total), velocities, accelerations, each (3 n_nodes, 3)."""
+        sd = self.mbs.systemData
+        q = np.asarray(sd.GetODE2Coordinates())
+        qd = np.asarray(sd.GetODE2Coordinates_t())
+        qdd = np.asarray(sd.GetODE2Coordinates_tt())
+        shp = (-1, 3)
+        return ((q[self.ltg] + self.q_ref).reshape(shp), qd[self.ltg].reshape(shp), qdd[self.ltg].reshape(shp))
+
+    def frame_state(self):
+        sd = self.mbs.systemData
+        return (np.asarray(sd.GetODE2Coordinates())[self.ltg_frame], np.asarray(sd.GetODE2Coordinates_t())[self.ltg_frame],
+                np.asarray(sd.GetODE2Coordinates_tt())[self.ltg_frame])
+
+    def _plate_mass_matrix(self):
+        exu = self.exu
+        solver = exu.MainSolverStatic()
+        ss = exu.SimulationSettings()
+        ss.staticSolver.verboseMode = 0
+        ss.solutionSettings.writeSolutionToFile = False
+        solver.InitializeSolver(self.mbs, ss)
+        solver.ComputeMassMatrix(self.mbs)
+        M = np.asarray(solver.GetSystemMassMatrix())
+        idx = self.ltg.ravel()
+        return M[np.ix_(idx, idx)]
+
+    def set_loads(self, Qgen):
+        self.mbs.SetObjectParameter(self.oLoads, "forceVector", Qgen.ravel())
+
+    # ---- run ----------------------------------------------------------------------------------
+    def run(self, progress=None) -> ReferenceResult:
+        """Integrate the case's cycles with generalised-alpha; progress(text) is called once per cycle."""
+        exu, mbs, case, s = self.exu, self.mbs, self.case, self.settings
+        t_start = time.perf_counter()
+        sol = case.solver
+        T = case.kinematics.period
+        nsteps = sol.cycles * sol.steps_per_cycle
+        h = T / sol.steps_per_cycle
+        if self.M_plate is None:
+            self.M_plate = self._plate_mass_matrix()
+        Mp = self.M_plate
+        kin = case.kinematics
+        pm = self.pmap
+        W_tip_le = pm.dense([case.wing.span], [0.0])
+        W_tip_te = pm.dense([case.wing.span], [-case.wing.chord])
+        rec = {k: np.zeros(nsteps + 1) for k in ("t", "phi", "theta", "eta", "twist", "lift", "drag", "tq_phi",
+                                                  "tq_th", "p_aero", "p_iner", "ek", "u_tip", "phid", "thd")}
+        k_step = [0]
+
+        def record(k, t):
+            Q, Qd, Qdd = self.plate_state()
+            fq, fqd, fqdd = self.frame_state()
+            Qg, Ftot, _, _ = self.strips.generalised(Q, Qd, Qdd)
+            phi, th, eta = fq
+            RA = frame_A(phi, th)[0]
+            d = RA.T @ (W_tip_le @ Q - W_tip_te @ Q).ravel()  # tip chord TE -> LE in A components
+            psi = math.atan2(-d[1], d[2])
+            twist = (psi - eta + math.pi) % (2.0 * math.pi) - math.pi
+            vdot = Qd.ravel()
+            lam_phi = float(mbs.GetObjectOutput(self.oSweep, exu.OutputVariableType.Force))
+            lam_th = float(mbs.GetObjectOutput(self.oHeave, exu.OutputVariableType.Force))
+            rec["t"][k] = t
+            rec["phi"][k], rec["theta"][k], rec["eta"][k] = phi, th, eta
+            rec["phid"][k], rec["thd"][k] = fqd[0], fqd[1]
+            rec["twist"][k] = twist
+            rec["lift"][k], rec["drag"][k] = Ftot[2], Ftot[1]
+            rec["tq_phi"][k] = self._torque_sign * lam_phi - self.J_frame * fqdd[0]
+            rec["tq_th"][k] = self._torque_sign * lam_th - self.J_frame * fqdd[1]
+            rec["p_aero"][k] = -float(Qg.ravel() @ vdot)
+            rec["p_iner"][k] = float(vdot @ (Mp @ Qdd.ravel())) + self.J_frame * float(fqd[2] * fqdd[2])
+            rec["ek"][k] = 0.5 * float(vdot @ (Mp @ vdot)) + 0.5 * self.J_frame * float(fqd[2] ** 2)
+            rec["u_tip"][k] = float((RA.T @ (W_tip_le @ Q).ravel())[0] - case.wing.span)
+
+        def apply_loads():
+            Q, Qd, Qdd = self.plate_state()
+            if s.load_predictor:
+                Q, Qd = Q + h * Qd + 0.5 * h * h * Qdd, Qd + h * Qdd
+            self.set_loads(self.strips.generalised(Q, Qd, Qdd)[0])
+
+        def pre_step(mbs_, t):
+            k = k_step[0]
+            if k <= nsteps:
+                record(k, k * h)
+            apply_loads()
+            k_step[0] += 1
+            if progress is not None and k > 0 and k % sol.steps_per_cycle == 0:
+                progress(f"  cycle {k // sol.steps_per_cycle}/{sol.cycles} done, t = {k * h:.4g} s, "
+                         f"eta = {math.degrees(rec['eta'][k]):+.1f} deg, wall {time.perf_counter() - t_start:.1f} s")
+            return True
+
+        # loads of the initial state with the rigid-frame acceleration, before Exudyn's initial accelerations
+        Q0, Qd0, _ = self.plate_state()
+        fq, fqd, _ = self.frame_state()
+        phidd0, thdd0 = float(kin.sweep(0.0)[2]), float(kin.heave(0.0)[2])
+        om = frame_omega(fq[0], fq[1], fqd[0], fqd[1])
+        dt = 1e-7 * T
+        om2 = frame_omega(fq[0] + dt * fqd[0], fq[1] + dt * fqd[1], fqd[0] + dt * phidd0, fqd[1] + dt * thdd0)
+        al = (om2 - om) / dt
+        Qdd0 = np.cross(al, Q0) + np.cross(om, np.cross(om, Q0))
+        self.set_loads(self.strips.generalised(Q0, Qd0, Qdd0)[0])
+
+        mbs.SetPreStepUserFunction(pre_step)
+        ss = exu.SimulationSettings()
+        ti = ss.timeIntegration
+        ti.numberOfSteps = nsteps
+        ti.endTime = nsteps * h
+        ti.verboseMode = 0
+        ti.generalizedAlpha.spectralRadius = s.spectral_radius
+        ti.generalizedAlpha.computeInitialAccelerations = True
+        ti.newton.useModifiedNewton = True
+        ti.newton.relativeTolerance = s.newton_relative_tolerance
+        ti.newton.maxIterations = s.newton_max_iterations
+        ti.adaptiveStep = False
+        ss.linearSolverType = exu.LinearSolverType.EigenSparse
+        ss.solutionSettings.writeSolutionToFile = False
+        ss.solutionSettings.writeInitialValues = False
+        ss.displayComputationTime = False
+        ss.displayStatistics = False
+        try:
+            ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+        except Exception as err:  # Exudyn raises a generic error on Newton failure
+            raise RuntimeError(f"reference dynamic solve failed at step {k_step[0] - 1} of {nsteps} "
+                               f"(t = {(k_step[0] - 1) * h:.6g} s): {err}") from err
+        if not ok or k_step[0] < nsteps:
+            raise RuntimeError(f"reference dynamic solve stopped at step {k_step[0] - 1} of {nsteps} "
+                               f"(t = {(k_step[0] - 1) * h:.6g} s); try more steps per cycle")
+        record(nsteps, nsteps * h)
+        if progress is not None:
+            progress(f"  cycle {sol.cycles}/{sol.cycles} done, wall {time.perf_counter() - t_start:.1f} s")
+        eta = np.unwrap(rec["eta"])
+        ptot = rec["tq_phi"] * rec["phid"] + rec["tq_th"] * rec["thd"]
+        return ReferenceResult(
+            case=case, settings=s, t=rec["t"], phi=rec["phi"], theta=rec["theta"], pitch=eta,
+            tip_twist=rec["twist"], lift=rec["lift"], drag=rec["drag"], torque_sweep=rec["tq_phi"],
+            torque_heave=rec["tq_th"], power_total=ptot, power_aero=rec["p_aero"], power_inertial=rec["p_iner"],
+            power_elastic=ptot - rec["p_aero"] - rec["p_iner"], kinetic_energy=rec["ek"],
+            tip_shortening=rec["u_tip"], wall_time_s=time.perf_counter() - t_start)
+
+    #: sign between the sweep constraint's output force and the drive torque on phi (checked in the tests)
+    _torque_sign = -1.0
+
+
+def simulate_reference(case: Case, mesh=DEFAULT_MESH, settings: DynamicSettings | None = None,
+                       progress=None) -> ReferenceResult:
+    """Run the reference dynamic model of ``case`` on an ``mesh`` ('NXxNY' or (nx, ny)) plate.
+
+    ``settings`` (DynamicSettings) overrides the mesh if given. progress: None, True (print to stderr) or a
+    callable(text) called once per cycle.
+    """
+    if settings is None:
+        settings = DynamicSettings.with_mesh(mesh)
+    if progress is True:
+        progress = lambda text: print(text, file=sys.stderr, flush=True)  # noqa: E731
+    return DynamicModel(case, settings).run(progress=progress)
