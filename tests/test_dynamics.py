@@ -155,3 +155,19 @@ def test_newton_failure_is_reported_clearly():
                 solver=SolverSettings(steps_per_cycle=8, newton_max_iter=3))
     with pytest.raises(rom.newmark.NewtonError, match=r"t = .* s \(step \d+ of \d+\); free-residual norm"):
         rom.simulate(case)
+
+
+def test_inertial_power_is_rate_of_kinetic_energy():
+    """With sweep, heave, pitch and twist all moving, q' . (M q'' + Q_v) = dE_k/dt at every instant (Eq. 15-16):
+    the centrifugal and Coriolis forces are consistent with the kinetic energy of Eq. 12 (computed separately).
+
+    Central differences of E_k at 4000 steps per cycle: measured 1.6e-4 of the peak power; a missing or wrong
+    velocity term would be an O(1) error. Same for the elastic power and dE_p/dt (measured 2.4e-4).
+    """
+    c = Case(kinematics=Kinematics(heave_amplitude=0.3, heave_phase=0.5),
+             solver=SolverSettings(steps_per_cycle=4000, cycles=1))
+    r = rom.simulate(c)
+    dt2 = r.t[2] - r.t[0]
+    for E, P in ((r.kinetic_energy, r.power_inertial), (r.potential_energy, r.power_elastic)):
+        dE = (E[2:] - E[:-2]) / dt2
+        assert np.max(np.abs(dE - P[1:-1])) < 5e-4 * np.max(np.abs(P))
