@@ -119,8 +119,15 @@ def run(outdir, young_moduli=FIG4_YOUNG_MODULI, mesh="8x4", include_rigid=True, 
         h = {f"rom_{k}": v for k, v in _hist(rres, rom_case).items()}
         for k in METRICS:
             row[f"rom_{k}"] = getattr(rm, k)
+        fres = None
+        row["ref_error"] = ""
         if use_ref:
-            fres, wall = reference_simulate(ref_case, mesh)
+            try:
+                fres, wall = reference_simulate(ref_case, mesh)
+            except RuntimeError as exc:  # the reference did not converge: report it, go on with the others
+                row["ref_error"] = str(exc)
+                progress(f"dynamic {label}: reference failed: {exc}", quiet)
+        if fres is not None:
             fm = fres.metrics()
             row["ref_wall_time_s"] = wall
             for k in METRICS:

@@ -39,16 +39,29 @@ def reference_available() -> bool:
 
 
 def reference_static(load, wing: WingParams, mesh) -> dict:
-    """Adapter to the reference's static solver: {'u_A_m', 'u_B_m', 'tip_twist_rad', 'wall_time_s', extras}."""
+    """Adapter to ``reference.static.solve_static`` (fixed +y loads, hinged root).
+
+    Returns {'u_A_m', 'u_B_m', 'tip_twist_rad', 'wall_time_s'} and diagnostics of rom's kinematic assumptions read
+    off the plate's deformed nodes: 'u_tip_LE_m' / 'u_tip_TE_m' (spanwise displacement of the tip chord's LE and
+    TE; rom has one value, u_tip, for the whole chord), 'tip_camber' (largest distance of the deformed tip chord's
+    nodes from its LE-TE line, over c; rom's chords stay straight) and 'tip_chord_stretch' (relative change of
+    the tip chord's LE-TE distance; rom's chords keep their length).
+    """
     from reference import static as rs
 
     with Timer() as tm:
-        r = rs.solve_static(load, wing, mesh)
-    out = {"u_A_m": float(r.u_A_m), "u_B_m": float(r.u_B_m), "tip_twist_rad": float(r.tip_twist),
+        r = rs.solve_static(wing, load, mesh)
+    out = {"u_A_m": float(r.u_A_m), "u_B_m": float(r.u_B_m), "tip_twist_rad": float(r.tip_twist_rad),
            "wall_time_s": tm.s}
-    for key in ("tip_shortening_m",):
-        if hasattr(r, key):
-            out[key] = float(getattr(r, key))
+    pos = np.stack([r.node_x, np.zeros_like(r.node_x), r.node_z], axis=-1) + r.node_displacement
+    tip = pos[-1]  # nodes of the tip chord, LE (j = 0) to TE
+    chord = tip[-1] - tip[0]
+    L = float(np.linalg.norm(chord))
+    d = tip - tip[0]
+    perp = d - np.outer(d @ chord / L**2, chord)
+    out.update(u_tip_LE_m=float(r.node_displacement[-1, 0, 0]), u_tip_TE_m=float(r.node_displacement[-1, -1, 0]),
+               tip_camber=float(np.max(np.linalg.norm(perp, axis=1)) / wing.chord),
+               tip_chord_stretch=L / wing.chord - 1.0)
     return out
 
 
@@ -88,7 +101,7 @@ def run(outdir, cases=("a", "b", "c"), young_moduli=FULL_MODULI, mesh="16x8", fi
                 row[f"rom{sfx}_tip_twist_deg"] = math.degrees(r.tip_twist)
                 row[f"rom{sfx}_wall_time_s"] = tm.s
                 if n == 2:
-                    row["rom_tip_shortening_m"] = r.u_tip
+                    row["rom_u_tip_m"] = r.u_tip
             if use_ref:
                 ref = reference_static(load, wing, mesh)
                 row.update(ref_u_A_m=ref["u_A_m"], ref_u_B_m=ref["u_B_m"],

@@ -1,0 +1,284 @@
+"""The validation report: runs every comparison module and writes DIR/report.md and DIR/summary.json.
+
+summary.json has stable keys (documented in :func:`summary`); report.md has the tables, the figures and an
+assessment of each agreement target of issue 4, with the reasons where a target is not met.
+"""
+from __future__ import annotations
+
+import math
+import platform
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from rom.io import atomic_write_bytes, write_json
+
+from . import dynamic_crosscheck, static_validation, timing, twist_order
+from .common import fmt_e, fmt_pct, outdir_path, progress
+
+#: agreement targets of issue 4 (fractions)
+TARGETS = {
+    "static_err": 0.15,  # |err u_A|, |err u_B| at every E (paper: 5-15 % vs COMSOL, Sec. 3)
+    "static_mesh": 0.01,  # the reference mesh-converged: two mesh levels within 1 %
+    "dyn_twist_amplitude": 0.05,
+    "dyn_lift_mean": 0.03,
+    "dyn_power_kers": 0.05,
+}
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """What one validation run does. ``full()`` is the committed report, ``quick()`` the <= 3 min CI set."""
+
+    static_moduli: tuple  # [Pa]
+    static_mesh: str
+    static_fine_mesh: str | None
+    mesh_check_moduli: tuple  # [Pa]
+    twist_moduli: tuple  # [Pa]
+    dynamic_moduli: tuple  # [Pa]
+    dynamic_mesh: str
+    dynamic_steps_per_cycle: int | None  # None: the case's default (500)
+    dynamic_cycles: int | None  # None: the case's default (3)
+    include_rigid: bool
+    quick: bool
+
+    @classmethod
+    def full(cls) -> "RunSettings":
+        return cls(static_moduli=static_validation.FULL_MODULI, static_mesh="16x8", static_fine_mesh="32x16",
+                   mesh_check_moduli=(1e4, 1e6), twist_moduli=(1e8, 1e7, 1e6, 1e5),
+                   dynamic_moduli=(1e8, 1e7, 1e6, 1e5), dynamic_mesh="8x4", dynamic_steps_per_cycle=None,
+                   dynamic_cycles=None, include_rigid=True, quick=False)
+
+    @classmethod
+    def quick_set(cls) -> "RunSettings":
+        return cls(static_moduli=static_validation.QUICK_MODULI, static_mesh="8x4", static_fine_mesh=None,
+                   mesh_check_moduli=(), twist_moduli=(1e8, 1e7, 1e6, 1e5), dynamic_moduli=(1e6,),
+                   dynamic_mesh="4x2", dynamic_steps_per_cycle=250, dynamic_cycles=2, include_rigid=False,
+                   quick=True)
+
+    def as_dict(self) -> dict:
+        from dataclasses import asdict
+
+        return asdict(self)
+
+
+def run(outdir, quick: bool = False, settings: RunSettings | None = None, reference: bool | None = None,
+        quiet: bool = False) -> dict:
+    """Run the whole validation into ``outdir``; returns the summary dict (also written as summary.json)."""
+    out = outdir_path(outdir)
+    st = settings or (RunSettings.quick_set() if quick else RunSettings.full())
+    t0 = time.perf_counter()
+    progress(f"validation ({'quick' if st.quick else 'full'}) into {out}", quiet)
+    sv = static_validation.run(out, young_moduli=st.static_moduli, mesh=st.static_mesh,
+                               fine_mesh=st.static_fine_mesh, mesh_check_moduli=st.mesh_check_moduli,
+                               reference=reference, quiet=quiet)
+    to = twist_order.run(out, young_moduli=st.twist_moduli, quiet=quiet)
+    dy = dynamic_crosscheck.run(out, young_moduli=st.dynamic_moduli, mesh=st.dynamic_mesh,
+                                include_rigid=st.include_rigid, steps_per_cycle=st.dynamic_steps_per_cycle,
+                                cycles=st.dynamic_cycles, reference=reference, quiet=quiet)
+    tm = timing.run(out, static_results=sv, dynamic_results=dy, quiet=quiet)
+    wall = time.perf_counter() - t0
+    summ = summary(sv, to, dy, tm, st, wall)
+    write_json(out / "summary.json", summ)
+    atomic_write_bytes(out / "report.md", render(sv, to, dy, tm, st, summ).encode())
+    progress(f"validation done in {wall:.1f} s: {out / 'report.md'}, {out / 'summary.json'}", quiet)
+    return summ
+
+
+def _finite_max_abs(values):
+    v = [abs(x) for x in values if x is not None and math.isfinite(x)]
+    return max(v) if v else math.nan
+
+
+def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float) -> dict:
+    """The stable-key summary.
+
+    static[case][E label] = {rom_u_A_m, ref_u_A_m, err_u_A, rom_u_B_m, ref_u_B_m, err_u_B, rom_n5_u_A_m, err_n5_u_A,
+    rom_n5_u_B_m, err_n5_u_B, rom_tip_twist_deg, ref_tip_twist_deg} (E label like '1e4', 'E_Pa' inside too);
+    dynamic[wing label] = {rel_twist_amplitude, rel_pitch_amplitude, rel_lift_mean, rel_power_kers,
+    rel_power_nonkers, rom_/ref_ values, wall times, ref_error ('' if the reference ran)}; wing labels 'E=1e8' ...
+    and 'rigid'. maxima / targets_met: the worst figures over all cases and whether issue 4's targets are met
+    (None: not evaluated). The static entries also carry the plate diagnostics (ref_tip_camber, ref_u_tip_LE_m,
+    ref_u_tip_TE_m, ref_tip_chord_stretch) next to rom's u_tip (rom_u_tip_m).
+    """
+    static = {}
+    for r in sv.rows:
+        static.setdefault(r["case"], {})[fmt_e(r["E_Pa"])] = {
+            "E_Pa": r["E_Pa"],
+            "rom_u_A_m": r["rom_u_A_m"], "ref_u_A_m": r["ref_u_A_m"], "err_u_A": r["err_u_A"],
+            "rom_u_B_m": r["rom_u_B_m"], "ref_u_B_m": r["ref_u_B_m"], "err_u_B": r["err_u_B"],
+            "rom_n5_u_A_m": r.get("rom_n5_u_A_m"), "err_n5_u_A": r.get("err_n5_u_A"),
+            "rom_n5_u_B_m": r.get("rom_n5_u_B_m"), "err_n5_u_B": r.get("err_n5_u_B"),
+            "rom_tip_twist_deg": r["rom_tip_twist_deg"], "ref_tip_twist_deg": r["ref_tip_twist_deg"],
+            "rom_u_tip_m": r["rom_u_tip_m"], "ref_u_tip_LE_m": r.get("ref_u_tip_LE_m"),
+            "ref_u_tip_TE_m": r.get("ref_u_tip_TE_m"), "ref_tip_camber": r.get("ref_tip_camber"),
+            "ref_tip_chord_stretch": r.get("ref_tip_chord_stretch")}
+    dynamic = {}
+    for r in dy.rows:
+        dynamic[r["label"]] = {
+            "E_Pa": r["E_Pa"],
+            "rel_twist_amplitude": r["rel_twist_amplitude"], "rel_pitch_amplitude": r["rel_pitch_amplitude"],
+            "rel_lift_mean": r["rel_lift_mean_N"], "rel_power_kers": r["rel_power_kers_W"],
+            "rel_power_nonkers": r["rel_power_nonkers_W"],
+            "rom_twist_amplitude_deg": math.degrees(r["rom_twist_amplitude"]),
+            "ref_twist_amplitude_deg": math.degrees(r["ref_twist_amplitude"]),
+            "rom_pitch_amplitude_deg": math.degrees(r["rom_pitch_amplitude"]),
+            "ref_pitch_amplitude_deg": math.degrees(r["ref_pitch_amplitude"]),
+            "rom_lift_mean_N": r["rom_lift_mean_N"], "ref_lift_mean_N": r["ref_lift_mean_N"],
+            "rom_power_kers_W": r["rom_power_kers_W"], "ref_power_kers_W": r["ref_power_kers_W"],
+            "rom_power_nonkers_W": r["rom_power_nonkers_W"], "ref_power_nonkers_W": r["ref_power_nonkers_W"],
+            "rom_wall_time_s": r["rom_wall_time_s"], "ref_wall_time_s": r["ref_wall_time_s"],
+            "ref_error": r.get("ref_error", "")}
+    elastic = [r for r in dy.rows if r["label"] != "rigid"]
+    maxima = {
+        "static_max_abs_err_u_A": _finite_max_abs([r["err_u_A"] for r in sv.rows]),
+        "static_max_abs_err_u_B": _finite_max_abs([r["err_u_B"] for r in sv.rows]),
+        "static_max_abs_mesh_diff": _finite_max_abs([c[k] for c in sv.mesh_check
+                                                     for k in ("mesh_diff_u_A", "mesh_diff_u_B")]),
+        "dyn_max_abs_rel_twist_amplitude": _finite_max_abs([r["rel_twist_amplitude"] for r in elastic]),
+        "dyn_max_abs_rel_pitch_amplitude": _finite_max_abs([r["rel_pitch_amplitude"] for r in elastic]),
+        "dyn_max_abs_rel_lift_mean": _finite_max_abs([r["rel_lift_mean_N"] for r in elastic]),
+        "dyn_max_abs_rel_power_kers": _finite_max_abs([r["rel_power_kers_W"] for r in elastic]),
+    }
+
+    def met(key, target):
+        v = maxima[key]
+        return None if not math.isfinite(v) else bool(v <= target)
+
+    targets_met = {
+        "static_err_u_A": met("static_max_abs_err_u_A", TARGETS["static_err"]),
+        "static_err_u_B": met("static_max_abs_err_u_B", TARGETS["static_err"]),
+        "static_mesh_converged": met("static_max_abs_mesh_diff", TARGETS["static_mesh"]),
+        "dyn_twist_amplitude": met("dyn_max_abs_rel_twist_amplitude", TARGETS["dyn_twist_amplitude"]),
+        "dyn_lift_mean": met("dyn_max_abs_rel_lift_mean", TARGETS["dyn_lift_mean"]),
+        "dyn_power_kers": met("dyn_max_abs_rel_power_kers", TARGETS["dyn_power_kers"]),
+    }
+    return {
+        "quick": st.quick, "settings": st.as_dict(), "reference_available": bool(sv.reference and dy.reference),
+        "static_reference": sv.reference, "dynamic_reference": dy.reference,
+        "static_mesh": sv.mesh, "dynamic_mesh": dy.mesh,
+        "static": static, "static_mesh_check": sv.mesh_check, "dynamic": dynamic,
+        "twist_order": [{k: r[k] for k in ("E_Pa", "order", "twist_amplitude_deg", "max_twist_diff_deg",
+                                           "twist_amplitude_rel", "lift_mean_rel", "power_kers_rel")}
+                        for r in to.rows],
+        "timing": tm.rows, "maxima": maxima, "targets": TARGETS, "targets_met": targets_met,
+        "wall_time_s": wall_time_s, "python": platform.python_version(),
+    }
+
+
+def _verdict(v):
+    return "not evaluated (no reference result)" if v is None else ("met" if v else "**not met**")
+
+
+def _static_findings(sv) -> list[str]:
+    """Which rom assumption the static errors come from, read off the numbers (see static_validation's
+    reference_static for the diagnostics: tip-chord camber, LE and TE spanwise tip displacements)."""
+    if not sv.reference:
+        return ["The reference static solver was not available, so no static errors were computed."]
+    lines = []
+    for name in sorted({r["case"] for r in sv.rows}):
+        rr = [r for r in sv.rows if r["case"] == name]
+
+        def worst_err(r):
+            v = [abs(r[k]) for k in ("err_u_A", "err_u_B") if math.isfinite(r[k])]
+            return max(v) if v else -1.0
+
+        w = max(rr, key=worst_err)
+        stiff = max(rr, key=lambda r: r["E_Pa"])
+        txt = (f"- case ({name}): largest error at E = {fmt_e(w['E_Pa'])} Pa: u_A {fmt_pct(w['err_u_A'])}, u_B "
+               f"{fmt_pct(w['err_u_B'])} (tip twist rom {w['rom_tip_twist_deg']:.1f} deg, plate "
+               f"{w['ref_tip_twist_deg']:.1f} deg). With the quintic twist: u_A {fmt_pct(w.get('err_n5_u_A'))}, u_B "
+               f"{fmt_pct(w.get('err_n5_u_B'))}")
+        e2, e5 = worst_err(w), max(abs(w.get("err_n5_u_A", 0.0)), abs(w.get("err_n5_u_B", 0.0)))
+        txt += (", so the twist polynomial's order is not the cause." if e5 > 0.7 * e2
+                else ", so part of it is the twist polynomial's order.")
+        txt += (f" At the stiffest wing (E = {fmt_e(stiff['E_Pa'])} Pa, twist below 0.1 deg, linear regime) the "
+                f"errors are {fmt_pct(stiff['err_u_A'])} (A) and {fmt_pct(stiff['err_u_B'])} (B).")
+        lines.append(txt)
+        if "ref_tip_camber" in w:
+            camber, le, te = w["ref_tip_camber"], w["ref_u_tip_LE_m"], w["ref_u_tip_TE_m"]
+            causes = []
+            if camber > 0.02:
+                causes.append(f"the straight-chord assumption (the plate's tip chord bends: camber {100 * camber:.1f} %"
+                              " of c)")
+            if abs(te - le) > 0.3 * abs(le) and abs(le) > 0:
+                causes.append("the linear, chord-uniform spanwise shortening (the plate's TE moves "
+                              f"{abs(te / le):.2f} times as far toward the root as its LE)")
+            lines.append(
+                f"  Plate diagnostics at that E: tip-chord camber {100 * camber:.1f} % of c, chord stretch "
+                f"{100 * w['ref_tip_chord_stretch']:+.2f} %; spanwise tip displacement LE {le * 1e3:.3g} mm, TE "
+                f"{te * 1e3:.3g} mm (rom: {w['rom_u_tip_m'] * 1e3:.3g} mm for the whole chord). "
+                + ("Main cause: " + " and ".join(causes) + "." if causes else
+                   "Neither camber nor non-uniform shortening is large here."))
+    return lines
+
+
+def _dynamic_findings(dy) -> list[str]:
+    if not dy.reference:
+        return ["The reference dynamic model was not available, so no dynamic differences were computed."]
+    lines = []
+    for r in dy.rows:
+        bad = [(k, r[f"rel_{m}"], TARGETS[k]) for k, m in (("dyn_twist_amplitude", "twist_amplitude"),
+                                                           ("dyn_lift_mean", "lift_mean_N"),
+                                                           ("dyn_power_kers", "power_kers_W"))
+               if math.isfinite(r[f"rel_{m}"]) and abs(r[f"rel_{m}"]) > TARGETS[k]]
+        if r.get("ref_error"):
+            lines.append(f"- {r['label']}: the reference run failed: {r['ref_error']}")
+            continue
+        if r["label"] == "rigid":
+            lines.append(f"- rigid limit: root pitch amplitude {fmt_pct(r['rel_pitch_amplitude'])}, mean lift "
+                         f"{fmt_pct(r['rel_lift_mean_N'])}, KERS power {fmt_pct(r['rel_power_kers_W'])} "
+                         f"(rom rigid vs the stiff plate).")
+            continue
+        if bad:
+            lines.append(f"- {r['label']}: outside the target: " + ", ".join(
+                f"{k[4:]} {fmt_pct(v)} (target {100 * t:.0f} %)" for k, v, t in bad) +
+                f"; tip twist amplitude rom {math.degrees(r['rom_twist_amplitude']):.1f} deg, plate "
+                f"{math.degrees(r['ref_twist_amplitude']):.1f} deg.")
+        else:
+            lines.append(f"- {r['label']}: all three targets met.")
+    return lines
+
+
+def render(sv, to, dy, tm, st: RunSettings, summ: dict) -> str:
+    tgt = summ["targets_met"]
+    mx = summ["maxima"]
+    L = [f"# twistwing validation report ({'quick set' if st.quick else 'full run'})", "",
+         "Generated by `twistwing validate`" + (" --quick" if st.quick else "") +
+         f" in {summ['wall_time_s']:.0f} s. All numbers are also in `summary.json` (stable keys) and in the CSV/JSON "
+         "files next to each figure. Relative differences are (rom - reference) / |reference|.", "",
+         "## Targets (issue 4)", "",
+         "| target | tolerance | reached (max abs) | verdict |", "|---|---|---|---|",
+         f"| static u_A error, every case and E | 15 % | {fmt_pct(mx['static_max_abs_err_u_A'])} | "
+         f"{_verdict(tgt['static_err_u_A'])} |",
+         f"| static u_B error, every case and E | 15 % | {fmt_pct(mx['static_max_abs_err_u_B'])} | "
+         f"{_verdict(tgt['static_err_u_B'])} |",
+         f"| static reference mesh convergence | 1 % | {fmt_pct(mx['static_max_abs_mesh_diff'], 2)} | "
+         f"{_verdict(tgt['static_mesh_converged'])} |",
+         f"| dynamic tip-twist amplitude | 5 % | {fmt_pct(mx['dyn_max_abs_rel_twist_amplitude'])} | "
+         f"{_verdict(tgt['dyn_twist_amplitude'])} |",
+         f"| dynamic mean lift | 3 % | {fmt_pct(mx['dyn_max_abs_rel_lift_mean'])} | {_verdict(tgt['dyn_lift_mean'])} |",
+         f"| dynamic KERS power | 5 % | {fmt_pct(mx['dyn_max_abs_rel_power_kers'])} | "
+         f"{_verdict(tgt['dyn_power_kers'])} |", "",
+         "## 1. Static plate validation (paper Fig. 6)", "",
+         f"Loads of fixed direction +y_c; rom: `rom.statics.solve_static` (root chord held, Newton on the total "
+         f"potential energy, twist order 2 and 5); reference: ANCF thin plate, mesh {sv.mesh} (spanwise x "
+         f"chordwise elements), root chord fixed and hinged, LE straight and moving only spanwise.", "",
+         "![static validation](static_validation.png)", "", static_validation.markdown_table(sv), "",
+         f"Reference mesh convergence ({sv.mesh} vs {sv.fine_mesh}):", "", static_validation.mesh_table(sv), "",
+         "Findings:", "", *_static_findings(sv), "",
+         "## 2. Twist-order convergence (paper Fig. 4)", "",
+         "f = 25 Hz, k_eta = 5e-4 N m/rad; tip twist over the analysed (3rd) cycle for orders 1..5.", "",
+         "![twist order](twist_order.png)", "", twist_order.markdown_table(to), "",
+         "## 3. Dynamic cross-check, rom (order 2) vs the reference", "",
+         f"Same quasi-steady strip loads (rom's kernel) in both models; reference mesh {dy.mesh}; "
+         f"steps per cycle {dy.rows[0]['steps_per_cycle']}, cycles {dy.rows[0]['cycles']} (the last analysed). "
+         f"Rigid limit: rom's rigid model vs a plate of E = {dynamic_crosscheck.RIGID_PLATE_MODULUS:.0e} Pa.", "",
+         dynamic_crosscheck.markdown_table(dy), "", "Findings:", "", *_dynamic_findings(dy), ""]
+    for r in dy.rows:
+        safe = r["label"].replace("=", "").replace("+", "")
+        L += [f"![dynamic {r['label']}](dynamic_{safe}.png)", ""]
+    L += ["## 4. Timing", "", timing.markdown_table(tm), "",
+          f"Settings of this run: `{st.as_dict()}`", ""]
+    return "\n".join(L)
