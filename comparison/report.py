@@ -113,7 +113,9 @@ def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float) -> dict:
             "rom_tip_twist_deg": r["rom_tip_twist_deg"], "ref_tip_twist_deg": r["ref_tip_twist_deg"],
             "rom_u_tip_m": r["rom_u_tip_m"], "ref_u_tip_LE_m": r.get("ref_u_tip_LE_m"),
             "ref_u_tip_TE_m": r.get("ref_u_tip_TE_m"), "ref_tip_camber": r.get("ref_tip_camber"),
-            "ref_tip_chord_stretch": r.get("ref_tip_chord_stretch")}
+            "ref_tip_chord_stretch": r.get("ref_tip_chord_stretch"),
+            "rom_linear_tip_twist_deg": r["rom_linear_tip_twist_deg"],
+            "rom_nonlinear_stiffening": r["rom_nonlinear_stiffening"]}
     dynamic = {}
     for r in dy.rows:
         dynamic[r["label"]] = {
@@ -193,6 +195,9 @@ def _static_findings(sv) -> list[str]:
         e2, e5 = worst_err(w), max(abs(w.get("err_n5_u_A", 0.0)), abs(w.get("err_n5_u_B", 0.0)))
         txt += (", so the twist polynomial's order is not the cause." if e5 > 0.7 * e2
                 else ", so part of it is the twist polynomial's order.")
+        txt += (f" Small-twist (linear) theory would give a tip twist of {w['rom_linear_tip_twist_deg']:.1f} deg; "
+                f"rom's membrane (trapeze) coupling of Eq. 20 takes {100 * w['rom_nonlinear_stiffening']:.0f} % "
+                "off it, and that coupling depends directly on the assumed spanwise shortening field.")
         txt += (f" At the stiffest wing (E = {fmt_e(stiff['E_Pa'])} Pa, twist below 0.1 deg, linear regime) the "
                 f"errors are {fmt_pct(stiff['err_u_A'])} (A) and {fmt_pct(stiff['err_u_B'])} (B).")
         lines.append(txt)

@@ -102,6 +102,12 @@ def run(outdir, cases=("a", "b", "c"), young_moduli=FULL_MODULI, mesh="16x8", fi
                 row[f"rom{sfx}_wall_time_s"] = tm.s
                 if n == 2:
                     row["rom_u_tip_m"] = r.u_tip
+                    # the linear (small-twist) response, scaled up: how much the membrane coupling of Eq. 20
+                    # (trapeze effect, ~(c/h)^2 (c e')^2) stiffens the wing at this load
+                    eps = 1e-6 * E / 1e4
+                    lin = solve_static(load.scaled(eps), wing, 2).tip_twist / eps
+                    row["rom_linear_tip_twist_deg"] = math.degrees(lin)
+                    row["rom_nonlinear_stiffening"] = 1.0 - r.tip_twist / lin
             if use_ref:
                 ref = reference_static(load, wing, mesh)
                 row.update(ref_u_A_m=ref["u_A_m"], ref_u_B_m=ref["u_B_m"],
