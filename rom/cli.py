@@ -13,7 +13,7 @@ import sys
 from .params import ParameterError
 
 #: modules that add subcommands (each defines register(subparsers))
-_REGISTRARS = ("rom.cli_simulate", "reference.cli", "comparison.cli")
+_REGISTRARS = ("rom.cli_simulate", "reference.cli", "comparison.cli", "rom.cli_optimize")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,163 @@
+"""Batched evaluation of many designs: chunks of cases over any ``concurrent.futures.Executor``.
+
+No physics here: each case goes through :func:`rom.simulation.simulate` and :class:`rom.metrics.CycleMetrics`
+(or any picklable ``evaluate(case) -> CycleMetrics``, e.g. an analytic surrogate in the tests). Work is split
+into chunks (one task per chunk, so that per-task overhead stays small), the chunks run on
+
+- ``executor="local"`` (default): a temporary :class:`~concurrent.futures.ProcessPoolExecutor` with
+  ``workers`` processes (2), shut down at the end of the call;
+- ``executor=None``: in this process, one chunk after the other;
+- any ``concurrent.futures.Executor`` you pass (kept open: create it once for many calls, see
+  :func:`local_executor`);
+- a Dask ``distributed.Client`` (its ``get_executor()`` is used) or the executor it returns: a cluster.
+
+Results come back in the order of the input. A design whose simulation fails (Newton does not converge, a
+non-physical parameter) gives a :class:`CycleMetrics` of NaNs, so that an optimiser can treat it as infeasible;
+:func:`evaluate_cases` never raises for one bad design.
+"""
+from __future__ import annotations
+
+import contextlib
+import math
+import sys
+import time
+from concurrent.futures import Executor, ProcessPoolExecutor
+from dataclasses import fields
+from typing import Callable, Iterable, Sequence
+
+from .metrics import CycleMetrics
+from .params import Case, ParameterError
+
+#: default number of local worker processes
+DEFAULT_WORKERS = 2
+
+
+def nan_metrics() -> CycleMetrics:
+    """The metrics of a failed design: every field NaN (lift NaN is never feasible)."""
+    return CycleMetrics(**{f.name: math.nan for f in fields(CycleMetrics)})
+
+
+def simulate_metrics(case: Case) -> CycleMetrics:
+    """Cycle metrics of one case by the reduced model (the default evaluation)."""
+    from .simulation import simulate
+
+    return simulate(case).metrics()
+
+
+def _eval_chunk(evaluate: Callable[[Case], CycleMetrics], cases: Sequence[Case]) -> list[CycleMetrics]:
+    """One task: evaluate the cases of a chunk in order; a failing case gives NaN metrics."""
+    out = []
+    for case in cases:
+        try:
+            out.append(evaluate(case))
+        except (ArithmeticError, RuntimeError, ValueError, ParameterError):
+            out.append(nan_metrics())
+    return out
+
+
+def _as_executor(executor):
+    """A concurrent.futures-style executor from a Dask client (``get_executor``) or the object itself."""
+    if executor is not None and not isinstance(executor, Executor) and hasattr(executor, "get_executor"):
+        return executor.get_executor()
+    return executor
+
+
+def _workers_of(executor) -> int:
+    n = getattr(executor, "_max_workers", None)
+    if n:
+        return int(n)
+    client = getattr(executor, "_client", None)  # dask ClientExecutor
+    if client is not None:
+        try:
+            return max(1, sum(client.nthreads().values()))
+        except Exception:  # pragma: no cover - best effort only
+            return DEFAULT_WORKERS
+    return DEFAULT_WORKERS
+
+
+@contextlib.contextmanager
+def local_executor(workers: int = DEFAULT_WORKERS):
+    """A process pool for many batched calls (``workers`` <= 1 gives None: run in this process)."""
+    if workers is None or workers <= 1:
+        yield None
+        return
+    pool = ProcessPoolExecutor(max_workers=int(workers))
+    try:
+        yield pool
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+@contextlib.contextmanager
+def dask_executor(address: str):
+    """Connect to a Dask distributed scheduler at ``address`` and yield its executor (needs ``dask[distributed]``)."""
+    try:
+        from distributed import Client
+    except ImportError as exc:  # pragma: no cover - depends on the installation
+        raise ParameterError(f"--scheduler {address!r} needs dask: pip install 'twistwing[dist]' ({exc})") from None
+    client = Client(address)
+    try:
+        yield client.get_executor()
+    finally:
+        client.close()
+
+
+def _chunks(items: list, size: int) -> list[list]:
+    return [items[i:i + size] for i in range(0, len(items), size)]
+
+
+def evaluate_cases(cases: Iterable[Case], executor="local", *, workers: int = DEFAULT_WORKERS,
+                   chunk_size: int | None = None, evaluate: Callable[[Case], CycleMetrics] = simulate_metrics,
+                   progress: Callable[[str], None] | None = None, label: str = "batch") -> list[CycleMetrics]:
+    """Cycle metrics of many cases, in input order, chunked over ``executor`` (see the module docstring).
+
+    chunk_size: cases per task (default: about four tasks per worker, so that the load balances).
+    evaluate: ``case -> CycleMetrics``, picklable when an executor runs it in other processes.
+    progress: called with one line per finished chunk (e.g. ``print``), for long sweeps.
+    """
+    cases = list(cases)
+    for i, c in enumerate(cases):
+        if not isinstance(c, Case):
+            raise ParameterError(f"evaluate_cases: item {i} must be a rom.params.Case, got {type(c).__name__}")
+    if not cases:
+        return []
+    if chunk_size is not None and (not isinstance(chunk_size, int) or chunk_size < 1):
+        raise ParameterError(f"evaluate_cases: chunk_size must be a positive integer, got {chunk_size!r}")
+    if isinstance(executor, str):
+        if executor != "local":
+            raise ParameterError(f"evaluate_cases: executor must be 'local', None or an Executor, got {executor!r}")
+        with local_executor(workers) as pool:
+            return evaluate_cases(cases, pool, chunk_size=chunk_size, evaluate=evaluate, progress=progress,
+                                  label=label)
+    ex = _as_executor(executor)
+    n_workers = 1 if ex is None else _workers_of(ex)
+    size = chunk_size or max(1, math.ceil(len(cases) / (4 * n_workers)))
+    chunks = _chunks(cases, size)
+    t0 = time.perf_counter()
+    out: list[CycleMetrics] = []
+    done = 0
+
+    def report(k):
+        if progress is not None:
+            el = time.perf_counter() - t0
+            progress(f"[{label}] chunk {k + 1}/{len(chunks)}: {done}/{len(cases)} designs, {el:.1f} s"
+                     f" ({done / el if el > 0 else math.inf:.0f} designs/s)")
+
+    if ex is None:
+        for k, ch in enumerate(chunks):
+            out.extend(_eval_chunk(evaluate, ch))
+            done += len(ch)
+            report(k)
+        return out
+    futures = [ex.submit(_eval_chunk, evaluate, ch) for ch in chunks]
+    for k, fut in enumerate(futures):  # in order: results keep the order of the input
+        res = fut.result()
+        out.extend(res)
+        done += len(res)
+        report(k)
+    return out
+
+
+def print_progress(line: str) -> None:
+    """Progress lines go to stderr, so that stdout stays for results."""
+    print(line, file=sys.stderr, flush=True)

@@ -1,0 +1,274 @@
+"""``twistwing optimize`` (the paper's Cases 1-3) and ``twistwing map`` (lift and power over (k_eta, E)).
+
+Grams and degrees at this edge; SI inside. The wing, sweep and solver of the base case come from the usual case
+options (``--steps-per-cycle``, ``--strips``, ``--order``, ...); the optimised variables' options (k_eta, E, f)
+are ignored. Progress goes to stderr, a summary to stdout.
+"""
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .batch import dask_executor, local_executor, print_progress
+from .cli_simulate import add_case_arguments, case_from_args
+from .io import write_csv, write_json
+from .params import G0, ParameterError, _integer
+
+
+def _add_common(p) -> None:
+    g = p.add_argument_group("optimisation problem")
+    g.add_argument("--lift-g", type=float, default=1.0, metavar="G", help="required mean lift per wing [g] (1)")
+    g.add_argument("--pitch-limit-deg", type=float, default=85.0, metavar="DEG",
+                   help="root and tip pitch amplitude limit [deg], below 90 (85)")
+    g.add_argument("--newmark-damping", type=float, default=0.1, metavar="ALPHA",
+                   help="gamma = 1/2 + alpha, beta = (1 + alpha)^2/4 for a smooth objective; 0 = paper's Newmark (0.1)")
+    g.add_argument("--k-bounds", type=float, nargs=2, default=None, metavar=("LO", "HI"), help="k_eta [N m/rad]")
+    g.add_argument("--E-bounds", type=float, nargs=2, default=None, metavar=("LO", "HI"), help="E [Pa]")
+    g.add_argument("--f-bounds", type=float, nargs=2, default=None, metavar=("LO", "HI"), help="f [Hz]")
+    g = p.add_argument_group("execution")
+    g.add_argument("--workers", type=int, default=2, metavar="N", help="local worker processes (2; 1 = in-process)")
+    g.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="run the batches on a Dask distributed cluster (e.g. tcp://host:8786); needs dask")
+    g.add_argument("--quiet", action="store_true", help="no progress lines")
+    add_case_arguments(p)
+
+
+def _problem_kw(a) -> dict:
+    from .optimize import Bounds
+
+    if a.rigid:
+        raise ParameterError("use --wing rigid instead of --rigid")
+    if not a.lift_g > 0:
+        raise ParameterError(f"--lift-g must be > 0, got {a.lift_g!r}")
+    b = {}
+    for opt, name in (("k_bounds", "root_stiffness"), ("E_bounds", "young_modulus"), ("f_bounds", "frequency")):
+        if getattr(a, opt) is not None:
+            b[name] = tuple(getattr(a, opt))
+    return dict(base=case_from_args(a), bounds=Bounds(**b), lift_required_N=a.lift_g * 1e-3 * G0,
+                pitch_limit=math.radians(a.pitch_limit_deg), newmark_damping=a.newmark_damping)
+
+
+@contextlib.contextmanager
+def _executor(a):
+    if a.scheduler:
+        with dask_executor(a.scheduler) as ex:
+            yield ex
+    else:
+        with local_executor(a.workers) as ex:
+            yield ex
+
+
+def _say(a):
+    return (lambda s: None) if a.quiet else print_progress
+
+
+def _both(value: str, options: tuple) -> tuple:
+    return options if value == "both" else (value,)
+
+
+# --------------------------------------------------------------------------------------------------
+def _case1(a, kw, ex, say) -> int:
+    from . import optimize_plots as op
+    from .optimize import case_problem, frequency_sensitivity, objective_line, optimize, roughness
+    from .simulation import simulate
+
+    wings, drives = _both(a.wing, ("twistable", "rigid")), _both(a.drive, ("kers", "nonkers"))
+    results = {}
+    for drive in drives:
+        rigid_opt = None
+        for wing in sorted(wings, key=lambda w: w != "rigid"):  # rigid first: its optimum seeds the twistable run
+            prob = case_problem(1, wing, drive, **kw)
+            extra = []
+            if wing == "twistable" and rigid_opt is not None:
+                v = dict(rigid_opt.best.values, young_modulus=prob.bounds.young_modulus[1])
+                extra = [v]  # the rigid optimum as the stiffest twistable wing
+            r = optimize(prob, executor=ex, extra_starts=extra, progress=say)
+            results[(wing, drive)] = r
+            if wing == "rigid":
+                rigid_opt = r
+    recs = [results[(w, d)].record() for d in drives for w in wings]
+    for r in recs:
+        print(f"case 1 {r['wing']}/{r['drive']}: {r['power_W_per_kg']:.4f} W/kg at f = {r['f_Hz']:.3f} Hz, "
+              f"k_eta = {r['k_eta_Nm_per_rad']:.4g} N m/rad" + (f", E = {r['E_Pa']:.4g} Pa" if "E_Pa" in r else "") +
+              f"; lift {r['lift_mean_g']:.4f} g, pitch {r['pitch_amplitude_deg']:.1f} deg, twist "
+              f"{r['twist_amplitude_deg']:.1f} deg; {r['n_evaluations']} simulations, {r['wall_time_s']:.1f} s; "
+              f"check {'passed' if r.get('convergence_check', {}).get('passed') else 'FAILED'}")
+    table = {k: [r.get(k, math.nan) for r in recs] for k in
+             ("wing", "drive", "f_Hz", "k_eta_Nm_per_rad", "E_Pa", "power_W_per_kg", "power_kers_W_per_kg",
+              "power_nonkers_W_per_kg", "lift_mean_g", "pitch_amplitude_deg", "twist_amplitude_deg",
+              "tip_pitch_amplitude_deg", "feasible", "n_evaluations", "wall_time_s")}
+    doc = recs[0] if len(recs) == 1 else {"results": recs}
+    out = Path(a.out) if a.out else None
+    if a.json:
+        write_json(a.json, doc)
+    if a.csv:
+        write_csv(a.csv, table)
+    if out:
+        write_json(out / "case1_optima.json", {"results": recs})
+        write_csv(out / "case1_optima.csv", table)
+    want_hist = a.plot or out
+    for drive in drives:
+        if not want_hist:
+            break
+        sims = {w: simulate(results[(w, drive)].problem.case(results[(w, drive)].best.x)) for w in wings}
+        title = f"Case 1 optima, optimised for {drive}: " + "; ".join(
+            f"{w} {results[(w, drive)].best.power_W_per_kg:.2f} W/kg" for w in wings)
+        if a.plot and drive == drives[0]:
+            op.plot_case1_histories(sims, a.plot, title=title)
+        if out:
+            op.plot_case1_histories(sims, out / f"case1_histories_{drive}.png", out / f"case1_histories_{drive}.csv",
+                                    title=title)
+            sens = {}
+            for w in wings:
+                r = results[(w, drive)]
+                d = frequency_sensitivity(r, executor=ex)
+                d["f_opt"] = r.best.values["frequency"]
+                sens[w] = d
+            op.plot_frequency_sensitivity(sens, a.lift_g, out / f"case1_frequency_{drive}.png",
+                                          out / f"case1_frequency_{drive}.csv",
+                                          title=f"Case 1 optima ({drive}): frequency sensitivity, k_eta and E fixed")
+            say(f"[case 1] figures for {drive} written")
+    if out and len(drives) == 2:
+        op.plot_kers_vs_nonkers(recs, out / "case1_kers_vs_nonkers.png", out / "case1_kers_vs_nonkers.csv",
+                                title="Case 1: KERS vs non-KERS optima")
+    if out and ("twistable", drives[0]) in results:
+        r = results[("twistable", drives[0])]
+        e = np.zeros(len(r.problem.free))
+        e[r.problem.free.index("young_modulus")] = 1.0
+        fd = 2e-3
+        line = objective_line(r.problem, np.array(r.best.x), e, 0.05, 61, executor=ex,
+                              dampings=(0.0, r.problem.newmark_damping))
+        rough = {k: roughness(v) for k, v in line.items() if k.startswith("power")}
+        op.plot_smoothness(line, out / "case1_smoothness.png", out / "case1_smoothness.csv", fd_step=fd,
+                           title=f"objective along log10 E through the twistable {drives[0]} optimum; relative RMS "
+                                 "2nd difference: " + ", ".join(f"{k[-8:]} {v:.1e}" for k, v in rough.items()))
+        write_json(out / "case1_smoothness.json", {"roughness_rms_second_difference_rel": rough, "fd_step": fd,
+                                                   "line": "x = x_opt + s e_E, unit box, 61 points, |s| <= 0.05"})
+    return 0
+
+
+def _sweep(a, kw, ex, say) -> int:
+    from . import optimize_plots as op
+    from .optimize import sweep, sweep_table
+
+    wings, drives = _both(a.wing, ("twistable", "rigid")), _both(a.drive, ("kers", "nonkers"))
+    tables, allrecs = {}, []
+    t0 = time.perf_counter()
+    for drive in drives:
+        for wing in wings:
+            res = sweep(a.case, wing, drive, a.values, ex, progress=say, **kw)
+            tables[(wing, drive)] = sweep_table(res)
+            for r in res:
+                rec = r.record()
+                rec.pop("starts", None)
+                allrecs.append(rec)
+    key = "f_Hz" if a.case == 2 else "k_eta_Nm_per_rad"
+    flat = {"wing": [], "drive": []}
+    for (wing, drive), t in tables.items():
+        n = len(t[key])
+        flat["wing"] += [wing] * n
+        flat["drive"] += [drive] * n
+        for k, v in t.items():
+            flat.setdefault(k, []).extend(v)
+    for (wing, drive), t in tables.items():
+        print(f"case {a.case} {wing}/{drive}: " + ", ".join(
+            f"{x:.4g}->{p:.2f}{'' if ok else '(infeasible)'}" for x, p, ok in zip(t[key], t["power_W_per_kg"],
+                                                                                   t["feasible"])) + " W/kg")
+    print(f"case {a.case}: {len(allrecs)} optimisations in {time.perf_counter() - t0:.1f} s")
+    doc = {"case": a.case, "results": allrecs}
+    if a.json:
+        write_json(a.json, doc)
+    if a.csv:
+        write_csv(a.csv, flat)
+    title = (f"Case {a.case}: optima at prescribed " + ("f (k_eta, E free)" if a.case == 2 else "k_eta (f, E free)")
+             + f"; lift >= {a.lift_g:g} g")
+    if a.plot:
+        op.plot_sweep(tables, a.case, a.plot, title=title)
+    if a.out:
+        out = Path(a.out)
+        write_json(out / f"case{a.case}_optima.json", doc)
+        write_csv(out / f"case{a.case}_optima.csv", flat)
+        op.plot_sweep(tables, a.case, out / f"case{a.case}_curves.png", title=title)
+    return 0
+
+
+def _run_optimize(a) -> int:
+    kw = _problem_kw(a)
+    if a.values is not None and a.case == 1:
+        raise ParameterError("--values is for --case 2 (frequencies [Hz]) or 3 (root stiffnesses [N m/rad])")
+    say = _say(a)
+    with _executor(a) as ex:
+        return _case1(a, kw, ex, say) if a.case == 1 else _sweep(a, kw, ex, say)
+
+
+def _run_map(a) -> int:
+    import json
+
+    from . import optimize_plots as op
+    from .optimize import OptimizationProblem, stiffness_map
+
+    optimum = None
+    if a.optimum:
+        rec = json.loads(Path(a.optimum).read_text())
+        if "results" in rec:
+            rec = next((r for r in rec["results"] if r.get("wing") == "twistable"), rec["results"][0])
+        if "E_Pa" not in rec:
+            raise ParameterError(f"--optimum {a.optimum}: needs a twistable optimum (with E_Pa)")
+        optimum = {"k_eta_Nm_per_rad": rec["k_eta_Nm_per_rad"], "E_Pa": rec["E_Pa"],
+                   "label": f"optimum ({rec.get('drive', '?')}): {rec['power_W_per_kg']:.2f} W/kg"}
+        freq = a.frequency if a.frequency is not None else rec["f_Hz"]
+    elif a.frequency is None:
+        raise ParameterError("twistwing map: give --frequency HZ or --optimum PATH (a case-1 JSON)")
+    else:
+        freq = a.frequency
+    _integer("twistwing map", "--grid", a.grid, 2)
+    a.frequency = freq
+    prob = OptimizationProblem(**_problem_kw(a))
+    t0 = time.perf_counter()
+    with _executor(a) as ex:
+        data = stiffness_map(prob, a.grid, freq, ex, progress=_say(a))
+    wall = time.perf_counter() - t0
+    n = a.grid * a.grid
+    print(f"map {a.grid} x {a.grid} at f = {freq:.4g} Hz: {n} designs in {wall:.1f} s ({n / wall:.0f} designs/s); "
+          f"lift {np.nanmin(data['lift_mean_g']):.3g}..{np.nanmax(data['lift_mean_g']):.3g} g")
+    if a.json:
+        write_json(a.json, {"grid": a.grid, "frequency_Hz": freq, "lift_required_g": a.lift_g, "wall_time_s": wall,
+                            "optimum": optimum, **{k: np.asarray(v).tolist() for k, v in data.items()}})
+    if a.csv:
+        write_csv(a.csv, op.map_table(data))
+    if a.plot:
+        op.plot_map(data, a.lift_g, a.plot, optimum=optimum,
+                    title=f"(k_eta, E) map at f = {freq:.4g} Hz, {a.grid} x {a.grid}")
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("optimize", help="minimum power per kg of lift: the paper's Cases 1-3 (Sec. 4.1)",
+                       allow_abbrev=False)
+    p.add_argument("--case", type=int, choices=(1, 2, 3), required=True,
+                   help="1: k_eta, E, f free; 2: f prescribed (--values, 20..30 Hz); 3: k_eta prescribed (3e-4..1e-3)")
+    p.add_argument("--wing", choices=("twistable", "rigid", "both"), default="twistable")
+    p.add_argument("--drive", choices=("kers", "nonkers", "both"), default="kers",
+                   help="power measure: KERS (Eq. 36) or non-KERS (Eq. 37)")
+    p.add_argument("--values", type=float, nargs="+", default=None, metavar="V",
+                   help="prescribed f [Hz] (case 2) or k_eta [N m/rad] (case 3); default the paper's ranges")
+    p.add_argument("--json", metavar="PATH", help="the optimum (case 1, one wing and drive) or a list of optima")
+    p.add_argument("--csv", metavar="PATH", help="table of optima")
+    p.add_argument("--plot", metavar="PATH", help="case 1: histories of the optima; cases 2/3: curves of the optima")
+    p.add_argument("--out", metavar="DIR", help="write all tables and figures of the case to DIR")
+    _add_common(p)
+    p.set_defaults(func=_run_optimize)
+
+    m = sub.add_parser("map", help="N x N lift and power over (k_eta, E) at one frequency", allow_abbrev=False)
+    m.add_argument("--grid", type=int, default=50, metavar="N", help="points per axis (50)")
+    m.add_argument("--optimum", metavar="PATH", help="case-1 JSON: mark its twistable optimum, use its frequency")
+    m.add_argument("--json", metavar="PATH")
+    m.add_argument("--csv", metavar="PATH")
+    m.add_argument("--plot", metavar="PATH")
+    _add_common(m)
+    m.set_defaults(func=_run_map, frequency=None)  # --frequency HZ: the map's frequency (default: the optimum's)
