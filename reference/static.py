@@ -65,6 +65,7 @@ class StaticSettings:
     quadrature_order: int = 3  # Gauss points per element and direction for the consistent loads [-]
     newton_relative_tolerance: float = 1e-8  # Exudyn staticSolver.newton.relativeTolerance [-]
     newton_max_iterations: int = 25  # per load step [-]
+    min_load_step: float = 1e-4  # smallest load-factor increment of the adaptive stepping before failing [-]
 
     def __post_init__(self):
         _integer("StaticSettings", "load_steps", self.load_steps, 1, 10000)
@@ -73,6 +74,9 @@ class StaticSettings:
         tol = self.newton_relative_tolerance
         if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not (0.0 < tol < 1.0):
             raise ParameterError(f"StaticSettings.newton_relative_tolerance must be in (0, 1), got {tol!r}")
+        st = self.min_load_step
+        if isinstance(st, bool) or not isinstance(st, (int, float)) or not (0.0 < st <= 1.0):
+            raise ParameterError(f"StaticSettings.min_load_step must be in (0, 1], got {st!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -186,6 +190,7 @@ def _settings(settings: StaticSettings, follower: bool):
     ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     ss.staticSolver.numberOfLoadSteps = settings.load_steps
     ss.staticSolver.adaptiveStep = True
+    ss.staticSolver.minimumStepSize = settings.min_load_step
     ss.staticSolver.newton.relativeTolerance = settings.newton_relative_tolerance
     ss.staticSolver.newton.maxIterations = settings.newton_max_iterations
     ss.staticSolver.verboseMode = 0
