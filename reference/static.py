@@ -50,7 +50,7 @@ from .plate import (POSITION, SLOPE_CHORD, SLOPE_SPAN, MeshParams, Plate, build_
 #: root conditions: 'hinged' = spanwise slope free at the root (reduced model, notes); 'clamped' = fixed
 ROOT_CONDITIONS = ("hinged", "clamped")
 #: the recommended mesh of the static sweep (see bench/bench_reference_static.py and the tests' convergence checks)
-DEFAULT_STATIC_MESH = MeshParams(16, 4)
+DEFAULT_STATIC_MESH = MeshParams(16, 8)
 
 
 class StaticSolveError(RuntimeError):
