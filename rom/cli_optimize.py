@@ -141,14 +141,14 @@ def _case1(a, kw, ex, say) -> int:
         e = np.zeros(len(r.problem.free))
         e[r.problem.free.index("young_modulus")] = 1.0
         fd = 2e-3
-        line = objective_line(r.problem, np.array(r.best.x), e, 0.05, 61, executor=ex,
+        line = objective_line(r.problem, np.array(r.best.x), e, 0.01, 81, executor=ex,
                               dampings=(0.0, r.problem.newmark_damping))
         rough = {k: roughness(v) for k, v in line.items() if k.startswith("power")}
         op.plot_smoothness(line, out / "case1_smoothness.png", out / "case1_smoothness.csv", fd_step=fd,
                            title=f"objective along log10 E through the twistable {drives[0]} optimum; relative RMS "
                                  "2nd difference: " + ", ".join(f"{k[-8:]} {v:.1e}" for k, v in rough.items()))
         write_json(out / "case1_smoothness.json", {"roughness_rms_second_difference_rel": rough, "fd_step": fd,
-                                                   "line": "x = x_opt + s e_E, unit box, 61 points, |s| <= 0.05"})
+                                                   "line": "x = x_opt + s e_E, unit box (log10 E over 4 decades), 81 points, |s| <= 0.01"})
     return 0
 
 

@@ -1,0 +1,210 @@
+"""The Sec. 4.1 optimiser (rom.optimize) and batched evaluation (rom.batch).
+
+CI cost: the real-model tests use a coarse base case (100 steps per cycle, 10 strips, 6 Gauss points: ~3 ms per
+simulation instead of ~20 ms) and small grids. That is enough for what they check (the optimiser's logic: an
+active constraint, a local minimum along the constraint, rigid vs twistable, batching), which holds for any
+resolution of the same model; the resolution itself is the subject of other test files.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from rom.batch import evaluate_cases, simulate_metrics
+from rom.metrics import CycleMetrics
+from rom.optimize import (Bounds, OptimizationProblem, OptimizerSettings, objective_line, optimize, roughness,
+                          stiffness_map)
+from rom.params import G0, Case, ParameterError, SolverSettings
+from rom.simulation import simulate
+
+COARSE = Case(solver=SolverSettings(steps_per_cycle=100, strips=10, gauss_points=6))
+SMALL = OptimizerSettings(grid=(("root_stiffness", 4), ("young_modulus", 3), ("frequency", 5)), n_starts=1,
+                          flipped=False)
+
+
+# --------------------------------------------------------------------------------------------------
+# An analytic surrogate with the interface of the model: case -> CycleMetrics
+# --------------------------------------------------------------------------------------------------
+K0, E0, F0, C = 4.0e-4, 2.0e6, 22.0, 2.0  # optimum k [N m/rad], E [Pa], f [Hz]; slope [W/kg per Hz]
+
+
+def surrogate(case: Case) -> CycleMetrics:
+    """lift = 1 g (f/F0)^2; power per kg = C f (1 + u^2 + v^2/2), u = log10(k/K0), v = log10(E/E0) (twistable).
+
+    Minimum power per kg under lift >= 1 g: u = v = 0 and the smallest feasible f = F0, i.e. C F0 = 44 W/kg.
+    """
+    k, E, f = case.wing.root_stiffness, case.wing.young_modulus, case.kinematics.frequency
+    u, v = math.log10(k / K0), (0.0 if case.model.rigid else math.log10(E / E0))
+    lift = 1e-3 * G0 * (f / F0) ** 2
+    p = (lift / G0) * C * f * (1.0 + u * u + 0.5 * v * v)
+    return CycleMetrics(lift_mean_N=lift, drag_mean_N=0.0, power_kers_W=p, power_nonkers_W=1.1 * p, power_aero_W=p,
+                        power_inertial_W=0.0, power_elastic_W=0.0, pitch_amplitude=1.0, twist_amplitude=0.1,
+                        tip_pitch_amplitude=1.1, lift_first_half_N=lift, lift_second_half_N=lift)
+
+
+def test_optimizer_finds_the_known_optimum_of_a_surrogate():
+    prob = OptimizationProblem(base=COARSE)
+    r = optimize(prob, OptimizerSettings(), executor=None, evaluate=surrogate)
+    v = r.best.values
+    # SLSQP with ftol 1e-6 on a smooth problem: the design within 1e-3 decades / 1e-4 Hz-relative, the power within
+    # 1e-5 relative (the objective is flat to second order in u and v, so they are less exact than f and power)
+    assert abs(math.log10(v["root_stiffness"] / K0)) < 3e-3
+    assert abs(math.log10(v["young_modulus"] / E0)) < 3e-3
+    assert v["frequency"] == pytest.approx(F0, rel=1e-4)
+    assert r.best.power_W_per_kg == pytest.approx(C * F0, rel=1e-5)
+    assert r.feasible and r.check is not None and r.check.passed
+    # non-KERS: the same optimum (power x 1.1)
+    rn = optimize(dataclasses.replace(prob, drive="nonkers"), OptimizerSettings(), executor=None, evaluate=surrogate)
+    assert rn.best.power_W_per_kg == pytest.approx(1.1 * C * F0, rel=1e-5)
+
+
+def test_problem_validation():
+    with pytest.raises(ParameterError, match="pitch_limit"):
+        OptimizationProblem(pitch_limit=math.radians(95))
+    with pytest.raises(ParameterError, match="drive"):
+        OptimizationProblem(drive="electric")
+    with pytest.raises(ParameterError, match="frequency"):
+        Bounds(frequency=(30.0, 10.0))
+    with pytest.raises(ParameterError, match="nothing to optimise"):
+        OptimizationProblem(wing="rigid", fixed=(("root_stiffness", 5e-4), ("frequency", 25.0)))
+    p = OptimizationProblem()
+    x = np.array([0.2, 0.7, 0.4])
+    assert np.allclose(p.to_unit(p.to_values(x)), x, atol=1e-12)  # the variable scaling round-trips
+
+
+# --------------------------------------------------------------------------------------------------
+# The real model (coarse)
+# --------------------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def optima():
+    rigid = optimize(OptimizationProblem(wing="rigid", base=COARSE), SMALL, executor=None)
+    twist_prob = OptimizationProblem(wing="twistable", base=COARSE)
+    # the rigid optimum as the stiffest twistable wing is one start (as the CLI does)
+    extra = [dict(rigid.best.values, young_modulus=twist_prob.bounds.young_modulus[1])]
+    twist = optimize(twist_prob, SMALL, executor=None, extra_starts=extra)
+    return rigid, twist
+
+
+def _power_on_constraint(prob: OptimizationProblem, values: dict, f0: float) -> float | None:
+    """Power per kg of the design ``values`` with f re-solved (lowest f in 0.9..1.1 f0) so that the lift is exactly
+    the required lift; None if no f there gives that lift (lift over f peaks below it: the lift ceiling)."""
+    def margin(f):
+        return prob.constraints(simulate_metrics(prob.case(prob.to_unit({**values, "frequency": f}))))[0]
+
+    fs = np.linspace(0.9 * f0, 1.1 * f0, 11)
+    ms = [margin(f) for f in fs]
+    for a, b, ma, mb in zip(fs[:-1], fs[1:], ms[:-1], ms[1:]):
+        if ma < 0 <= mb:
+            f = brentq(margin, a, b, xtol=1e-10)
+            return prob.power_per_kg(simulate_metrics(prob.case(prob.to_unit({**values, "frequency": f}))))
+    return None
+
+
+@pytest.mark.parametrize("which", ["rigid", "twistable"])
+def test_optimum_is_on_the_lift_constraint_and_a_local_minimum_along_it(optima, which):
+    r = optima[0] if which == "rigid" else optima[1]
+    prob, best = r.problem, r.best
+    assert r.feasible
+    # active: power per kg grows with f, so the optimum uses no more lift than required (SLSQP's constraint
+    # tolerance is ~1e-7; 1e-5 leaves room for the finite-difference gradients)
+    assert abs(best.constraints[0]) < 1e-5
+    P0 = best.power_W_per_kg
+    f0 = best.values["frequency"]
+    # each of the other variables by +-0.03 of its (log) range, f re-solved to stay on the constraint: the power
+    # must not drop below the optimum by more than the optimiser's resolution (ftol 1e-6 on P/50 W/kg -> 1e-6 rel.).
+    # A step for which no f gives the required lift (the lift ceiling) cannot lower the power either.
+    feasible_steps = 0
+    for name in prob.free:
+        if name == "frequency":
+            continue
+        for sgn in (-1.0, 1.0):
+            x = np.array(best.x)
+            x[prob.free.index(name)] += sgn * 0.03
+            P = _power_on_constraint(prob, prob.to_values(x), f0)
+            if P is not None:
+                feasible_steps += 1
+                assert P >= P0 * (1.0 - 2e-6), (name, sgn, P, P0)
+    assert feasible_steps >= 1  # the check above was not vacuous
+    # f up (the feasible side): more lift than required and more power
+    x = np.array(best.x)
+    x[prob.free.index("frequency")] += 0.005
+    m = simulate_metrics(prob.case(x))
+    assert prob.constraints(m)[0] > 0 and prob.power_per_kg(m) > P0
+
+
+def test_rigid_optimum_is_no_better_than_twistable(optima):
+    rigid, twist = optima
+    # the twistable design space contains the rigid wing as E grows (at E = 1e9 Pa the twist is ~0): the twistable
+    # optimum can only be lower, up to the optimiser's resolution (1e-5 relative)
+    assert twist.best.power_W_per_kg <= rigid.best.power_W_per_kg * (1.0 + 1e-5)
+    # the rigid wing's cases really are rigid, and the twistable optimum really twists
+    assert rigid.best.metrics.twist_amplitude == 0.0
+    assert twist.best.metrics.twist_amplitude > math.radians(1.0)
+
+
+def test_damped_newmark_objective_is_smooth_and_close_to_the_papers():
+    # paper resolution (500 steps per cycle, 50 strips): the shortening-mode ripple of the paper's Newmark has a
+    # period of ~2 % in E; sample it at 0.14 % steps in E (25 points over +-1.7 %)
+    prob = OptimizationProblem()
+    x0 = prob.to_unit({"root_stiffness": 2.7e-4, "young_modulus": 7.2e6, "frequency": 20.56})
+    line = objective_line(prob, x0, [0.0, 1.0, 0.0], 0.0018, 25, executor=None, dampings=(0.0, 0.1))
+    smooth, paper = line["power_W_per_kg_alpha0.1"], line["power_W_per_kg_alpha0"]
+    # damped: second differences at the level of Newton's tolerance, far below the central-FD truncation
+    # (measured 3e-7 relative; the paper's integrator gives ~1e-4 here)
+    assert roughness(smooth) < 2e-6
+    assert roughness(paper) > 10 * roughness(smooth)
+    # the damping changes the objective by less than 0.5 % (measured ~0.1-0.2 % against the paper's Newmark at
+    # 2000 steps per cycle, which is within the paper's own ripple)
+    assert np.max(np.abs(smooth / paper - 1.0)) < 5e-3
+
+
+# --------------------------------------------------------------------------------------------------
+# Batched evaluation
+# --------------------------------------------------------------------------------------------------
+def _designs():
+    prob = OptimizationProblem(base=COARSE)
+    xs = [(0.1, 0.2, 0.3), (0.5, 0.5, 0.5), (0.9, 0.1, 0.7), (0.3, 0.8, 0.2), (0.6, 0.4, 0.9)]
+    rigid = dataclasses.replace(prob, wing="rigid")
+    return [prob.case(x) for x in xs] + [rigid.case(x[::2]) for x in xs[:2]]
+
+
+def test_batched_and_one_by_one_evaluation_agree_exactly():
+    cases = _designs()
+    one_by_one = [simulate(c).metrics() for c in cases]
+    # the same deterministic code on the same inputs: bitwise equal, in the input order, whatever the chunking
+    assert evaluate_cases(cases, None) == one_by_one
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        assert evaluate_cases(cases, pool, chunk_size=2) == one_by_one
+    lines = []
+    assert evaluate_cases(cases, "local", workers=2, chunk_size=3, progress=lines.append) == one_by_one
+    assert len(lines) == 3  # a progress line per chunk
+
+
+def test_failed_design_gives_nan_metrics_not_an_exception():
+    bad = dataclasses.replace(COARSE, solver=dataclasses.replace(COARSE.solver, newton_max_iter=1))
+    (m,) = evaluate_cases([bad], None)
+    assert math.isnan(m.lift_mean_N)
+    prob = OptimizationProblem(base=COARSE)
+    assert math.isnan(prob.power_per_kg(m))
+
+
+def test_dask_executor_gives_the_local_results():
+    distributed = pytest.importorskip("distributed", reason="dask[distributed] is not installed (extra 'dist')")
+    cases = _designs()
+    local = evaluate_cases(cases, None)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None) as lc, \
+            distributed.Client(lc) as client:
+        # the client itself and its concurrent.futures executor both work; same code, same numbers
+        assert evaluate_cases(cases, client, chunk_size=2) == local
+        assert evaluate_cases(cases, client.get_executor(), chunk_size=3) == local
+        # and a whole (small) map over the cluster equals the in-process one
+        prob = OptimizationProblem(base=COARSE)
+        a = stiffness_map(prob, 3, 22.0, client)
+        b = stiffness_map(prob, 3, 22.0, None)
+        for k in a:
+            np.testing.assert_array_equal(a[k], b[k])
