@@ -1,1 +1,11 @@
-"""Validation of the reduced model: the paper's checks and the cross-check against the reference."""
+"""Validation of the reduced model: the paper's checks and the cross-check against the reference.
+
+One module per reproduced figure or check, each with ``run(outdir, ...) -> results`` writing a PNG figure and
+CSV/JSON of the same numbers:
+
+* :mod:`comparison.static_validation` -- paper Fig. 6: u_yc at A and B, rom.statics vs the static plate;
+* :mod:`comparison.twist_order` -- paper Fig. 4: tip-twist histories of twist orders 1..5;
+* :mod:`comparison.dynamic_crosscheck` -- rom vs the Exudyn dynamic plate, the Fig. 4 wings and the rigid limit;
+* :mod:`comparison.timing` -- wall times of both models and their ratio;
+* :mod:`comparison.report` -- runs all of them, writes report.md and summary.json (``twistwing validate``).
+"""
