@@ -147,8 +147,9 @@ def _case1(a, kw, ex, say) -> int:
         op.plot_smoothness(line, out / "case1_smoothness.png", out / "case1_smoothness.csv", fd_step=fd,
                            title=f"objective along log10 E through the twistable {drives[0]} optimum; relative RMS "
                                  "2nd difference: " + ", ".join(f"{k[-8:]} {v:.1e}" for k, v in rough.items()))
-        write_json(out / "case1_smoothness.json", {"roughness_rms_second_difference_rel": rough, "fd_step": fd,
-                                                   "line": "x = x_opt + s e_E, unit box (log10 E over 4 decades), 81 points, |s| <= 0.01"})
+        write_json(out / "case1_smoothness.json", {
+            "roughness_rms_second_difference_rel": rough, "fd_step": fd,
+            "line": "x = x_opt + s e_E, unit box (log10 E over 4 decades), 81 points, |s| <= 0.01"})
     return 0
 
 
@@ -216,7 +217,8 @@ def _run_map(a) -> int:
     if a.optimum:
         rec = json.loads(Path(a.optimum).read_text())
         if "results" in rec:
-            rec = next((r for r in rec["results"] if r.get("wing") == "twistable"), rec["results"][0])
+            rec = next((r for r in rec["results"] if r.get("wing") == "twistable" and r.get("drive") == a.optimum_drive),
+                       rec["results"][0])
         if "E_Pa" not in rec:
             raise ParameterError(f"--optimum {a.optimum}: needs a twistable optimum (with E_Pa)")
         optimum = {"k_eta_Nm_per_rad": rec["k_eta_Nm_per_rad"], "E_Pa": rec["E_Pa"],
@@ -267,6 +269,8 @@ def register(sub) -> None:
     m = sub.add_parser("map", help="N x N lift and power over (k_eta, E) at one frequency", allow_abbrev=False)
     m.add_argument("--grid", type=int, default=50, metavar="N", help="points per axis (50)")
     m.add_argument("--optimum", metavar="PATH", help="case-1 JSON: mark its twistable optimum, use its frequency")
+    m.add_argument("--optimum-drive", choices=("kers", "nonkers"), default="kers",
+                   help="which optimum of a multi-result --optimum file (kers)")
     m.add_argument("--json", metavar="PATH")
     m.add_argument("--csv", metavar="PATH")
     m.add_argument("--plot", metavar="PATH")

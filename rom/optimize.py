@@ -50,6 +50,8 @@ WINGS = ("twistable", "rigid")
 VARIABLES = ("root_stiffness", "young_modulus", "frequency")
 _UNITS = {"root_stiffness": "N m/rad", "young_modulus": "Pa", "frequency": "Hz"}
 _LOG = {"root_stiffness": True, "young_modulus": True, "frequency": False}
+#: constraint tolerance of a feasible design (relative lift and pitch margins) [-]
+FEAS_TOL = 1e-6
 #: 1 g per wing [N] (paper Sec. 4.1)
 ONE_GRAM_N = 1e-3 * G0
 
@@ -71,7 +73,7 @@ class Bounds:
 
     root_stiffness: tuple[float, float] = (1.0e-4, 3.0e-3)  # k_eta [N m/rad]
     young_modulus: tuple[float, float] = (1.0e5, 1.0e9)  # E [Pa]
-    frequency: tuple[float, float] = (10.0, 40.0)  # f [Hz]
+    frequency: tuple[float, float] = (10.0, 60.0)  # f [Hz] (Case 3 rigid wings at k_eta = 1e-3 need ~40 Hz)
 
     def __post_init__(self):
         for name in VARIABLES:
@@ -196,7 +198,7 @@ class OptimizationProblem:
 class OptimizerSettings:
     """Grid, SLSQP and convergence-check settings (all in the unit box of the free variables)."""
 
-    grid: tuple[tuple[str, int], ...] = (("root_stiffness", 5), ("young_modulus", 5), ("frequency", 7))
+    grid: tuple[tuple[str, int], ...] = (("root_stiffness", 5), ("young_modulus", 5), ("frequency", 8))
     n_starts: int = 2  # local runs from the best feasible grid points
     start_separation: float = 0.3  # minimum max-norm distance between starts (unit box)
     fd_step: float = 2e-3  # central finite-difference step (unit box)
@@ -286,7 +288,7 @@ class ConvergenceCheck:
 class OptimizationResult:
     problem: OptimizationProblem
     best: Design  # the optimum (conventional regime)
-    feasible: bool  # the optimum satisfies both constraints (within 1e-4)
+    feasible: bool  # the optimum satisfies the constraints (within FEAS_TOL)
     runs: tuple  # LocalRun of every start
     grid_best: Design | None  # best feasible grid point
     check: ConvergenceCheck | None
@@ -314,7 +316,7 @@ class OptimizationResult:
                                       "tol_x": c.tol_x, "tol_power": c.tol_power, "ftol": c.ftol,
                                       "fd_step": c.fd_step}
         d["starts"] = [{"start": r.start.record(p), "end_power_W_per_kg": r.end.power_W_per_kg,
-                        "end_feasible": bool(min(r.end.constraints) >= -1e-4), "success": r.success,
+                        "end_feasible": _feasible(r.end), "success": r.success,
                         "message": r.message, "iterations": r.iterations} for r in self.runs]
         d["flipped"] = self.flipped.record(p) if self.flipped is not None else None
         return d
@@ -396,15 +398,23 @@ def _local(ev: _Evaluator, x0, *, h: float, ftol: float, maxiter: int, flipped: 
 
     cons = [{"type": "ineq", "fun": (lambda x, i=i: ev.values(x, flipped)[i]), "jac": (lambda x, i=i: jac(x)[i])}
             for i in (1, 2, 3)]
+    iterates = [x0]
     res = minimize(lambda x: ev.values(x, flipped)[0], x0, jac=lambda x: jac(x)[0], method="SLSQP",
-                   bounds=[(0.0, 1.0)] * x0.size, constraints=cons,
+                   bounds=[(0.0, 1.0)] * x0.size, constraints=cons, callback=lambda xk: iterates.append(xk.copy()),
                    options={"ftol": ftol, "maxiter": maxiter})
+    # SLSQP may end on an iterate slightly outside the lift constraint when it zigzags along it at its noise floor:
+    # return the best iterate that satisfies the constraints within FEAS_TOL (else its last point)
     x = np.clip(res.x, 0.0, 1.0)
+    pts = [np.clip(xi, 0.0, 1.0) for xi in iterates + [x]]
+    ok = [xi for xi in pts if np.min(ev.values(xi, flipped)[1:]) >= -FEAS_TOL]
+    if ok:
+        x = min(ok, key=lambda xi: ev.values(xi, flipped)[0])
     return LocalRun(start=ev.design(x0), end=ev.design(x), success=bool(res.success), message=str(res.message),
                     iterations=int(res.nit))
 
 
-def _feasible(d: Design, tol: float = 1e-4) -> bool:
+def _feasible(d: Design, tol: float | None = None) -> bool:
+    tol = FEAS_TOL if tol is None else tol
     return bool(np.all(np.isfinite(d.constraints)) and min(d.constraints) >= -tol and math.isfinite(d.power_W_per_kg))
 
 
@@ -482,7 +492,7 @@ def optimize(problem: OptimizationProblem, settings: OptimizerSettings | None = 
         if fl:
             f0 = min(fl, key=lambda d: d.power_W_per_kg)
             rf = _local(ev, f0.x, h=settings.fd_step, ftol=settings.ftol, maxiter=settings.maxiter, flipped=True)
-            cand = [d for d in (f0, rf.end) if d.constraints[0] >= -1e-4 and d.constraints[1] <= 1e-4]
+            cand = [d for d in (f0, rf.end) if d.constraints[0] >= -FEAS_TOL and d.constraints[1] <= FEAS_TOL]
             flipped = min(cand, key=lambda d: d.power_W_per_kg) if cand else f0
             say(f"[{tag}] best flipped design: {flipped.power_W_per_kg:.5g} W/kg, pitch "
                 f"{math.degrees(flipped.metrics.pitch_amplitude):.1f} deg")
@@ -527,8 +537,8 @@ def default_settings(problem: OptimizationProblem) -> OptimizerSettings:
     if n == 3:
         return OptimizerSettings()
     if n == 2:
-        return OptimizerSettings(grid=(("root_stiffness", 6), ("young_modulus", 6), ("frequency", 9)))
-    return OptimizerSettings(grid=(("root_stiffness", 13), ("frequency", 13)))
+        return OptimizerSettings(grid=(("root_stiffness", 6), ("young_modulus", 6), ("frequency", 11)))
+    return OptimizerSettings(grid=(("root_stiffness", 13), ("frequency", 16)))
 
 
 def sweep(case: int, wing: str, drive: str, values: Sequence[float] | None = None, executor="local", *,
