@@ -145,8 +145,9 @@ def _case1(a, kw, ex, say) -> int:
                               dampings=(0.0, r.problem.newmark_damping))
         rough = {k: roughness(v) for k, v in line.items() if k.startswith("power")}
         op.plot_smoothness(line, out / "case1_smoothness.png", out / "case1_smoothness.csv", fd_step=fd,
-                           title=f"objective along log10 E through the twistable {drives[0]} optimum; relative RMS "
-                                 "2nd difference: " + ", ".join(f"{k[-8:]} {v:.1e}" for k, v in rough.items()))
+                           title=f"objective along log10 E through the twistable {drives[0]} optimum; relative RMS of "
+                                 "2nd differences: " + ", ".join(f"alpha = {k.split('_alpha')[-1]}: {v:.1e}"
+                                                                  for k, v in rough.items()))
         write_json(out / "case1_smoothness.json", {
             "roughness_rms_second_difference_rel": rough, "fd_step": fd,
             "line": "x = x_opt + s e_E, unit box (log10 E over 4 decades), 81 points, |s| <= 0.01"})

@@ -213,25 +213,34 @@ def plot_kers_vs_nonkers(records: list, png, csv=None, title: str = ""):
 
 def plot_smoothness(line: dict, png, csv=None, fd_step: float | None = None, title: str = ""):
     """Objective and lift along a line through the optimum, for each Newmark damping alpha (0 = the paper's):
-    the ripple the finite-difference gradient would see, with the FD step drawn for scale."""
+    the values, their deviation from a quadratic fit (the ripple), and the central finite-difference slope with
+    the optimiser's step ``fd_step`` (what the gradient sees)."""
     if csv:
         write_csv(csv, line)
-    s = line["s"]
-    fig, ax = plt.subplots(1, 2, figsize=(13, 4.5))
+    s = np.asarray(line["s"], dtype=float)
+    ds = s[1] - s[0]
+    fig, ax = plt.subplots(2, 2, figsize=(13, 8.5))
     for k in line:
-        if k.startswith("power"):
-            ax[0].plot(s, line[k], ".-", ms=3, lw=0.8, label=k.replace("power_W_per_kg_", "Newmark "))
-        elif k.startswith("lift"):
-            ax[1].plot(s, line[k], ".-", ms=3, lw=0.8, label=k.replace("lift_g_", "Newmark "))
-    if fd_step:
-        for a in ax:
-            a.axvspan(-fd_step, fd_step, color="0.85", label=f"central FD stencil (+-{fd_step:g})")
-    ax[0].set_ylabel("power per kg of lift [W/kg]")
-    ax[1].set_ylabel("mean lift [g]")
-    for a in ax:
+        if not (k.startswith("power") or k.startswith("lift")):
+            continue
+        y = np.asarray(line[k], dtype=float)
+        col = 0 if k.startswith("power") else 1
+        lab = "Newmark " + k.split("_alpha")[-1].join(("alpha = ", ""))
+        ax[0, col].plot(s, y - np.polyval(np.polyfit(s, y, 2), s), ".-", ms=3, lw=0.8, label=lab)
+        if col == 0 and fd_step:
+            m = max(1, int(round(fd_step / ds)))
+            ax[1, 0].plot(s[m:-m], (y[2 * m:] - y[:-2 * m]) / (2 * m * ds), ".-", ms=3, lw=0.8, label=lab)
+        if col == 1:
+            ax[1, 1].plot(s, y, ".-", ms=3, lw=0.8, label=lab)
+    ax[0, 0].set_ylabel("power per kg minus its quadratic fit [W/kg]")
+    ax[0, 1].set_ylabel("lift minus its quadratic fit [g]")
+    ax[1, 0].set_ylabel(f"central FD slope dP/ds, step {fd_step:g} [W/kg]" if fd_step else "")
+    ax[1, 1].set_ylabel("mean lift [g]")
+    for a in ax.flat:
         a.set_xlabel("s (unit-box distance along the line)")
         a.grid(True, alpha=0.3)
         a.legend(fontsize=8)
     if title:
-        fig.suptitle(title)
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
     return _finish(fig, png)

@@ -208,3 +208,43 @@ def test_dask_executor_gives_the_local_results():
         b = stiffness_map(prob, 3, 22.0, None)
         for k in a:
             np.testing.assert_array_equal(a[k], b[k])
+
+
+# --------------------------------------------------------------------------------------------------
+# The CLI
+# --------------------------------------------------------------------------------------------------
+_COARSE_ARGS = ["--steps-per-cycle", "100", "--strips", "10", "--gauss-points", "6", "--workers", "1", "--quiet"]
+
+
+def test_cli_optimize_and_map_write_the_documented_records(tmp_path):
+    import csv
+    import json
+
+    from rom.cli import main
+
+    j = tmp_path / "c1.json"
+    assert main(["optimize", "--case", "1", "--wing", "rigid", "--drive", "kers", "--json", str(j)] + _COARSE_ARGS) == 0
+    rec = json.loads(j.read_text())
+    for key in ("f_Hz", "k_eta_Nm_per_rad", "power_W_per_kg", "lift_mean_g", "pitch_amplitude_deg",
+                "twist_amplitude_deg", "n_evaluations", "wall_time_s"):
+        assert key in rec, key
+    assert "E_Pa" not in rec  # rigid: no Young's modulus
+    # the record is the optimum of the default problem: feasible, at the constraint, within the pitch limit
+    assert rec["lift_mean_g"] >= 1.0 - 1e-6 and rec["pitch_amplitude_deg"] <= 85.0 + 1e-6
+    r = optimize(OptimizationProblem(wing="rigid", base=COARSE), executor=None)
+    assert rec["power_W_per_kg"] == pytest.approx(r.best.power_W_per_kg, rel=1e-12)  # deterministic
+
+    j2, c2 = tmp_path / "c2.json", tmp_path / "c2.csv"
+    assert main(["optimize", "--case", "2", "--wing", "rigid", "--drive", "nonkers", "--values", "21", "23",
+                 "--json", str(j2), "--csv", str(c2)] + _COARSE_ARGS) == 0
+    rows = list(csv.DictReader(c2.open()))
+    assert [float(row["f_Hz"]) for row in rows] == [21.0, 23.0]  # the prescribed frequencies, one row each
+    assert len(json.loads(j2.read_text())["results"]) == 2
+
+    jm, cm = tmp_path / "m.json", tmp_path / "m.csv"
+    assert main(["map", "--grid", "3", "--frequency", "22", "--json", str(jm), "--csv", str(cm),
+                 "--plot", str(tmp_path / "m.png")] + _COARSE_ARGS) == 0
+    data = json.loads(jm.read_text())
+    ref = stiffness_map(OptimizationProblem(base=COARSE), 3, 22.0, None)
+    np.testing.assert_array_equal(np.array(data["lift_mean_g"]), ref["lift_mean_g"])
+    assert len(list(csv.DictReader(cm.open()))) == 9 and (tmp_path / "m.png").stat().st_size > 0
