@@ -46,7 +46,9 @@ class MeshParams:
     """Mesh density of the plate: ``spanwise`` x ``chordwise`` ANCF thin-plate elements.
 
     ``reduced_integration``: ObjectANCFThinPlate ``useReducedOrderIntegration`` = 1 (Lobatto 3x3 membrane, Gauss
-    2x2 bending; about 3x faster than full 5x5 Gauss and the same answers to 1e-5 here) or 0 (full Gauss).
+    2x2 bending; 4x (8x4) to 10x (16x8) faster than full 5x5 Gauss) or 0 (full Gauss). Measured on the static
+    cases: the same displacements to 1e-5 at small loads; at a 48-degree twist (case b, E = 1e4 Pa) 0.11 % apart
+    on 8x4 and 0.01 % on 16x8.
     """
 
     spanwise: int = 8  # nx [-], elements from root to tip
