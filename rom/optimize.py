@@ -204,6 +204,7 @@ class OptimizerSettings:
     fd_step: float = 2e-3  # central finite-difference step (unit box)
     ftol: float = 1e-6  # SLSQP tolerance on the scaled objective
     maxiter: int = 60  # SLSQP iterations per run
+    stall_iterations: int = 15  # stop a run when the best feasible objective has not improved by ftol for this many
     check: bool = True  # run the convergence check
     check_ftol_factor: float = 0.1  # tightened ftol = ftol * factor (ftol 1e-7 is at the objective's noise floor)
     check_maxiter: int = 30  # SLSQP iterations of the check run
@@ -221,6 +222,7 @@ class OptimizerSettings:
         _integer("OptimizerSettings", "n_starts", self.n_starts, 1)
         _integer("OptimizerSettings", "maxiter", self.maxiter, 1)
         _integer("OptimizerSettings", "check_maxiter", self.check_maxiter, 1)
+        _integer("OptimizerSettings", "stall_iterations", self.stall_iterations, 2)
         for name in ("start_separation", "fd_step", "ftol", "check_ftol_factor", "check_tol_x", "check_tol_power"):
             _positive("OptimizerSettings", name, getattr(self, name))
         if self.fd_step > 0.05:
@@ -385,7 +387,8 @@ class _Evaluator:
         return jac
 
 
-def _local(ev: _Evaluator, x0, *, h: float, ftol: float, maxiter: int, flipped: bool = False) -> LocalRun:
+def _local(ev: _Evaluator, x0, *, h: float, ftol: float, maxiter: int, flipped: bool = False,
+           stall: int = 15) -> LocalRun:
     """SLSQP from x0 in the unit box; ``flipped`` searches the flipped regime (root pitch above the limit)."""
     x0 = np.clip(np.asarray(x0, dtype=float), 0.0, 1.0)
     memo = {}
@@ -399,9 +402,25 @@ def _local(ev: _Evaluator, x0, *, h: float, ftol: float, maxiter: int, flipped: 
     cons = [{"type": "ineq", "fun": (lambda x, i=i: ev.values(x, flipped)[i]), "jac": (lambda x, i=i: jac(x)[i])}
             for i in (1, 2, 3)]
     iterates = [x0]
+    best = [math.inf, 0]  # best feasible scaled objective so far, iterations since it last improved by > ftol
+
+    def callback(xk):
+        # SLSQP can zigzag along the active lift constraint at the objective's noise floor without meeting its own
+        # test: stop when no feasible iterate has improved the objective by more than ftol for `stall` iterations
+        iterates.append(xk.copy())
+        F = ev.values(np.clip(xk, 0.0, 1.0), flipped)
+        if np.min(F[1:]) >= -FEAS_TOL and F[0] < best[0] - ftol:
+            best[0], best[1] = F[0], 0
+        else:
+            best[1] += 1
+        if stall and math.isfinite(best[0]) and best[1] >= stall:
+            raise StopIteration
+
     res = minimize(lambda x: ev.values(x, flipped)[0], x0, jac=lambda x: jac(x)[0], method="SLSQP",
-                   bounds=[(0.0, 1.0)] * x0.size, constraints=cons, callback=lambda xk: iterates.append(xk.copy()),
+                   bounds=[(0.0, 1.0)] * x0.size, constraints=cons, callback=callback,
                    options={"ftol": ftol, "maxiter": maxiter})
+    stalled = "StopIteration" in str(res.message)
+    message = f"stalled: no feasible improvement > ftol in {stall} iterations" if stalled else str(res.message)
     # SLSQP may end on an iterate slightly outside the lift constraint when it zigzags along it at its noise floor:
     # return the best iterate that satisfies the constraints within FEAS_TOL (else its last point)
     x = np.clip(res.x, 0.0, 1.0)
@@ -409,7 +428,7 @@ def _local(ev: _Evaluator, x0, *, h: float, ftol: float, maxiter: int, flipped: 
     ok = [xi for xi in pts if np.min(ev.values(xi, flipped)[1:]) >= -FEAS_TOL]
     if ok:
         x = min(ok, key=lambda xi: ev.values(xi, flipped)[0])
-    return LocalRun(start=ev.design(x0), end=ev.design(x), success=bool(res.success), message=str(res.message),
+    return LocalRun(start=ev.design(x0), end=ev.design(x), success=bool(res.success or stalled), message=message,
                     iterations=int(res.nit))
 
 
@@ -464,7 +483,8 @@ def optimize(problem: OptimizationProblem, settings: OptimizerSettings | None = 
     starts = [d.x for d in starts] + [tuple(problem.to_unit(s)) for s in extra_starts]
     runs = []
     for k, x0 in enumerate(starts):
-        r = _local(ev, x0, h=settings.fd_step, ftol=settings.ftol, maxiter=settings.maxiter)
+        r = _local(ev, x0, h=settings.fd_step, ftol=settings.ftol, maxiter=settings.maxiter,
+                   stall=settings.stall_iterations)
         runs.append(r)
         say(f"[{tag}] start {k + 1}/{len(starts)}: {r.start.power_W_per_kg:.5g} -> {r.end.power_W_per_kg:.6g} W/kg, "
             f"lift {r.end.metrics.lift_mean_g:.4f} g, {r.iterations} it, {r.message}")
@@ -476,7 +496,7 @@ def optimize(problem: OptimizationProblem, settings: OptimizerSettings | None = 
     check = None
     if settings.check:
         ftol2, h2 = settings.ftol * settings.check_ftol_factor, settings.fd_step / 2.0
-        r2 = _local(ev, best.x, h=h2, ftol=ftol2, maxiter=settings.check_maxiter)
+        r2 = _local(ev, best.x, h=h2, ftol=ftol2, maxiter=settings.check_maxiter, stall=settings.stall_iterations)
         moved = float(np.max(np.abs(np.subtract(r2.end.x, best.x))))
         dP = float((r2.end.power_W_per_kg - best.power_W_per_kg) / best.power_W_per_kg)
         passed = bool(moved <= settings.check_tol_x and abs(dP) <= settings.check_tol_power)
@@ -491,7 +511,8 @@ def optimize(problem: OptimizationProblem, settings: OptimizerSettings | None = 
         fl = [d for d in grid if np.isfinite(d.power_W_per_kg) and d.constraints[0] >= 0 and d.constraints[1] < 0]
         if fl:
             f0 = min(fl, key=lambda d: d.power_W_per_kg)
-            rf = _local(ev, f0.x, h=settings.fd_step, ftol=settings.ftol, maxiter=settings.maxiter, flipped=True)
+            rf = _local(ev, f0.x, h=settings.fd_step, ftol=settings.ftol, maxiter=settings.maxiter, flipped=True,
+                        stall=settings.stall_iterations)
             cand = [d for d in (f0, rf.end) if d.constraints[0] >= -FEAS_TOL and d.constraints[1] <= FEAS_TOL]
             flipped = min(cand, key=lambda d: d.power_W_per_kg) if cand else f0
             say(f"[{tag}] best flipped design: {flipped.power_W_per_kg:.5g} W/kg, pitch "
