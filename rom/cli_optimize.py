@@ -24,7 +24,9 @@ def _add_common(p) -> None:
     g = p.add_argument_group("optimisation problem")
     g.add_argument("--lift-g", type=float, default=1.0, metavar="G", help="required mean lift per wing [g] (1)")
     g.add_argument("--pitch-limit-deg", type=float, default=85.0, metavar="DEG",
-                   help="root and tip pitch amplitude limit [deg], below 90 (85)")
+                   help="root-pitch amplitude limit [deg], below 90 (85)")
+    g.add_argument("--tip-pitch-limit-deg", type=float, default=None, metavar="DEG",
+                   help="tip-pitch amplitude limit [deg], below 90 (default: the root's)")
     g.add_argument("--newmark-damping", type=float, default=0.1, metavar="ALPHA",
                    help="gamma = 1/2 + alpha, beta = (1 + alpha)^2/4 for a smooth objective; 0 = paper's Newmark (0.1)")
     g.add_argument("--k-bounds", type=float, nargs=2, default=None, metavar=("LO", "HI"), help="k_eta [N m/rad]")
@@ -50,7 +52,8 @@ def _problem_kw(a) -> dict:
         if getattr(a, opt) is not None:
             b[name] = tuple(getattr(a, opt))
     return dict(base=case_from_args(a), bounds=Bounds(**b), lift_required_N=a.lift_g * 1e-3 * G0,
-                pitch_limit=math.radians(a.pitch_limit_deg), newmark_damping=a.newmark_damping)
+                pitch_limit=math.radians(a.pitch_limit_deg), newmark_damping=a.newmark_damping,
+                tip_pitch_limit=None if a.tip_pitch_limit_deg is None else math.radians(a.tip_pitch_limit_deg))
 
 
 @contextlib.contextmanager

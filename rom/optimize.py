@@ -8,8 +8,8 @@ prescribes k_eta (:class:`OptimizationProblem.fixed`).
 
 Our additions, each a parameter:
 
-* Pitch-amplitude constraints ``max|eta| <= pitch_limit`` and ``max|eta + eta_ela(R)| <= pitch_limit`` (root
-  and tip, default 85 deg): the model also admits 'flipped' wings (root pitch beyond 90 deg) with low KERS power
+* Pitch-amplitude constraints ``max|eta| <= pitch_limit`` and ``max|eta + eta_ela(R)| <= tip_pitch_limit`` (root
+  and tip, default 85 deg both): the model also admits 'flipped' wings (root pitch beyond 90 deg) with low KERS power
   but high non-KERS power, and very soft wings whose twist alone turns the tip beyond 90 deg (far outside the
   twist range the model was validated for); the search stays in the conventional regime and the best flipped
   design (root pitch above the limit) is reported separately (:attr:`OptimizationResult.flipped`).
@@ -93,6 +93,7 @@ class OptimizationProblem:
     wing: str = "twistable"  # 'twistable' (k_eta, E, f) or 'rigid' (k_eta, f)
     lift_required_N: float = ONE_GRAM_N  # minimum mean lift per wing [N]
     pitch_limit: float = math.radians(85.0)  # maximum root-pitch amplitude of a conventional wing [rad], < pi/2
+    tip_pitch_limit: float | None = None  # maximum tip-pitch amplitude [rad], < pi/2; None: the same as pitch_limit
     bounds: Bounds = field(default_factory=Bounds)
     fixed: tuple[tuple[str, float], ...] = ()  # ((name, value [SI]), ...) of prescribed variables
     base: Case = field(default_factory=default_base_case)  # everything else (wing geometry, sweep, solver, order)
@@ -108,6 +109,10 @@ class OptimizationProblem:
         p = _positive("OptimizationProblem", "pitch_limit", self.pitch_limit)
         if p >= math.pi / 2:
             raise ParameterError(f"OptimizationProblem.pitch_limit must be below pi/2 (90 deg), got {p!r} rad")
+        if self.tip_pitch_limit is not None:
+            tp = _positive("OptimizationProblem", "tip_pitch_limit", self.tip_pitch_limit)
+            if tp >= math.pi / 2:
+                raise ParameterError(f"OptimizationProblem.tip_pitch_limit must be below pi/2 (90 deg), got {tp!r} rad")
         a = _finite("OptimizationProblem", "newmark_damping", self.newmark_damping)
         if not 0.0 <= a <= 0.5:
             raise ParameterError(f"OptimizationProblem.newmark_damping must be in [0, 0.5], got {a!r}")
@@ -134,6 +139,11 @@ class OptimizationProblem:
     @property
     def rigid(self) -> bool:
         return self.wing == "rigid"
+
+    @property
+    def tip_limit(self) -> float:
+        """The tip-pitch amplitude limit in force [rad]."""
+        return self.pitch_limit if self.tip_pitch_limit is None else self.tip_pitch_limit
 
     @property
     def free(self) -> tuple[str, ...]:
@@ -191,7 +201,7 @@ class OptimizationProblem:
         """[lift / required - 1, 1 - root-pitch amplitude / limit, 1 - tip-pitch amplitude / limit]: feasible when
         all >= 0 (the tip-pitch limit keeps out wings whose twist alone turns the tip beyond 90 deg)."""
         return np.array([m.lift_mean_N / self.lift_required_N - 1.0, 1.0 - m.pitch_amplitude / self.pitch_limit,
-                         1.0 - m.tip_pitch_amplitude / self.pitch_limit])
+                         1.0 - m.tip_pitch_amplitude / self.tip_limit])
 
 
 @dataclass(frozen=True)
@@ -306,7 +316,8 @@ class OptimizationResult:
         d.update(self.best.record(p))
         d.update(feasible=self.feasible, n_evaluations=self.n_evaluations, wall_time_s=self.wall_time_s,
                  lift_required_g=p.lift_required_N / G0 * 1e3,
-                 pitch_limit_deg=math.degrees(p.pitch_limit), newmark_damping=p.newmark_damping)
+                 pitch_limit_deg=math.degrees(p.pitch_limit), tip_pitch_limit_deg=math.degrees(p.tip_limit),
+                 newmark_damping=p.newmark_damping)
         if self.paper_metrics is not None:
             pm = self.paper_metrics
             d["paper_integrator"] = {"power_W_per_kg": p.power_per_kg(pm), "lift_mean_g": pm.lift_mean_g,

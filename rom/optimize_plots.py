@@ -146,33 +146,44 @@ def map_table(data: dict) -> dict:
 
 
 def plot_map(data: dict, lift_required_g: float, png, optimum: dict | None = None, title: str = ""):
-    """Contours of lift and power (KERS, non-KERS) over (k_eta, E), the lift constraint drawn, the optimum marked.
+    """Contours of lift and power (KERS, non-KERS) over (k_eta, E), the lift constraint drawn (designs with less lift
+    hatched), the optimum marked. Power colours span [min, 1.5 min] (higher values in the top colour).
     ``optimum``: {'k_eta_Nm_per_rad', 'E_Pa', 'label'} (optional)."""
+    from matplotlib.ticker import NullFormatter
+
     K, E = data["k_eta_Nm_per_rad"], data["E_Pa"]
-    panels = (("lift_mean_g", "mean lift [g]"), ("power_kers_W_per_kg", "KERS power [W/kg]"),
-              ("power_nonkers_W_per_kg", "non-KERS power [W/kg]"), ("pitch_amplitude_deg", "root pitch amplitude [deg]"))
-    fig, ax = plt.subplots(1, 4, figsize=(22, 5))
-    for a, (key, lab) in zip(ax, panels):
+    L = np.asarray(data["lift_mean_g"], dtype=float)
+    panels = (("lift_mean_g", "mean lift [g]"), ("power_kers_W_per_kg", "KERS power per kg of lift [W/kg]"),
+              ("power_nonkers_W_per_kg", "non-KERS power per kg of lift [W/kg]"),
+              ("pitch_amplitude_deg", "root pitch amplitude [deg]"))
+    fig, axs = plt.subplots(2, 2, figsize=(14, 11), constrained_layout=True)
+    for a, (key, lab) in zip(axs.flat, panels):
         Z = np.asarray(data[key], dtype=float)
         finite = Z[np.isfinite(Z)]
         if finite.size:
-            lo, hi = np.percentile(finite, [1, 99]) if key.startswith("power") else (finite.min(), finite.max())
-            levels = np.linspace(lo, hi, 21) if hi > lo else None
-            cs = a.contourf(K, E, np.clip(Z, lo, hi), levels=levels, cmap="viridis")
-            fig.colorbar(cs, ax=a, label=lab)
-        L = np.asarray(data["lift_mean_g"], dtype=float)
+            if key.startswith("power"):
+                lo = finite[finite > 0].min() if np.any(finite > 0) else finite.min()
+                lo, hi = lo, 1.5 * lo
+            else:
+                lo, hi = finite.min(), finite.max()
+            if hi > lo:
+                cs = a.contourf(K, E, np.clip(Z, lo, hi), levels=np.linspace(lo, hi, 21), cmap="viridis")
+                fig.colorbar(cs, ax=a, label=lab)
         if np.nanmin(L) < lift_required_g < np.nanmax(L):
-            a.contour(K, E, L, levels=[lift_required_g], colors="w", linewidths=2)
-            a.contour(K, E, L, levels=[lift_required_g], colors="k", linewidths=0.8, linestyles="--")
+            a.contourf(K, E, np.where(np.isfinite(L), L, -1.0), levels=[-np.inf, lift_required_g], colors="none",
+                       hatches=["///"])
+            a.contour(K, E, L, levels=[lift_required_g], colors="w", linewidths=2.5)
+            a.contour(K, E, L, levels=[lift_required_g], colors="k", linewidths=1.0, linestyles="--")
         if optimum is not None:
-            a.plot(optimum["k_eta_Nm_per_rad"], optimum["E_Pa"], "r*", ms=14, mec="w",
+            a.plot(optimum["k_eta_Nm_per_rad"], optimum["E_Pa"], "r*", ms=16, mec="w",
                    label=optimum.get("label", "optimum"))
-            a.legend(fontsize=7, loc="lower right")
+            a.legend(fontsize=8, loc="lower right")
         a.set_xscale("log")
         a.set_yscale("log")
+        a.xaxis.set_minor_formatter(NullFormatter())
         a.set_xlabel("k_eta [N m/rad]")
         a.set_ylabel("E [Pa]")
-        a.set_title(lab + f"; dashed: lift = {lift_required_g:g} g", fontsize=9)
+        a.set_title(f"{lab}\nhatched: lift < {lift_required_g:g} g (dashed: = {lift_required_g:g} g)", fontsize=9)
     if title:
         fig.suptitle(title)
     return _finish(fig, png)

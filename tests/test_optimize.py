@@ -66,6 +66,8 @@ def test_optimizer_finds_the_known_optimum_of_a_surrogate():
 def test_problem_validation():
     with pytest.raises(ParameterError, match="pitch_limit"):
         OptimizationProblem(pitch_limit=math.radians(95))
+    with pytest.raises(ParameterError, match="tip_pitch_limit"):
+        OptimizationProblem(tip_pitch_limit=math.radians(90))
     with pytest.raises(ParameterError, match="drive"):
         OptimizationProblem(drive="electric")
     with pytest.raises(ParameterError, match="frequency"):
