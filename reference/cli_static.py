@@ -45,6 +45,8 @@ def _run(a) -> int:
 
 
 def register(rsub) -> None:
+    from .static import StaticSettings
+
     p = rsub.add_parser("static", help="static plate-validation load case (paper Sec. 3, Fig. 5) on the ANCF plate",
                         allow_abbrev=False, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--case", required=True, choices=sorted(STATIC_CASES), help="load case (paper Fig. 6)")
@@ -54,7 +56,8 @@ def register(rsub) -> None:
     p.add_argument("--root", choices=("hinged", "clamped"), default="hinged",
                    help="root chord: hinged (spanwise slope free, as the reduced model) or clamped")
     p.add_argument("--follower", action="store_true", help="loads follow the plate normal (default: fixed +y)")
-    p.add_argument("--load-steps", type=int, default=10, metavar="N", help="initial load steps (adaptive)")
+    p.add_argument("--load-steps", type=int, default=StaticSettings().load_steps, metavar="N",
+                   help="initial load steps (adaptive)")
     p.add_argument("--full-integration", action="store_true",
                    help="full 5x5 Gauss integration of the elements (default: reduced, about 3x faster)")
     g = p.add_argument_group("wing")

@@ -26,7 +26,7 @@ Direction: fixed global +y by default (the paper's loads, the reading of the not
 every point force follow the current mid-surface normal at its point (magnitude per undeformed length/area).
 
 Solution: geometrically nonlinear ``SolveStatic`` (Green-Lagrange membrane strains of ObjectANCFThinPlate) with
-``load_steps`` equal load increments of the load factor, adaptively halved/quartered by Exudyn on failure, the
+``load_steps`` (5) equal load increments of the load factor, adaptively refined by Exudyn on failure, the
 EigenSparse linear solver.
 
 Outputs (:class:`StaticResult`): out-of-plane displacements u_y at A (TE, tip) and B (TE, mid-span), the tip twist
@@ -61,7 +61,7 @@ class StaticSolveError(RuntimeError):
 class StaticSettings:
     """Load stepping and Newton settings of the static plate solution."""
 
-    load_steps: int = 10  # initial number of equal load-factor increments [-] (Exudyn adapts them)
+    load_steps: int = 5  # initial number of equal load-factor increments [-] (Exudyn adapts them)
     quadrature_order: int = 3  # Gauss points per element and direction for the consistent loads [-]
     newton_relative_tolerance: float = 1e-8  # Exudyn staticSolver.newton.relativeTolerance [-]
     newton_max_iterations: int = 25  # per load step [-]
