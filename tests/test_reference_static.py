@@ -163,7 +163,7 @@ def test_mesh_convergence_coarse(E):
     """4x2 vs 8x4 elements for the three load cases (E = 1e4 Pa: tip twists 37-48 deg).
 
     Tolerance 2 % on u_A, u_B and the tip twist: measured at most 1.6 % (case b, tip twist, E = 1e4; 1.3 % on
-    its u_A; <= 0.2 % at E = 1e6); the coarse pair is what CI can afford. The converged values move by < 0.1 %
+    its u_A; <= 0.25 % at E = 1e6); the coarse pair is what CI can afford. The converged values move by < 0.1 %
     between 16x8 and 24x12 (slow test below).
     """
     wing = WingParams(young_modulus=E)
