@@ -7,7 +7,7 @@ from __future__ import annotations
 import importlib
 
 #: modules adding `twistwing reference <cmd>` subcommands
-_SUBCOMMANDS: tuple[str, ...] = ("reference.cli_static",)
+_SUBCOMMANDS: tuple[str, ...] = ("reference.cli_static", "reference.cli_dynamic")
 
 
 def register(sub) -> None:

@@ -60,6 +60,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rom._jit import njit
 from rom.aero import strip_loads
 from rom.metrics import CycleMetrics, cycle_metrics
 from rom.params import Case, ParameterError, _finite, _integer, _positive
@@ -78,7 +79,7 @@ class DynamicSettings:
 
     mesh: MeshParams = MeshParams()  # plate elements spanwise x chordwise, and the integration rule
     spectral_radius: float = 0.8  # generalised-alpha spectral radius at infinity [-]
-    load_predictor: bool = True  # loads from the Taylor-predicted state at t_{n+1} (else from t_n)
+    load_predictor: bool = False  # True: loads from the Taylor-predicted state at t_{n+1} (else from t_n)
     frame_inertia_ratio: float = 1e-6  # inertia of each root angle / the wing's pitch inertia mu c^3 R/3 [-]
     newton_relative_tolerance: float = 1e-8  # Exudyn Newton relative tolerance [-]
     newton_max_iterations: int = 25  # [-]
@@ -198,6 +199,12 @@ class PlateMap:
             np.add.at(W[k], rows[k], S[k])
         return W
 
+    def matrix(self, x, z0, derivative: str | None = None):
+        """The weight matrix of :meth:`dense` as a scipy CSR matrix (products without BLAS threads)."""
+        from scipy.sparse import csr_matrix
+
+        return csr_matrix(self.dense(x, z0, derivative))
+
     def scatter_forces(self, x, z0, forces) -> np.ndarray:
         """Work-consistent generalised forces (3 n_nodes, 3) of point forces (n, 3) [N] at undeformed (x, z0)."""
         rows, S = self.weights(x, z0)
@@ -209,30 +216,53 @@ class PlateMap:
 # --------------------------------------------------------------------------------------------------
 # strip kinematics on the deformed plate and the strip loads
 # --------------------------------------------------------------------------------------------------
-def _unit_and_rate(u, ud):
-    """u/|u| and its time derivative for rows of u (n, 3) with rates ud."""
-    nrm = np.linalg.norm(u, axis=1)[:, None]
-    e = u / nrm
-    ed = (ud - e * np.sum(e * ud, axis=1)[:, None]) / nrm
-    return e, ed
+@njit
+def _strip_frame_kernel(t, td, b, bd, E, om):
+    n = t.shape[0]
+    for j in range(n):
+        # e_x = t/|t| and its rate
+        nt = math.sqrt(t[j, 0] ** 2 + t[j, 1] ** 2 + t[j, 2] ** 2)
+        ex0, ex1, ex2 = t[j, 0] / nt, t[j, 1] / nt, t[j, 2] / nt
+        s = ex0 * td[j, 0] + ex1 * td[j, 1] + ex2 * td[j, 2]
+        exd0, exd1, exd2 = (td[j, 0] - ex0 * s) / nt, (td[j, 1] - ex1 * s) / nt, (td[j, 2] - ex2 * s) / nt
+        # u = b - (b.e_x) e_x, e_z = u/|u| and their rates
+        bx = b[j, 0] * ex0 + b[j, 1] * ex1 + b[j, 2] * ex2
+        bxd = bd[j, 0] * ex0 + bd[j, 1] * ex1 + bd[j, 2] * ex2 + b[j, 0] * exd0 + b[j, 1] * exd1 + b[j, 2] * exd2
+        u0, u1, u2 = b[j, 0] - bx * ex0, b[j, 1] - bx * ex1, b[j, 2] - bx * ex2
+        ud0 = bd[j, 0] - bxd * ex0 - bx * exd0
+        ud1 = bd[j, 1] - bxd * ex1 - bx * exd1
+        ud2 = bd[j, 2] - bxd * ex2 - bx * exd2
+        nu = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+        ez0, ez1, ez2 = u0 / nu, u1 / nu, u2 / nu
+        s = ez0 * ud0 + ez1 * ud1 + ez2 * ud2
+        ezd0, ezd1, ezd2 = (ud0 - ez0 * s) / nu, (ud1 - ez1 * s) / nu, (ud2 - ez2 * s) / nu
+        # e_y = e_z x e_x and its rate
+        ey0, ey1, ey2 = ez1 * ex2 - ez2 * ex1, ez2 * ex0 - ez0 * ex2, ez0 * ex1 - ez1 * ex0
+        eyd0 = ezd1 * ex2 - ezd2 * ex1 + ez1 * exd2 - ez2 * exd1
+        eyd1 = ezd2 * ex0 - ezd0 * ex2 + ez2 * exd0 - ez0 * exd2
+        eyd2 = ezd0 * ex1 - ezd1 * ex0 + ez0 * exd1 - ez1 * exd0
+        # omega = 1/2 sum_i e_i x de_i/dt
+        om[j, 0] = 0.5 * ((ex1 * exd2 - ex2 * exd1) + (ey1 * eyd2 - ey2 * eyd1) + (ez1 * ezd2 - ez2 * ezd1))
+        om[j, 1] = 0.5 * ((ex2 * exd0 - ex0 * exd2) + (ey2 * eyd0 - ey0 * eyd2) + (ez2 * ezd0 - ez0 * ezd2))
+        om[j, 2] = 0.5 * ((ex0 * exd1 - ex1 * exd0) + (ey0 * eyd1 - ey1 * eyd0) + (ez0 * ezd1 - ez1 * ezd0))
+        E[j, 0, 0], E[j, 1, 0], E[j, 2, 0] = ex0, ex1, ex2
+        E[j, 0, 1], E[j, 1, 1], E[j, 2, 1] = ey0, ey1, ey2
+        E[j, 0, 2], E[j, 1, 2], E[j, 2, 2] = ez0, ez1, ez2
 
 
 def strip_frame(t, td, b, bd):
     """Elastic frames E (n, 3, 3) (columns e_x, e_y, e_z) and angular velocities omega (n, 3) [rad/s].
 
-    t: LE tangent, b: chord secant TE -> LE, with their rates td, bd. e_x = t/|t|; e_z = the part of b normal to
-    e_x, normalised; e_y = e_z x e_x; omega = 1/2 sum_i e_i x de_i/dt (reference's own modelling).
+    t: LE tangent, b: chord secant TE -> LE, with their rates td, bd (arrays (n, 3)). e_x = t/|t|; e_z = the
+    part of b normal to e_x, normalised; e_y = e_z x e_x; omega = 1/2 sum_i e_i x de_i/dt (reference's own
+    modelling of the elastic frame of Eq. 6 on a deformed plate).
     """
-    ex, exd = _unit_and_rate(t, td)
-    bx = np.sum(b * ex, axis=1)[:, None]
-    bxd = (np.sum(bd * ex, axis=1) + np.sum(b * exd, axis=1))[:, None]
-    u = b - bx * ex
-    ud = bd - bxd * ex - bx * exd
-    ez, ezd = _unit_and_rate(u, ud)
-    ey = np.cross(ez, ex)
-    eyd = np.cross(ezd, ex) + np.cross(ez, exd)
-    omega = 0.5 * (np.cross(ex, exd) + np.cross(ey, eyd) + np.cross(ez, ezd))
-    return np.stack([ex, ey, ez], axis=2), omega
+    arrs = [np.ascontiguousarray(np.broadcast_to(np.asarray(v, float), np.shape(t))) for v in (t, td, b, bd)]
+    n = arrs[0].shape[0]
+    E = np.empty((n, 3, 3))
+    om = np.empty((n, 3))
+    _strip_frame_kernel(*arrs, E, om)
+    return E, om
 
 
 @dataclass(frozen=True)
@@ -248,58 +278,169 @@ class StripState:
 
 
 class StripLoads:
-    """Quasi-steady strip loads on the plate (rom.aero.strip_loads on the plate's strip kinematics)."""
+    """Quasi-steady strip loads on the plate: rom.aero.strip_loads on the plate's strip kinematics.
+
+    Chord lines. The strip frame (e_x along the LE tangent, e_z along the chord secant from the TE to the LE)
+    gives the reported strip kinematics, the angle of attack and the centres of pressure d. On a bent chord the
+    rate-dependent parts (rotation, coupling, added mass) read the chord's rotation on the line from the LE to
+    their own centre of pressure instead (for a straight chord all these lines are the same): each part then
+    does work on the motion it is computed from, so its damping and added mass act on the plate as symmetric,
+    non-negative matrices. With the TE secant for all parts they were non-symmetric, and a soft plate (E = 1e5 Pa)
+    found modes of negative effective mass that grew by 30 % a step.
+    :meth:`split` separates the parts linear in the plate's accelerations (the added mass am_I, am_II, whose
+    coefficients are read off ``strip_loads`` itself with unit accelerations) into a mass matrix.
+    """
 
     def __init__(self, case: Case, pmap: PlateMap):
         w = case.wing
         self.case, self.pmap = case, pmap
         ns = case.solver.strips
+        self.ns = ns
         self.x = (np.arange(ns) + 0.5) * w.span / ns  # strip centres [m], as rom
         self.width = w.span / ns  # [m]
+        self.eps = 1e-6 * case.kinematics.period  # [s], directional-difference step of alpha
+        self.active = case.fluid.density > 0.0
         zeros = np.zeros(ns)
         self.W_le = pmap.dense(self.x, zeros)
-        self.W_te = pmap.dense(self.x, zeros - w.chord)
         self.W_tan = pmap.dense(self.x, zeros, derivative="x")
-        self.W_b = self.W_le - self.W_te
-        self.eps = 1e-6 * case.kinematics.period  # [s], directional-difference step of alpha
+        # added-mass coefficients from strip_loads: F_am_I = c_a a_ye, F_am_II = c_al alpha_xe (Eq. A.7)
+        z3 = np.zeros((ns, 3))
+        unit_y = np.tile([0.0, 1.0, 0.0], (ns, 1))
+        unit_x = np.tile([1.0, 0.0, 0.0], (ns, 1))
+        Fa, da = strip_loads(z3, z3, unit_y, z3, w.chord, w.aspect_ratio, max(case.fluid.density, 1.0))
+        Fal, dal = strip_loads(z3, z3, z3, unit_x, w.chord, w.aspect_ratio, max(case.fluid.density, 1.0))
+        scale = case.fluid.density / max(case.fluid.density, 1.0)
+        self.c_a, self.c_al = scale * Fa[:, 4], scale * Fal[:, 5]  # [kg/m], [kg]
+        d_fixed = {1: float(dal[0, 1]), 4: float(da[0, 4]), 5: float(dal[0, 5])}
+        # chord lines, as fractions of the chord behind the LE: 0 = the TE secant (strip frame), then the
+        # centres of pressure of the rate-dependent parts (coupling parts: 1/4 or 3/4, by the flow direction)
+        fr = [1.0]
+        for f in (d_fixed[1], 0.25, 0.75, d_fixed[4], d_fixed[5]):
+            if all(abs(f - g) > 1e-12 for g in fr):
+                fr.append(f)
+        self.fractions = np.array(fr)
+        self.W_b = [self.W_le - pmap.dense(self.x, zeros - f * w.chord) for f in self.fractions]
+        self._line_of = {f: i for i, f in enumerate(fr)}
+        self._fixed_line = {k: self._line_of[d_fixed[k]] for k in (1, 4, 5)}
+        self._fixed_line[0] = 0
+        self.S_a = pmap.dense(self.x, -w.chord * da[:, 4])  # load points of am_I, am_II
+        self.S_al = pmap.dense(self.x, -w.chord * dal[:, 5])
+        nz = lambda *W: np.flatnonzero(np.sum([np.abs(m).sum(axis=0) for m in W], axis=0) > 0)  # noqa: E731
+        self._rows = nz(self.S_a, self.S_al)  # node-slots the added-mass loads act on
+        self._cols = nz(self.W_le, self.W_tan, self.W_b[self._fixed_line[5]])  # node-slots they read
+        r, c = self._rows, self._cols
+        self._blocks = (self.W_le[:, c], self.W_tan[:, c], self.W_b[self._fixed_line[5]][:, c], self.S_a[:, r],
+                        self.S_al[:, r])
+        from scipy.sparse import csr_matrix
 
-    def kinematics(self, Q, Qd, Qdd) -> StripState:
-        """Strip kinematics from nodal coordinates, velocities and accelerations, each (3 n_nodes, 3)."""
-        p, pd, pdd = self.W_le @ Q, self.W_le @ Qd, self.W_le @ Qdd
-        t, td, tdd = self.W_tan @ Q, self.W_tan @ Qd, self.W_tan @ Qdd
-        b, bd, bdd = self.W_b @ Q, self.W_b @ Qd, self.W_b @ Qdd
+        self.W_le, self.W_tan = csr_matrix(self.W_le), csr_matrix(self.W_tan)
+        self.W_b = [csr_matrix(W) for W in self.W_b]
+
+    # ---- kinematics ---------------------------------------------------------------------------
+    def _line(self, i, Q, Qd, Qdd):
+        """Frames, omega and alpha (alpha's velocity part only if Qdd is None) of chord line i."""
+        W = self.W_b[i]
+        t, td, b, bd = self.W_tan @ Q, self.W_tan @ Qd, W @ Q, W @ Qd
         E, om = strip_frame(t, td, b, bd)
+        tdd, bdd = (0.0, 0.0) if Qdd is None else (self.W_tan @ Qdd, W @ Qdd)
         e = self.eps
         _, om_p = strip_frame(t + e * td, td + e * tdd, b + e * bd, bd + e * bdd)
         _, om_m = strip_frame(t - e * td, td - e * tdd, b - e * bd, bd - e * bdd)
-        al = (om_p - om_m) / (2.0 * e)
+        return E, om, (om_p - om_m) / (2.0 * e), (t, b)
+
+    @staticmethod
+    def _state(E, p, pd, pdd, om, al) -> StripState:
         Et = np.transpose(E, (0, 2, 1))
         loc = lambda v: np.einsum("nij,nj->ni", Et, v)  # noqa: E731
         return StripState(E=E, p=p, v_e=loc(pd), omega_e=loc(om), a_e=loc(pdd), alpha_e=loc(al))
 
-    def loads(self, st: StripState):
-        """(F, d) of rom.aero.strip_loads for the strip state [N/m, chords]."""
+    def kinematics(self, Q, Qd, Qdd, line: int = 0) -> StripState:
+        """Strip kinematics (strip frame: line 0, the TE secant) from nodal coordinates, velocities and
+        accelerations, each (3 n_nodes, 3)."""
+        E, om, al, _ = self._line(line, Q, Qd, Qdd)
+        return self._state(E, self.W_le @ Q, self.W_le @ Qd, self.W_le @ Qdd, om, al)
+
+    def _strip_loads(self, st: StripState):
         w, f = self.case.wing, self.case.fluid
+        if not self.active:
+            return np.zeros((self.ns, 6)), np.full((self.ns, 6), 0.5)
         return strip_loads(st.v_e, st.omega_e, st.a_e, st.alpha_e, w.chord, w.aspect_ratio, f.density)
 
-    def point_forces(self, st: StripState, F, d):
-        """Each strip part's force (n_s * 6, 3) [N] along e_y and its undeformed application point (x, z) [m]."""
-        ey = st.E[:, :, 1]
-        forces = (F[:, :, None] * self.width) * ey[:, None, :]
+    def loads(self, Q, Qd, Qdd):
+        """Loads of a state: F (n_s, 6) [N/m], d (n_s, 6) [chords], force directions e_y (n_s, 6, 3), strip state.
+
+        Qdd None: accelerations zero and alpha's velocity part only (the rest of :meth:`split`).
+        """
+        p, pd = self.W_le @ Q, self.W_le @ Qd
+        pdd = np.zeros_like(p) if Qdd is None else self.W_le @ Qdd
+        lines = [self._line(i, Q, Qd, Qdd) for i in range(len(self.fractions))]
+        states = [self._state(E, p, pd, pdd, om, al) for E, om, al, _ in lines]
+        res = [self._strip_loads(st) for st in states]
+        F0, d = res[0]
+        F = np.empty_like(F0)
+        ey = np.empty((self.ns, 6, 3))
+        for k in range(6):
+            if k in self._fixed_line:
+                li = np.full(self.ns, self._fixed_line[k])
+            else:  # coupling parts: the line through their own centre of pressure (1/4 or 3/4)
+                li = np.where(d[:, k] < 0.5, self._line_of[0.25], self._line_of[0.75])
+            for i in np.unique(li):
+                m = li == i
+                F[m, k] = res[i][0][m, k]
+                ey[m, k] = states[i].E[m, :, 1]
+        return F, d, ey, states[0]
+
+    def point_forces(self, F, d, ey):
+        """Each strip part's force (n_s * 6, 3) [N] along its e_y and its undeformed application point (x, z0)."""
+        forces = (F[:, :, None] * self.width) * ey
         xs = np.repeat(self.x, F.shape[1])
         zs = -self.case.wing.chord * np.clip(d, 0.0, 1.0).ravel()
         return forces.reshape(-1, 3), xs, zs
 
     def generalised(self, Q, Qd, Qdd):
-        """Generalised forces (3 n_nodes, 3), total force (3,) [N], strip state and (F, d) of one state."""
-        st = self.kinematics(Q, Qd, Qdd)
-        if self.case.fluid.density == 0.0:
-            F = np.zeros((self.x.size, 6))
-            d = np.full((self.x.size, 6), 0.5)
-        else:
-            F, d = self.loads(st)
-        forces, xs, zs = self.point_forces(st, F, d)
-        return self.pmap.scatter_forces(xs, zs, forces), forces.sum(axis=0), st, (F, d)
+        """Generalised forces (3 n_nodes, 3), total force (3,) [N] and strip state (line 0) of one state."""
+        F, d, ey, st = self.loads(Q, Qd, Qdd)
+        forces, xs, zs = self.point_forces(F, d, ey)
+        return self.pmap.scatter_forces(xs, zs, forces), forces.sum(axis=0), st
+
+    def split(self, Q, Qd):
+        """Loads of a state split into a force vector and an added-mass matrix (reference's own modelling).
+
+        Returns (Q_rest (3 n_nodes, 3), rows, cols, M_block): the generalised forces at zero accelerations (all
+        but the acceleration-proportional parts of am_I and am_II; alpha's velocity part stays in), and the
+        block M_block (3 len(rows) x 3 len(cols); flat index 3 node-slot + xyz) of the matrix M_a with
+        Q_am = -M_a q'' on the plate coordinates, exact for the frames of the given state.
+        """
+        F, d, ey, _ = self.loads(Q, Qd, None)
+        forces, xs, zs = self.point_forces(F, d, ey)
+        Q_rest = self.pmap.scatter_forces(xs, zs, forces)
+        if not self.active:
+            return Q_rest, self._rows, self._cols, None
+        la, lal = self._fixed_line[4], self._fixed_line[5]
+        Ea = self._line(la, Q, Qd, None)[0]
+        Eal, _, _, (t, b) = self._line(lal, Q, Qd, None)
+        ey_a, ex_al, ey_al = Ea[:, :, 1], Eal[:, :, 0], Eal[:, :, 1]
+        # omega is linear in the rates (td, bd): omega = A td + B bd, so alpha_x's acceleration part is
+        # e_x . (A tdd + B bdd)
+        z = np.zeros_like(t)
+        A = np.empty((self.ns, 3, 3))
+        B = np.empty((self.ns, 3, 3))
+        for k in range(3):
+            u = z.copy()
+            u[:, k] = 1.0
+            A[:, :, k] = strip_frame(t, u, b, z)[1]
+            B[:, :, k] = strip_frame(t, z, b, u)[1]
+        gA = np.einsum("ni,nij->nj", ex_al, A)
+        gB = np.einsum("ni,nij->nj", ex_al, B)
+        r, c, w = self._rows, self._cols, self.width
+        Wle, Wtan, Wb, Sa, Sal = self._blocks
+        H = (Wle[:, :, None] * ey_a[:, None, :]).reshape(self.ns, -1)  # a_ye = H q''
+        G = (Wtan[:, :, None] * gA[:, None, :] + Wb[:, :, None] * gB[:, None, :]).reshape(self.ns, -1)
+        Ua = (Sa[:, :, None] * ey_a[:, None, :]).reshape(self.ns, -1)
+        Ual = (Sal[:, :, None] * ey_al[:, None, :]).reshape(self.ns, -1)
+        M_block = -(np.einsum("ni,nj->ij", Ua, (w * self.c_a)[:, None] * H)
+                    + np.einsum("ni,nj->ij", Ual, (w * self.c_al)[:, None] * G))
+        return Q_rest, r, c, M_block
 
 
 # --------------------------------------------------------------------------------------------------
@@ -341,6 +482,59 @@ def frame_omega(phi, theta, phid, thetad):
 # --------------------------------------------------------------------------------------------------
 # constraints of the plate attachment (user functions of ObjectConnectorCoordinateVector)
 # --------------------------------------------------------------------------------------------------
+@njit
+def _node_constraint_kernel(q, root, z, n_le, le0, g, J):
+    """g and dg/dq of :class:`_NodeConstraint` (see there) for q = [phi, theta, eta, r, r_x, r_s]."""
+    phi, theta, eta = q[0], q[1], q[2]
+    cp, sp, ct, st = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
+    RA = np.array([[cp * ct, -sp, cp * st], [sp * ct, cp, sp * st], [-st, 0.0, ct]])
+    dRp = np.array([[-sp * ct, -cp, -sp * st], [cp * ct, -sp, cp * st], [0.0, 0.0, 0.0]])
+    dRt = np.array([[-cp * st, 0.0, cp * ct], [-sp * st, 0.0, sp * ct], [-ct, 0.0, -st]])
+    ce, se = math.cos(eta), math.sin(eta)
+    for i in range(g.shape[0]):
+        for j in range(12):
+            J[i, j] = 0.0
+    k = 0
+    if root:
+        for part in range(2):
+            col = 3 if part == 0 else 9
+            if part == 0:
+                tg = (0.0, -se * z, ce * z)
+                dtg = (0.0, -ce * z, -se * z)
+            else:  # r_s = dr/ds = -dr/dz0 of the root chord turned by eta
+                tg = (0.0, se, -ce)
+                dtg = (0.0, ce, se)
+            for a in range(3):
+                v = 0.0
+                vp = 0.0
+                vt = 0.0
+                for m in range(3):
+                    v += RA[m, a] * q[col + m]
+                    vp += dRp[m, a] * q[col + m]
+                    vt += dRt[m, a] * q[col + m]
+                    J[k, col + m] = RA[m, a]
+                g[k] = v - tg[a]
+                J[k, 0] = vp
+                J[k, 1] = vt
+                J[k, 2] = -dtg[a]
+                k += 1
+    for li in range(n_le):
+        col = le0 + 3 * li
+        for a in (1, 2):
+            v = 0.0
+            vp = 0.0
+            vt = 0.0
+            for m in range(3):
+                v += RA[m, a] * q[col + m]
+                vp += dRp[m, a] * q[col + m]
+                vt += dRt[m, a] * q[col + m]
+                J[k, col + m] = RA[m, a]
+            g[k] = v
+            J[k, 0] = vp
+            J[k, 1] = vt
+            k += 1
+
+
 class _NodeConstraint:
     """Constraint equations on q = [phi, theta, eta, r(3), r_x(3), r_s(3)] of one plate node (total coordinates;
     r_s = dr/ds is the chordwise slope from LE to TE, s = -z0, reference [0, 0, -1]).
@@ -351,44 +545,26 @@ class _NodeConstraint:
     """
 
     def __init__(self, root: bool, le: bool, z: float):
-        self.root, self.le, self.z = root, le, float(z)
+        self.root, self.le, self.z = bool(root), bool(le), float(z)
         self.le_vectors = ((6,) if root else (3, 6)) if le else ()
         self.n = (6 if root else 0) + 2 * len(self.le_vectors)
+        self._n_le = len(self.le_vectors)
+        self._le0 = self.le_vectors[0] if self.le_vectors else 0
+        self._g = np.empty(self.n)
+        self._J = np.empty((self.n, 12))
 
     def _parts(self, q):
-        phi, theta, eta = q[0], q[1], q[2]
-        RA, dRp, dRt = frame_A(phi, theta)
-        r, ry = q[3:6], q[9:12]
-        ce, se = math.cos(eta), math.sin(eta)
-        g = np.empty(self.n)
-        J = np.zeros((self.n, 12))
-        k = 0
-        if self.root:
-            z = self.z
-            for vec, col, target, dtarget in ((r, 3, (0.0, -se * z, ce * z), (0.0, -ce * z, -se * z)),
-                                              (ry, 9, (0.0, se, -ce), (0.0, ce, se))):
-                g[k:k + 3] = RA.T @ vec - np.array(target)
-                J[k:k + 3, 0] = dRp.T @ vec
-                J[k:k + 3, 1] = dRt.T @ vec
-                J[k:k + 3, 2] = -np.array(dtarget)
-                J[k:k + 3, col:col + 3] = RA.T
-                k += 3
-        for col in self.le_vectors:
-            vec = q[col:col + 3]
-            for a in (1, 2):
-                g[k] = RA[:, a] @ vec
-                J[k, 0] = dRp[:, a] @ vec
-                J[k, 1] = dRt[:, a] @ vec
-                J[k, col:col + 3] = RA[:, a]
-                k += 1
+        g, J = np.empty(self.n), np.empty((self.n, 12))
+        _node_constraint_kernel(np.asarray(q, float), self.root, self.z, self._n_le, self._le0, g, J)
         return g, J
 
     def constraint(self, mbs, t, itemNumber, q, q_t, velocityLevel):
-        g, J = self._parts(np.asarray(q))
-        return J @ np.asarray(q_t) if velocityLevel else g
+        _node_constraint_kernel(np.asarray(q, float), self.root, self.z, self._n_le, self._le0, self._g, self._J)
+        return self._J @ np.asarray(q_t) if velocityLevel else self._g.copy()
 
     def jacobian(self, mbs, t, itemNumber, q, q_t, velocityLevel):
-        return self._parts(np.asarray(q))[1]
+        _node_constraint_kernel(np.asarray(q, float), self.root, self.z, self._n_le, self._le0, self._g, self._J)
+        return self._J.copy()
 
 
 # --------------------------------------------------------------------------------------------------
@@ -416,6 +592,11 @@ class ReferenceResult:
     kinetic_energy: np.ndarray  # E_k [J]
     tip_shortening: np.ndarray  # spanwise displacement of the tip LE point along the LE axis [m]
     wall_time_s: float
+
+    @property
+    def q(self) -> np.ndarray:
+        """Columns [phi, theta, eta] [rad] (rom's first three coordinates; the plate has no twist DOFs)."""
+        return np.column_stack([self.phi, self.theta, self.pitch])
 
     @property
     def tip_pitch(self) -> np.ndarray:
@@ -507,12 +688,18 @@ class DynamicModel:
                     visualization={"show": False}))
                 self._constraints.append(con)
 
-        # aerodynamic loads: a massless generic object on the plate nodes, its forceVector set before each step
-        nq = 9 * pmap.n_nodes
-        mc = exu.MatrixContainer()
-        mc.SetWithSparseMatrixCSR(nq, nq, np.zeros((0, 3)), useDenseMatrix=False)
-        self.oLoads = mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=list(self.plate_nodes), massMatrix=mc,
-                                                          forceVector=np.zeros(nq)))
+        # aerodynamic loads: a generic object on the plate nodes whose forceVector (all but the added mass) and
+        # mass matrix (the added mass) are set before each step
+        self.nq = nq = 9 * pmap.n_nodes
+        self._M_add = exu.MatrixContainer()
+        self._M_add.SetWithSparseMatrixCSR(nq, nq, np.zeros((0, 3)), useDenseMatrix=False)
+        self._zero = exu.MatrixContainer()
+        self._zero.SetWithSparseMatrixCSR(nq, nq, np.zeros((0, 3)), useDenseMatrix=False)
+        # the loads do not depend on the state within a step: a zero Jacobian, which spares Exudyn a numerical
+        # differentiation over all plate coordinates (~20 ms per Jacobian on 8x4)
+        self.oLoads = mbs.AddObject(eii.ObjectGenericODE2(
+            nodeNumbers=list(self.plate_nodes), massMatrix=self._M_add, stiffnessMatrix=self._zero,
+            forceVector=np.zeros(nq), jacobianUserFunction=lambda mbs_, t, item, q, q_t, f, f_t: self._zero))
         self.strips = StripLoads(case, pmap)
         mbs.Assemble()
         self.ltg = np.array([mbs.systemData.GetNodeLTGODE2(n) for n in self.plate_nodes])  # (n_nodes, 9)
@@ -543,12 +730,29 @@ class DynamicModel:
         ss.solutionSettings.writeSolutionToFile = False
         solver.InitializeSolver(self.mbs, ss)
         solver.ComputeMassMatrix(self.mbs)
+        from scipy.sparse import csr_matrix
+
         M = np.asarray(solver.GetSystemMassMatrix())
         idx = self.ltg.ravel()
-        return M[np.ix_(idx, idx)]
+        return csr_matrix(M[np.ix_(idx, idx)])
 
-    def set_loads(self, Qgen):
-        self.mbs.SetObjectParameter(self.oLoads, "forceVector", Qgen.ravel())
+    def set_loads(self, Q, Qd):
+        """Aerodynamic force vector and added-mass matrix of the load object, from the state (Q, Qd)."""
+        if not self.strips.active:
+            return
+        Q_rest, rows, cols, Mb = self.strips.split(Q, Qd)
+        self.mbs.SetObjectParameter(self.oLoads, "forceVector", Q_rest.ravel())
+        mc = self.exu.MatrixContainer()
+        if Mb is None:
+            trip = np.zeros((0, 3))
+        else:
+            fr = (3 * rows[:, None] + np.arange(3)).ravel()
+            fc = (3 * cols[:, None] + np.arange(3)).ravel()
+            i, j = np.nonzero(Mb)
+            trip = np.column_stack([fr[i], fc[j], Mb[i, j]])
+        mc.SetWithSparseMatrixCSR(self.nq, self.nq, trip, useDenseMatrix=False)
+        self._M_add = mc
+        self.mbs.SetObjectParameter(self.oLoads, "massMatrix", mc)
 
     # ---- run ----------------------------------------------------------------------------------
     def run(self, progress=None) -> ReferenceResult:
@@ -573,7 +777,10 @@ class DynamicModel:
         def record(k, t):
             Q, Qd, Qdd = self.plate_state()
             fq, fqd, fqdd = self.frame_state()
-            Qg, Ftot, _, _ = self.strips.generalised(Q, Qd, Qdd)
+            if self.strips.active:
+                Qg, Ftot, _ = self.strips.generalised(Q, Qd, Qdd)
+            else:
+                Qg, Ftot = np.zeros_like(Q), np.zeros(3)
             phi, th, eta = fq
             RA = frame_A(phi, th)[0]
             d = RA.T @ (W_tip_le @ Q - W_tip_te @ Q).ravel()  # tip chord TE -> LE in A components
@@ -598,7 +805,7 @@ class DynamicModel:
             Q, Qd, Qdd = self.plate_state()
             if s.load_predictor:
                 Q, Qd = Q + h * Qd + 0.5 * h * h * Qdd, Qd + h * Qdd
-            self.set_loads(self.strips.generalised(Q, Qd, Qdd)[0])
+            self.set_loads(Q, Qd)
 
         def pre_step(mbs_, t):
             k = k_step[0]
@@ -611,34 +818,32 @@ class DynamicModel:
                          f"eta = {math.degrees(rec['eta'][k]):+.1f} deg, wall {time.perf_counter() - t_start:.1f} s")
             return True
 
-        # loads of the initial state with the rigid-frame acceleration, before Exudyn's initial accelerations
-        Q0, Qd0, _ = self.plate_state()
-        fq, fqd, _ = self.frame_state()
-        phidd0, thdd0 = float(kin.sweep(0.0)[2]), float(kin.heave(0.0)[2])
-        om = frame_omega(fq[0], fq[1], fqd[0], fqd[1])
-        dt = 1e-7 * T
-        om2 = frame_omega(fq[0] + dt * fqd[0], fq[1] + dt * fqd[1], fqd[0] + dt * phidd0, fqd[1] + dt * thdd0)
-        al = (om2 - om) / dt
-        Qdd0 = np.cross(al, Q0) + np.cross(om, np.cross(om, Q0))
-        self.set_loads(self.strips.generalised(Q0, Qd0, Qdd0)[0])
+        # loads of the initial state (before Exudyn computes the initial accelerations, with the added mass)
+        self.set_loads(*self.plate_state()[:2])
 
         mbs.SetPreStepUserFunction(pre_step)
         ss = exu.SimulationSettings()
         ti = ss.timeIntegration
         ti.numberOfSteps = nsteps
         ti.endTime = nsteps * h
-        ti.verboseMode = 0
+        ti.verboseMode = int(__import__("os").environ.get("TW_VERBOSE", "0"))
         ti.generalizedAlpha.spectralRadius = s.spectral_radius
         ti.generalizedAlpha.computeInitialAccelerations = True
         ti.newton.useModifiedNewton = True
+        # the Jacobian of the fast-turning plate is stale after one step: one update per step, then 2-3
+        # modified-Newton iterations (measured: 3 iterations and 1 Jacobian per step instead of 8 and 0.8)
+        ti.newton.modifiedNewtonJacUpdatePerStep = True
         ti.newton.relativeTolerance = s.newton_relative_tolerance
         ti.newton.maxIterations = s.newton_max_iterations
         ti.adaptiveStep = False
+        ti.reuseConstantMassMatrix = False  # the added mass changes every step
         ss.linearSolverType = exu.LinearSolverType.EigenSparse
         ss.solutionSettings.writeSolutionToFile = False
         ss.solutionSettings.writeInitialValues = False
         ss.displayComputationTime = False
-        ss.displayStatistics = False
+        ss.displayStatistics = bool(__import__("os").environ.get("TW_STATS"))
+        if getattr(self, "_settings_hook", None):
+            self._settings_hook(ss)
         try:
             ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
         except Exception as err:  # Exudyn raises a generic error on Newton failure

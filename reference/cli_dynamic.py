@@ -1,0 +1,74 @@
+"""``twistwing reference simulate``: the Exudyn plate reference for one wing, same options and JSON as
+``twistwing simulate``.
+
+Of rom's discretisation options the reference uses --strips, --steps-per-cycle and --cycles; --order,
+--gauss-points, --newton-tol, --newton-max-iter, --newmark-gamma/beta belong to rom's solver and are recorded in
+the JSON parameters but do not act here (the reference's integrator is generalised-alpha, --spectral-radius).
+"""
+from __future__ import annotations
+
+import sys
+import time
+
+from rom.cli_simulate import add_case_arguments, add_output_arguments, case_from_args, metrics_record, summary_text
+from rom.io import write_csv, write_json
+from rom.params import ParameterError
+
+from .plate import MeshParams
+
+
+def history_columns(res) -> dict:
+    """CSV columns of a reference run's histories (SI units, radians)."""
+    return {"t_s": res.t, "phi_rad": res.phi, "theta_rad": res.theta, "eta_rad": res.pitch,
+            "tip_twist_rad": res.tip_twist, "tip_shortening_m": res.tip_shortening, "lift_N": res.lift,
+            "drag_N": res.drag, "torque_sweep_Nm": res.torque_sweep, "torque_heave_Nm": res.torque_heave,
+            "power_total_W": res.power_total, "power_aero_W": res.power_aero,
+            "power_inertial_W": res.power_inertial, "power_elastic_W": res.power_elastic}
+
+
+def _run(a) -> int:
+    from .dynamic import DynamicSettings, simulate_reference
+
+    case = case_from_args(a)
+    if case.model.rigid:
+        raise ParameterError("--rigid: the reference has no rigid wing; use a large --young-modulus (e.g. 1e10)")
+    mesh = MeshParams.parse(a.mesh)
+    settings = DynamicSettings(mesh=mesh, spectral_radius=a.spectral_radius,
+                               load_predictor=not a.no_load_predictor)
+    print(f"reference {mesh.label}: {case.solver.cycles} cycles x {case.solver.steps_per_cycle} steps, "
+          f"E = {case.wing.young_modulus:.3g} Pa", file=sys.stderr, flush=True)
+    t0 = time.perf_counter()
+    res = simulate_reference(case, settings=settings, progress=True)
+    wall = time.perf_counter() - t0
+    rec = metrics_record(res.metrics(), case, wall, f"reference-{mesh.label}")
+    rec["reference_settings"] = {"mesh": mesh.label, "reduced_integration": mesh.reduced_integration,
+                                 "spectral_radius": settings.spectral_radius,
+                                 "load_predictor": settings.load_predictor,
+                                 "root": "hinged (root chord rigid, turns with the pitch)",
+                                 "loads": "quasi-steady strip loads (rom.aero.strip_loads), follower, "
+                                          "applied from the pre-step state"}
+    print(summary_text(rec))
+    if a.json:
+        write_json(a.json, rec)
+    if a.csv:
+        write_csv(a.csv, history_columns(res))
+    if a.plot:
+        from rom.plots import plot_histories
+
+        plot_histories(res, a.plot, title=rec["model"])
+    return 0
+
+
+def register(rsub) -> None:
+    p = rsub.add_parser("simulate", help="simulate the Exudyn plate reference for one wing",
+                        description=__doc__.split("\n\n")[1].replace("\n", " "), allow_abbrev=False)
+    add_case_arguments(p)
+    g = p.add_argument_group("reference")
+    g.add_argument("--mesh", default="8x4", metavar="NXxNY",
+                   help="plate elements spanwise x chordwise (%(default)s)")
+    g.add_argument("--spectral-radius", type=float, default=0.8, metavar="RHO",
+                   help="generalised-alpha spectral radius (%(default)s)")
+    g.add_argument("--no-load-predictor", action="store_true",
+                   help="loads from the state at the start of each step (default: Taylor-predicted to its end)")
+    add_output_arguments(p)
+    p.set_defaults(func=_run)
