@@ -90,6 +90,7 @@ class DynamicCrosscheckResults:
     mesh: str
     reference: bool
     files: dict
+    mesh_check: list = dataclasses.field(default_factory=list)  # reference on other meshes, see run()
 
     def row(self, label: str) -> dict:
         return next(r for r in self.rows if r["label"] == label)
@@ -104,8 +105,12 @@ def _hist(res, case):
 
 
 def run(outdir, young_moduli=FIG4_YOUNG_MODULI, mesh="8x4", include_rigid=True, steps_per_cycle=None,
-        cycles=None, reference: bool | None = None, quiet: bool = False) -> DynamicCrosscheckResults:
-    """Simulate each wing with both models; write dynamic_<label>.png, dynamic_crosscheck.csv/.json."""
+        cycles=None, reference: bool | None = None, mesh_check=(), quiet: bool = False) -> DynamicCrosscheckResults:
+    """Simulate each wing with both models; write dynamic_<label>.png, dynamic_crosscheck.csv/.json.
+
+    mesh_check: ((E, mesh), ...) extra reference runs of the wing of modulus E (one of ``young_moduli``) on
+    another mesh, compared metric by metric with the main mesh (the reference's mesh sensitivity).
+    """
     out = outdir_path(outdir)
     use_ref = reference_available() if reference is None else reference
     rows, hists = [], {}
@@ -146,14 +151,39 @@ def run(outdir, young_moduli=FIG4_YOUNG_MODULI, mesh="8x4", include_rigid=True, 
                  f"{math.degrees(row['ref_twist_amplitude']):.2f} deg ({fmt_pct(row['rel_twist_amplitude'])}); "
                  f"mean lift {fmt_pct(row['rel_lift_mean_N'])}; KERS power {fmt_pct(row['rel_power_kers_W'])}; "
                  f"wall rom {row['rom_wall_time_s']:.2f} s, ref {row['ref_wall_time_s']:.1f} s", quiet)
+    checks = []
+    if use_ref:
+        cases = {lab: rc for lab, _, rc in cases_for(young_moduli, False, steps_per_cycle, cycles)}
+        for E, m2 in mesh_check:
+            label = f"E={fmt_e(E)}"
+            base = next((r for r in rows if r["label"] == label), None)
+            if base is None or base.get("ref_error"):
+                continue
+            chk = {"label": label, "mesh": str(mesh), "other_mesh": str(m2), "ref_error": ""}
+            try:
+                fres, wall = reference_simulate(cases[label], m2)
+            except RuntimeError as exc:
+                chk["ref_error"] = str(exc)
+                progress(f"dynamic mesh check {label} {m2}: reference failed: {exc}", quiet)
+                checks.append(chk)
+                continue
+            fm = fres.metrics()
+            chk["other_wall_time_s"] = wall
+            for k in METRICS:
+                chk[f"other_{k}"] = getattr(fm, k)
+                chk[f"mesh_rel_{k}"] = rel_diff(base[f"ref_{k}"], getattr(fm, k))
+            checks.append(chk)
+            progress(f"dynamic mesh check {label}: {mesh} vs {m2}: twist ampl. "
+                     f"{fmt_pct(chk['mesh_rel_twist_amplitude'], 2)}, mean lift {fmt_pct(chk['mesh_rel_lift_mean_N'], 2)}, "
+                     f"KERS power {fmt_pct(chk['mesh_rel_power_kers_W'], 2)} ({wall:.0f} s)", quiet)
     files = {"json": str(write_json(out / "dynamic_crosscheck.json", {"mesh": str(mesh), "reference": use_ref,
-                                                                       "rows": rows})),
+                                                                       "rows": rows, "mesh_check": checks})),
              "csv": str(write_csv(out / "dynamic_crosscheck.csv", {k: [r[k] for r in rows] for k in rows[0]}))}
     for label, h in hists.items():
         safe = label.replace("=", "").replace("+", "")
         files[f"histories_{label}"] = str(write_csv(out / f"dynamic_{safe}.csv", _history_columns(h)))
         files[f"png_{label}"] = str(_plot(out / f"dynamic_{safe}.png", label, h, mesh))
-    return DynamicCrosscheckResults(rows, hists, str(mesh), use_ref, files)
+    return DynamicCrosscheckResults(rows, hists, str(mesh), use_ref, files, checks)
 
 
 def _history_columns(h):
@@ -201,4 +231,20 @@ def markdown_table(res: DynamicCrosscheckResults) -> str:
         lines.append(f"| {r['label']} | {pair('twist_amplitude', math.degrees)} | "
                      f"{pair('pitch_amplitude', math.degrees)} | {pair('lift_mean_N', lambda v: 1e3 * v)} | "
                      f"{pair('power_kers_W', lambda v: 1e3 * v)} | {pair('power_nonkers_W', lambda v: 1e3 * v)} |")
+    return "\n".join(lines)
+
+
+def mesh_table(res: DynamicCrosscheckResults) -> str:
+    if not res.mesh_check:
+        return "(no mesh check)"
+    lines = ["| wing | meshes | twist ampl. | pitch ampl. | mean lift | KERS power | non-KERS power |",
+             "|---|---|---|---|---|---|---|"]
+    for c in res.mesh_check:
+        if c.get("ref_error"):
+            lines.append(f"| {c['label']} | {c['mesh']} vs {c['other_mesh']} | failed: {c['ref_error']} | | | | |")
+            continue
+        lines.append(f"| {c['label']} | {c['mesh']} vs {c['other_mesh']} | "
+                     + " | ".join(fmt_pct(c[f"mesh_rel_{k}"], 2) for k in
+                                  ("twist_amplitude", "pitch_amplitude", "lift_mean_N", "power_kers_W",
+                                   "power_nonkers_W")) + " |")
     return "\n".join(lines)

@@ -15,7 +15,7 @@ import numpy as np
 from rom.io import atomic_write_bytes, write_json
 
 from . import dynamic_crosscheck, static_validation, timing, twist_order
-from .common import fmt_e, fmt_pct, outdir_path, progress
+from .common import fmt_e, fmt_pct, outdir_path, progress, rel_diff
 
 #: agreement targets of issue 4 (fractions)
 TARGETS = {
@@ -29,7 +29,12 @@ TARGETS = {
 
 @dataclass(frozen=True)
 class RunSettings:
-    """What one validation run does. ``full()`` is the committed report, ``quick()`` the <= 3 min CI set."""
+    """What one validation run does. ``full()`` is the committed report, ``quick_set()`` the <= 3 min CI set.
+
+    The quick set: static on the 8x4 plate (within 0.3 % of 16x8) at E = 1e4, 1e6, 1e8; dynamic on a 4x2 plate
+    for 2 cycles (the 2nd analysed) at E = 1e8 and 1e6, about 25 s each; the reference's generalised-alpha run
+    fails at 250 steps per cycle, so the steps stay at 500.
+    """
 
     static_moduli: tuple  # [Pa]
     static_mesh: str
@@ -42,19 +47,21 @@ class RunSettings:
     dynamic_cycles: int | None  # None: the case's default (3)
     include_rigid: bool
     quick: bool
+    dynamic_mesh_check: tuple = ()  # ((E, mesh), ...) extra reference runs for its mesh sensitivity
 
     @classmethod
     def full(cls) -> "RunSettings":
         return cls(static_moduli=static_validation.FULL_MODULI, static_mesh="16x8", static_fine_mesh="32x16",
                    mesh_check_moduli=(1e4, 1e6), twist_moduli=(1e8, 1e7, 1e6, 1e5),
                    dynamic_moduli=(1e8, 1e7, 1e6, 1e5), dynamic_mesh="8x4", dynamic_steps_per_cycle=None,
-                   dynamic_cycles=None, include_rigid=True, quick=False)
+                   dynamic_cycles=None, include_rigid=True, quick=False,
+                   dynamic_mesh_check=((1e6, "4x2"), (1e6, "12x6")))
 
     @classmethod
     def quick_set(cls) -> "RunSettings":
         return cls(static_moduli=static_validation.QUICK_MODULI, static_mesh="8x4", static_fine_mesh=None,
-                   mesh_check_moduli=(), twist_moduli=(1e8, 1e7, 1e6, 1e5), dynamic_moduli=(1e6,),
-                   dynamic_mesh="4x2", dynamic_steps_per_cycle=250, dynamic_cycles=2, include_rigid=False,
+                   mesh_check_moduli=(), twist_moduli=(1e8, 1e7, 1e6, 1e5), dynamic_moduli=(1e8, 1e6),
+                   dynamic_mesh="4x2", dynamic_steps_per_cycle=500, dynamic_cycles=2, include_rigid=False,
                    quick=True)
 
     def as_dict(self) -> dict:
@@ -76,7 +83,8 @@ def run(outdir, quick: bool = False, settings: RunSettings | None = None, refere
     to = twist_order.run(out, young_moduli=st.twist_moduli, quiet=quiet)
     dy = dynamic_crosscheck.run(out, young_moduli=st.dynamic_moduli, mesh=st.dynamic_mesh,
                                 include_rigid=st.include_rigid, steps_per_cycle=st.dynamic_steps_per_cycle,
-                                cycles=st.dynamic_cycles, reference=reference, quiet=quiet)
+                                cycles=st.dynamic_cycles, reference=reference, mesh_check=st.dynamic_mesh_check,
+                                quiet=quiet)
     tm = timing.run(out, static_results=sv, dynamic_results=dy, quiet=quiet)
     wall = time.perf_counter() - t0
     summ = summary(sv, to, dy, tm, st, wall)
@@ -161,6 +169,7 @@ def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float) -> dict:
         "static_reference": sv.reference, "dynamic_reference": dy.reference,
         "static_mesh": sv.mesh, "dynamic_mesh": dy.mesh,
         "static": static, "static_mesh_check": sv.mesh_check, "dynamic": dynamic,
+        "dynamic_mesh_check": dy.mesh_check,
         "twist_order": [{k: r[k] for k in ("E_Pa", "order", "twist_amplitude_deg", "max_twist_diff_deg",
                                            "twist_amplitude_rel", "lift_mean_rel", "power_kers_rel")}
                         for r in to.rows],
@@ -219,30 +228,60 @@ def _static_findings(sv) -> list[str]:
     return lines
 
 
-def _dynamic_findings(dy) -> list[str]:
+def _dynamic_findings(dy, sv=None) -> list[str]:
+    """Per wing: which targets are missed, and the static comparison at the same twist level (the static cases
+    isolate the kinematic assumptions; case (b) is the sweep-acceleration load, case (c) the mixed one)."""
     if not dy.reference:
         return ["The reference dynamic model was not available, so no dynamic differences were computed."]
     lines = []
     for r in dy.rows:
-        bad = [(k, r[f"rel_{m}"], TARGETS[k]) for k, m in (("dyn_twist_amplitude", "twist_amplitude"),
-                                                           ("dyn_lift_mean", "lift_mean_N"),
-                                                           ("dyn_power_kers", "power_kers_W"))
-               if math.isfinite(r[f"rel_{m}"]) and abs(r[f"rel_{m}"]) > TARGETS[k]]
         if r.get("ref_error"):
             lines.append(f"- {r['label']}: the reference run failed: {r['ref_error']}")
             continue
         if r["label"] == "rigid":
             lines.append(f"- rigid limit: root pitch amplitude {fmt_pct(r['rel_pitch_amplitude'])}, mean lift "
                          f"{fmt_pct(r['rel_lift_mean_N'])}, KERS power {fmt_pct(r['rel_power_kers_W'])} "
-                         f"(rom rigid vs the stiff plate).")
+                         f"(rom rigid vs the stiff plate: same loads, no twist, so this checks the load and "
+                         f"kinematics coupling).")
             continue
-        if bad:
-            lines.append(f"- {r['label']}: outside the target: " + ", ".join(
-                f"{k[4:]} {fmt_pct(v)} (target {100 * t:.0f} %)" for k, v, t in bad) +
-                f"; tip twist amplitude rom {math.degrees(r['rom_twist_amplitude']):.1f} deg, plate "
-                f"{math.degrees(r['ref_twist_amplitude']):.1f} deg.")
-        else:
-            lines.append(f"- {r['label']}: all three targets met.")
+        bad = [(k, r[f"rel_{m}"], TARGETS[k]) for k, m in (("dyn_twist_amplitude", "twist_amplitude"),
+                                                           ("dyn_lift_mean", "lift_mean_N"),
+                                                           ("dyn_power_kers", "power_kers_W"))
+               if math.isfinite(r[f"rel_{m}"]) and abs(r[f"rel_{m}"]) > TARGETS[k]]
+        tw_rom, tw_ref = math.degrees(r["rom_twist_amplitude"]), math.degrees(r["ref_twist_amplitude"])
+        if not bad:
+            lines.append(f"- {r['label']}: all three targets met (tip-twist amplitude rom {tw_rom:.1f} deg, plate "
+                         f"{tw_ref:.1f} deg).")
+            continue
+        txt = (f"- {r['label']}: outside the target: " + ", ".join(
+            f"{k[4:]} {fmt_pct(v)} (target {100 * t:.0f} %)" for k, v, t in bad) +
+            f"; tip-twist amplitude rom {tw_rom:.1f} deg, plate {tw_ref:.1f} deg; root pitch amplitude "
+            f"{fmt_pct(r['rel_pitch_amplitude'])}.")
+        if sv is not None and sv.reference:
+            static_diffs = []
+            for case in ("b", "c"):
+                rr = [s_ for s_ in sv.rows if s_["case"] == case and math.isfinite(s_["ref_tip_twist_deg"])]
+                if not rr:
+                    continue
+                near = min(rr, key=lambda s_: abs(s_["ref_tip_twist_deg"] - tw_ref))
+                txt += (f" Static case ({case}) at a similar tip twist (E = {fmt_e(near['E_Pa'])} Pa, plate "
+                        f"{near['ref_tip_twist_deg']:.1f} deg): rom's tip twist "
+                        f"{fmt_pct(rel_diff(near['rom_tip_twist_deg'], near['ref_tip_twist_deg']))}, u_A "
+                        f"{fmt_pct(near['err_u_A'])}.")
+                static_diffs.append(rel_diff(near["rom_tip_twist_deg"], near["ref_tip_twist_deg"]))
+            dyn = r["rel_twist_amplitude"]
+            similar = [d for d in static_diffs if math.isfinite(d) and d * dyn > 0 and 0.5 <= abs(d / dyn) <= 2.0]
+            if similar:
+                txt += (" The dynamic twist difference has the sign and size of a static one at the same twist, where "
+                        "the plate's TE shortens more than its LE while rom's shortening is chord-uniform (see the "
+                        "static findings), which over-stiffens rom's membrane coupling; so the likely cause is the "
+                        "linear, chord-uniform spanwise shortening. Lift and power differ because the twist and the "
+                        "pitch do (both models evaluate the same load function).")
+            else:
+                txt += (" The static comparisons at the same twist do not reproduce this difference, so it is not "
+                        "only the static stiffness: the dynamic coupling (inertia of the cambered, non-uniformly "
+                        "shortened plate, the load lag of the reference) must contribute.")
+        lines.append(txt)
     return lines
 
 
@@ -280,7 +319,9 @@ def render(sv, to, dy, tm, st: RunSettings, summ: dict) -> str:
          f"Same quasi-steady strip loads (rom's kernel) in both models; reference mesh {dy.mesh}; "
          f"steps per cycle {dy.rows[0]['steps_per_cycle']}, cycles {dy.rows[0]['cycles']} (the last analysed). "
          f"Rigid limit: rom's rigid model vs a plate of E = {dynamic_crosscheck.RIGID_PLATE_MODULUS:.0e} Pa.", "",
-         dynamic_crosscheck.markdown_table(dy), "", "Findings:", "", *_dynamic_findings(dy), ""]
+         dynamic_crosscheck.markdown_table(dy), "", "Reference mesh sensitivity (relative differences of the main "
+         "mesh's metrics to the other mesh's):", "", dynamic_crosscheck.mesh_table(dy), "",
+         "Findings:", "", *_dynamic_findings(dy, sv), ""]
     for r in dy.rows:
         safe = r["label"].replace("=", "").replace("+", "")
         L += [f"![dynamic {r['label']}](dynamic_{safe}.png)", ""]
