@@ -87,6 +87,8 @@ class StaticResult:
 def load_density(load: StaticLoadCase, wing: WingParams, x) -> np.ndarray:
     """m(x) [N m/m]: the loads' moment about the LE per unit span in the undeformed plate, so that W = int m sin(e).
 
+    Loads of Sec. 3 / Fig. 5 b; the arm -z of a chord point follows from u_y = -z sin(e) (Eq. 3).
+
     Line load A0 (x/R)^2 at z = -f c (arm f c); area load B0 x/R over the chord (moment c^2/2 per unit area load).
     """
     xi = np.asarray(x, float) / wing.span
@@ -158,7 +160,8 @@ def _newton(M, mload, z0, factor, st: StaticSettings, scale):
 
 def solve_static(load: StaticLoadCase, wing: WingParams, order: int = 2,
                  settings: StaticSettings | None = None) -> StaticResult:
-    """Static equilibrium of the twist model (order 1..5) under a fixed-direction load case, root chord held.
+    """Static equilibrium of the twist model (order 1..5) under a fixed-direction load case, root chord held
+    (paper Sec. 3; energy of Eq. 19-22, generalised load forces as Eq. 27).
 
     Raises :class:`StaticNewtonError` naming the case, E, the load factor reached and the residual if Newton
     diverges even with the smallest load increment.
