@@ -13,11 +13,11 @@ Model (Exudyn, one fresh SystemContainer per run)
   constraint's reaction (its Lagrange multiplier is the generalised force on phi, i.e. the torque about z_i).
 * Pitch joint: eta is the joint angle itself, so a ``CoordinateSpringDamper`` on eta of stiffness k_eta is a
   torsional spring that is exact at any angle (no linearisation in slopes).
-* Plate: ``ObjectANCFThinPlate`` elements (``reference.plate``), undeformed in the x-z plane (LE z = 0 along +x,
-  TE at z = -c). Attachment by coordinate-vector constraints with Python constraint/Jacobian user functions
-  that act on [phi, theta, eta] and one plate node's total coordinates [r, r_x, r_y] (no rotational GenericJoint
-  axes on slope nodes):
-  - root chord nodes (x = 0, chord point z): r = R_A R_x(eta) [0, 0, z] and r_y = R_A R_x(eta) e_z (the root
+* Plate: ``ObjectANCFThinPlate`` elements (``reference.plate.build_plate``), undeformed in the x-z plane (LE
+  z0 = 0 along +x, TE at z0 = -c). Attachment by coordinate-vector constraints with Python constraint/Jacobian user functions
+  that act on [phi, theta, eta] and one plate node's total coordinates [r, r_x, r_s] (r_s = dr/ds, s = -z0 from
+  LE to TE, as ``reference.plate``; no rotational GenericJoint axes on slope nodes):
+  - root chord nodes (x = 0, chord point z0): r = R_A R_x(eta) [0, 0, z0] and r_s = -R_A R_x(eta) e_z (the root
     chord is straight, unstretched and turns with the pitch; its spanwise slope is free: hinged root);
   - leading-edge nodes (z = 0): r and r_x have no component along R_A e_y, R_A e_z (the LE stays on the pitch
     axis, and straight, since the cubic LE interpolant of collinear nodes with collinear slopes is a line;
@@ -26,21 +26,31 @@ Model (Exudyn, one fresh SystemContainer per run)
 * Start (as rom): undeformed, eta = 0, the whole wing at the prescribed phi(0), theta(0) and moving rigidly with
   the frame's prescribed angular velocity (impulsive start); initial accelerations from the equations of motion.
 
-Loads: pre-step user function and a generalised force vector
-------------------------------------------------------------
-Once per time step, a ``PreStepUserFunction`` reads the converged state (coordinates, velocities and the solver's
-acceleration coordinates) of t_n, evaluates each strip's kinematics on the deformed plate, calls
-:func:`rom.aero.strip_loads`, and writes the work-consistent generalised forces of the strip load parts (each
-part's force F_k w e_y at its own centre of pressure, the material chord point c d_k behind the LE, times the
-plate's shape functions there) into the ``forceVector`` of a massless ``ObjectGenericODE2`` on the plate nodes.
-Why: a per-Newton-iteration load user function would make the loads implicit but leaves them out of the Newton
-Jacobian (modified Newton then converges only linearly, the added-mass term being about 0.4 of the plate's
-mass), costs a Python call per residual, and cannot place a load at a centre of pressure that moves (d_0 varies
-with the angle of attack, d_2/d_3 switch with the flow direction): a marker has a fixed position.
-Lag: the loads applied over the step t_n -> t_{n+1} are computed from a Taylor prediction of the state at
-t_{n+1} (q + h q' + h^2/2 q'', q' + h q''; ``DynamicSettings.load_predictor``), so positions and velocities lag by
-O(h^2) and accelerations (added mass only) by one step h; with ``load_predictor=False`` all lag one step h.
+Loads: a pre-step user function, a force vector and an added-mass matrix
+-------------------------------------------------------------------------
+Once per time step, a ``PreStepUserFunction`` reads the converged state of t_n (coordinates and velocities; for
+the recorded loads also the solver's acceleration coordinates), evaluates each strip's kinematics on the deformed
+plate, calls :func:`rom.aero.strip_loads`, and writes the work-consistent generalised forces of the strip load
+parts (each part's force F_k w e_y at its own centre of pressure, the material chord point c d_k behind the LE,
+times the plate's shape functions there) into a generic object on the plate nodes:
+* the parts that are linear in the plate's accelerations (added mass am_I and the acceleration part of am_II;
+  their coefficients are read off ``strip_loads`` itself with unit accelerations, not re-typed) become that
+  object's mass matrix, so the added mass is implicit (evaluated with the frames of t_n);
+* everything else (at zero accelerations) becomes its ``forceVector``, constant over the step.
+Why: the added mass is about 0.4 of the plate's mass per chord, and as a point load at its centre of pressure it
+is larger than the nodal mass of fine chordwise meshes; explicit (lagged) it made the step blow up within 50 steps.
+A load user function evaluated at every Newton iteration would be implicit in the rest too, but its state
+dependence would be missing from the Jacobian and it cannot move its point of application (d_0 varies with the
+angle of attack, d_2/d_3 switch with the flow direction), which a generalised force vector can.
+Lag: the force vector applied over t_n -> t_{n+1} is that of the state at t_n: positions and velocities lag one
+step h (0.72 deg of phase at 500 steps per cycle); the added mass has no lag in the accelerations. (A Taylor
+prediction to t_{n+1}, ``DynamicSettings.load_predictor``, feeds the accelerations back explicitly through the
+predicted velocities and is unstable on 4x2 and finer meshes; off by default.)
 The recorded lift, drag and aerodynamic power are the exact quasi-steady loads of each recorded state.
+
+Solver: generalised-alpha (spectral radius 0.8), index-3 constraints, EigenSparse, modified Newton with one
+Jacobian per step (the fast-turning plate's Jacobian is stale after a step: measured 3-4 iterations per step
+against 8 with the default update rule).
 
 Strip kinematics (reference's own modelling of rom's Eq. 6-9 on a deformable plate)
 -----------------------------------------------------------------------------------
@@ -50,6 +60,11 @@ to e_x; e_y = e_z x e_x. Velocities and accelerations of p come from the velocit
 through the same shape functions; omega = 1/2 sum_i e_i x de_i/dt (exact, from the analytic rates of the
 normalised vectors); the angular acceleration is the time derivative of omega along the state's rates
 (q', q''), by a central directional difference of step 1e-6 T (truncation ~ (omega 1e-6 T)^2, negligible).
+This frame gives the angle of attack, the centres of pressure and the reported kinematics. The rate-dependent
+parts (rotation, coupling, added mass) read omega and alpha on the chord line from the LE to their own centre of
+pressure instead (:class:`StripLoads`): the same for a straight chord, and on a bent chord each part then does
+work on the motion it is computed from (symmetric damping and added mass). With the TE secant for all of them
+a soft plate (E = 1e5 Pa, 8x4) found a mode of negative effective mass that grew by 30 % per step.
 """
 from __future__ import annotations
 
@@ -65,7 +80,7 @@ from rom.aero import strip_loads
 from rom.metrics import CycleMetrics, cycle_metrics
 from rom.params import Case, ParameterError, _finite, _integer, _positive
 
-from .plate import SLOPE_CHORD, SLOPE_SPAN, MeshParams, Plate, build_plate
+from .plate import MeshParams, Plate, build_plate
 
 DEFAULT_MESH = "8x4"
 
@@ -73,6 +88,15 @@ DEFAULT_MESH = "8x4"
 # --------------------------------------------------------------------------------------------------
 # settings
 # --------------------------------------------------------------------------------------------------
+def parse_mesh(mesh) -> MeshParams:
+    """A MeshParams from 'NXxNY' (e.g. '8x4'), a pair (nx, ny) or a MeshParams (spanwise x chordwise elements)."""
+    if isinstance(mesh, (tuple, list)):
+        if len(mesh) != 2:
+            raise ParameterError(f"mesh must be 'NXxNY' or a pair (nx, ny), got {mesh!r}")
+        return MeshParams(*mesh)
+    return MeshParams.parse(mesh)
+
+
 @dataclass(frozen=True)
 class DynamicSettings:
     """Settings of the Exudyn dynamic run that rom's SolverSettings do not cover."""
@@ -98,8 +122,8 @@ class DynamicSettings:
 
     @classmethod
     def with_mesh(cls, mesh, **kw) -> "DynamicSettings":
-        """Settings with a mesh given as 'NXxNY' or a MeshParams."""
-        return cls(mesh=MeshParams.parse(mesh), **kw)
+        """Settings with a mesh given as 'NXxNY', a pair (nx, ny) or a MeshParams."""
+        return cls(mesh=parse_mesh(mesh), **kw)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -706,6 +730,8 @@ class DynamicModel:
         self.ltg_frame = np.array(mbs.systemData.GetNodeLTGODE2(self.nFrame))
         self.q_ref = np.array([mbs.GetNodeParameter(n, "referenceCoordinates") for n in self.plate_nodes])
         self.M_plate = None
+        #: optional callable(exudyn.SimulationSettings), applied last before the solve (diagnostics)
+        self.settings_hook = None
 
     # ---- state access -------------------------------------------------------------------------
     def plate_state(self):
@@ -727,7 +753,7 @@ class DynamicModel:
         solver = exu.MainSolverStatic()
         ss = exu.SimulationSettings()
         ss.staticSolver.verboseMode = 0
-        ss.solutionSettings.writeSolutionToFile = False
+        ss.solution.file.write = False
         solver.InitializeSolver(self.mbs, ss)
         solver.ComputeMassMatrix(self.mbs)
         from scipy.sparse import csr_matrix
@@ -826,7 +852,7 @@ class DynamicModel:
         ti = ss.timeIntegration
         ti.numberOfSteps = nsteps
         ti.endTime = nsteps * h
-        ti.verboseMode = int(__import__("os").environ.get("TW_VERBOSE", "0"))
+        ti.verboseMode = 0
         ti.generalizedAlpha.spectralRadius = s.spectral_radius
         ti.generalizedAlpha.computeInitialAccelerations = True
         ti.newton.useModifiedNewton = True
@@ -837,13 +863,13 @@ class DynamicModel:
         ti.newton.maxIterations = s.newton_max_iterations
         ti.adaptiveStep = False
         ti.reuseConstantMassMatrix = False  # the added mass changes every step
-        ss.linearSolverType = exu.LinearSolverType.EigenSparse
-        ss.solutionSettings.writeSolutionToFile = False
-        ss.solutionSettings.writeInitialValues = False
-        ss.displayComputationTime = False
-        ss.displayStatistics = bool(__import__("os").environ.get("TW_STATS"))
-        if getattr(self, "_settings_hook", None):
-            self._settings_hook(ss)
+        ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+        ss.solution.file.write = False
+        ss.solution.file.writeInitialValues = False
+        ss.show.computationTime = False
+        ss.show.statistics = False
+        if self.settings_hook is not None:  # for diagnostics: e.g. verbose output, solver statistics
+            self.settings_hook(ss)
         try:
             ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
         except Exception as err:  # Exudyn raises a generic error on Newton failure

@@ -1,0 +1,236 @@
+"""Tests of the reference's dynamic flapping model (reference.dynamic) and its CLI.
+
+CI runs coarse meshes and short runs; longer checks are marked slow.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from reference.dynamic import DynamicModel, DynamicSettings, parse_mesh, simulate_reference
+from reference.plate import MeshParams
+from rom.aero import strip_loads
+from rom.cases import fig4_case
+from rom.kinematics import chord_kinematics, rot_x, sweep_heave_frame
+from rom.params import Case, FluidParams, ModelParams, ParameterError, SolverSettings, WingParams
+from rom.simulation import simulate
+
+
+def _model(mesh="4x2", strips=12, **wing):
+    case = Case(wing=WingParams(**wing), solver=SolverSettings(strips=strips, steps_per_cycle=50, cycles=1))
+    return DynamicModel(case, DynamicSettings.with_mesh(mesh))
+
+
+def _rigid_state(model, phi, theta, eta, rates, accels):
+    """Nodal coordinates, velocities, accelerations of the undeformed plate turned rigidly by R_A R_x(eta)."""
+    phid, thetad, etad = rates
+    phidd, thetadd, etadd = accels
+    R_A, Om_A, Omd_A, _ = sweep_heave_frame(phi, theta, phid, thetad, phidd, thetadd)
+    R = R_A @ rot_x(eta)
+    om = R_A @ (Om_A + np.array([etad, 0.0, 0.0]))
+    om_A = R_A @ Om_A
+    al = R_A @ (Omd_A + np.array([etadd, 0.0, 0.0])) + etad * np.cross(om_A, R_A[:, 0])
+    Q0 = model.q_ref.reshape(-1, 3)
+    Q = Q0 @ R.T
+    Qd = np.cross(om, Q)
+    Qdd = np.cross(al, Q) + np.cross(om, np.cross(om, Q))
+    return Q, Qd, Qdd, (R_A, Om_A, Omd_A)
+
+
+def test_plate_map_reproduces_exudyn_positions_on_a_deformed_plate():
+    """The vectorised shape functions give Exudyn's own mid-surface positions (Plate.position), to roundoff."""
+    import exudyn as exu
+
+    m = _model("3x2")
+    rng = np.random.default_rng(3)
+    for n in m.plate_nodes:
+        m.mbs.SetNodeParameter(n, "initialCoordinates", (1e-3 * rng.standard_normal(9)).tolist())
+    m.mbs.Assemble()
+    Q = (np.array([m.mbs.GetNodeParameter(n, "initialCoordinates") for n in m.plate_nodes]) + m.q_ref).reshape(-1, 3)
+    pts = [(0.0, 0.0), (0.013, -0.0031), (0.05, -0.02), (0.0333, -0.01), (0.049, 0.0)]
+    W = m.pmap.dense([p[0] for p in pts], [p[1] for p in pts])
+    for k, (x, z0) in enumerate(pts):
+        ref = m.plate.position(x, z0, configuration=exu.ConfigurationType.Initial)
+        assert np.allclose(W[k] @ Q, ref, rtol=0, atol=1e-14), (x, z0)
+
+
+@pytest.mark.parametrize("motion", [
+    # phi, theta, eta, (rates), (accelerations): a general instant, and one with the flow from the TE (v_z < 0)
+    (0.3, 0.2, 0.5, (120.0, -30.0, 40.0), (-2e4, 5e3, 3e4)),
+    (-0.7, 0.0, 2.4, (-150.0, 0.0, -80.0), (1e4, 0.0, -5e4)),
+])
+def test_strip_loads_on_the_plate_integrate_to_roms_force_and_moment(motion):
+    """Same rigid motion in, same loads out (tests the kinematics mapping and the load application).
+
+    For the plate turned rigidly by R_A R_x(eta), the work-consistent generalised forces must sum (over the
+    position coordinates) to rom's total strip force, and their virtual work in a rigid rotation about the LE
+    axis must equal rom's moment about the LE, c sum_k F_k d_k per unit span (Eq. 27-28). Both use the same
+    strip centres and widths; the only approximation is the directional difference of the angular acceleration
+    (relative error ~ (omega 1e-6 T)^2 ~ 1e-12), so the tolerance is 1e-9 relative.
+    """
+    phi, theta, eta, rates, accels = motion
+    m = _model(strips=12)
+    Q, Qd, Qdd, (R_A, Om_A, Omd_A) = _rigid_state(m, phi, theta, eta, rates, accels)
+    Qg, Ftot, st = m.strips.generalised(Q, Qd, Qdd)
+    # rom: chord kinematics of each strip (Eq. 6-9) and strip_loads
+    w, s = m.case.wing, m.case.solver
+    xs = (np.arange(s.strips) + 0.5) * w.span / s.strips
+    kin = [chord_kinematics(Om_A, Omd_A, eta, rates[2], accels[2], x) for x in xs]
+    F, d = strip_loads(*[np.array([k[i] for k in kin]) for i in range(4)], w.chord, w.aspect_ratio,
+                       m.case.fluid.density)
+    R = R_A @ rot_x(eta)
+    F_rom = (F.sum(axis=1) * w.span / s.strips).sum() * R[:, 1]
+    M_rom = (w.chord * (F * d).sum(axis=1) * w.span / s.strips).sum()
+    # the plate's strip kinematics equal rom's
+    for i, name in enumerate(("v_e", "omega_e", "a_e", "alpha_e")):
+        ref = np.array([k[i] for k in kin])
+        assert np.allclose(getattr(st, name), ref, rtol=1e-9, atol=1e-9 * np.abs(ref).max()), name
+    Qn = Qg.reshape(-1, 3, 3)  # node, (r, r_x, r_s), xyz
+    F_plate = Qn[:, 0, :].sum(axis=0)
+    assert np.allclose(F_plate, Ftot, rtol=1e-12, atol=1e-15)
+    assert np.allclose(F_plate, F_rom, rtol=1e-9, atol=1e-9 * np.abs(F_rom).max())
+    Qpos = Q.reshape(-1, 3, 3)
+    moment = sum(np.cross(Qpos[:, a, :], Qn[:, a, :]).sum(axis=0) for a in range(3))
+    M_plate = moment @ R_A[:, 0]
+    assert M_plate == pytest.approx(M_rom, rel=1e-9)
+
+
+def test_added_mass_split_reproduces_the_full_loads():
+    """split() = (loads at zero acceleration) and the added-mass matrix: their sum must be the full loads.
+
+    Q_rest - M_a q'' must equal generalised(q, q', q'') for any accelerations q'' (the acceleration parts of
+    the loads are linear in q''); checked for a rigid state with random extra nodal accelerations. Tolerance:
+    roundoff of sums of ~1e3 terms and the alpha difference, 1e-9 relative.
+    """
+    m = _model(strips=10)
+    Q, Qd, Qdd, _ = _rigid_state(m, 0.4, 0.1, 0.3, (100.0, 10.0, 50.0), (1e4, 1e3, 2e4))
+    Qdd = Qdd + 1e3 * np.random.default_rng(5).standard_normal(Qdd.shape)
+    Q_rest, rows, cols, Mb = m.strips.split(Q, Qd)
+    fr = (3 * rows[:, None] + np.arange(3)).ravel()
+    fc = (3 * cols[:, None] + np.arange(3)).ravel()
+    full = Q_rest.ravel().copy()
+    full[fr] -= Mb @ Qdd.ravel()[fc]
+    ref = m.strips.generalised(Q, Qd, Qdd)[0].ravel()
+    assert np.allclose(full, ref, rtol=0, atol=1e-9 * np.abs(ref).max())
+
+
+def _rigid_limit_cases(spc, cycles, mesh):
+    case = dataclasses.replace(fig4_case(1e10), solver=SolverSettings(steps_per_cycle=spc, cycles=cycles))
+    ref = simulate_reference(case, mesh)
+    rom = simulate(dataclasses.replace(case, model=ModelParams(rigid=True)))
+    return ref, rom
+
+
+def test_stiff_plate_matches_rom_rigid_wing_coarse():
+    """A very stiff plate (E = 1e10 Pa, tip twist < 0.1 deg) under the same loads flaps like rom's rigid wing.
+
+    4x2 mesh, 100 steps per cycle, 2 cycles (cheap). Root pitch amplitude and mean lift of the last cycle
+    within 3 %: the reference applies the loads of the state at the start of each step (one step lag, h = T/100:
+    a 3.6 deg phase lag of the loads) and integrates with generalised-alpha (rho = 0.8, numerically damped)
+    where rom uses the trapezoidal rule; at 500 steps per cycle on 8x4 the two agree to 0.15 % (slow test).
+    """
+    ref, rom = _rigid_limit_cases(100, 2, "4x2")
+    mr, mo = ref.metrics(), rom.metrics()
+    assert math.degrees(mr.twist_amplitude) < 0.1
+    assert mr.pitch_amplitude == pytest.approx(mo.pitch_amplitude, rel=0.03)
+    assert mr.lift_mean_N == pytest.approx(mo.lift_mean_N, rel=0.03)
+    # same sign conventions: positive mean lift, drive power positive on average
+    assert mr.lift_mean_N > 0 and mr.power_kers_W > 0
+
+
+@pytest.mark.slow
+def test_stiff_plate_matches_rom_rigid_wing_fine():
+    """8x4, 500 steps per cycle, 3 cycles: pitch, lift and KERS / non-KERS power within 0.5 % of rom's rigid wing.
+
+    Residual differences: the one-step load lag (h = T/500) and generalised-alpha's damping; measured 0.13 %
+    (pitch), 0.05 % (lift), 0.1-0.15 % (powers).
+    """
+    ref, rom = _rigid_limit_cases(500, 3, "8x4")
+    mr, mo = ref.metrics(), rom.metrics()
+    for name in ("pitch_amplitude", "lift_mean_N", "power_kers_W", "power_nonkers_W"):
+        assert getattr(mr, name) == pytest.approx(getattr(mo, name), rel=5e-3), name
+
+
+def test_vacuum_stiff_plate_pitch_follows_roms_rigid_wing():
+    """In vacuum only inertia and the root spring act: the pitch history matches rom's rigid wing.
+
+    2x1 mesh, 100 steps, one cycle: pitch within 1.5 deg of rom at every sample (measured 0.5 deg; the
+    difference is generalised-alpha's damping against the trapezoidal rule at h = T/100), and the drive power
+    at each sample within 10 % of the largest (the start kicks the plate's membrane modes).
+    """
+    case = dataclasses.replace(fig4_case(1e10), fluid=FluidParams(0.0),
+                               solver=SolverSettings(steps_per_cycle=100, cycles=1))
+    ref = simulate_reference(case, "2x1")
+    rom = simulate(dataclasses.replace(case, model=ModelParams(rigid=True)))
+    assert np.max(np.abs(ref.pitch - rom.pitch)) < math.radians(1.5)
+    scale = np.abs(rom.power_total).max()
+    assert np.max(np.abs(ref.power_total - rom.power_total)[10:]) < 0.1 * scale
+    assert np.all(ref.lift == 0.0)
+
+
+# --------------------------------------------------------------------------------------------------
+# bad input
+# --------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("bad", ["8x", "x4", "8*4", "0x4", "8x0", "eight", "", 8, None, (8,), (8, 4, 2), (8.5, 4)])
+def test_bad_mesh_refused(bad):
+    with pytest.raises(ParameterError, match="mesh|MeshParams"):
+        DynamicSettings.with_mesh(bad) if not isinstance(bad, tuple) else parse_mesh(bad)
+
+
+def test_parse_mesh_accepts_forms():
+    assert parse_mesh("8x4") == MeshParams(8, 4)
+    assert parse_mesh(" 16X8 ") == MeshParams(16, 8)
+    assert parse_mesh((3, 2)) == MeshParams(3, 2)
+
+
+@pytest.mark.parametrize("kw, name", [
+    (dict(spectral_radius=1.5), "spectral_radius"),
+    (dict(spectral_radius=float("nan")), "spectral_radius"),
+    (dict(load_predictor="yes"), "load_predictor"),
+    (dict(frame_inertia_ratio=0.0), "frame_inertia_ratio"),
+    (dict(newton_max_iterations=0), "newton_max_iterations"),
+    (dict(mesh="8x4"), "mesh"),
+])
+def test_bad_settings_refused(kw, name):
+    with pytest.raises(ParameterError, match=name):
+        DynamicSettings(**kw)
+
+
+def test_bad_case_refused():
+    with pytest.raises(ParameterError, match="case"):
+        simulate_reference("paper", "2x1")
+    case = Case(model=ModelParams(prescribed_pitch=lambda t: (np.zeros_like(t),) * 3))
+    with pytest.raises(ParameterError, match="prescribed"):
+        simulate_reference(case, "2x1")
+
+
+def test_cli_refuses_bad_mesh_and_rigid(capsys):
+    from rom.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["reference", "simulate", "--mesh", "8by4", "--cycles", "1"])
+    assert exc.value.code == 2
+    assert "mesh" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        main(["reference", "simulate", "--rigid", "--cycles", "1"])
+    assert exc.value.code == 2
+    assert "rigid" in capsys.readouterr().err
+
+
+def test_cli_writes_roms_json_keys(tmp_path):
+    """`twistwing reference simulate` writes the same JSON keys as `twistwing simulate` (plus its settings)."""
+    import json
+
+    from rom.cli import main
+
+    out_ref, out_rom = tmp_path / "ref.json", tmp_path / "rom.json"
+    common = ["--cycles", "1", "--steps-per-cycle", "40", "--strips", "8", "--young-modulus", "1e9"]
+    assert main(["reference", "simulate", "--mesh", "2x1", "--json", str(out_ref), *common]) == 0
+    assert main(["simulate", "--json", str(out_rom), *common]) == 0
+    ref, rom = json.loads(out_ref.read_text()), json.loads(out_rom.read_text())
+    assert set(rom) <= set(ref)
+    assert ref["model"] == "reference-2x1"
+    assert ref["lift_mean_N"] > 0
