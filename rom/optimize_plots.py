@@ -109,13 +109,14 @@ def plot_frequency_sensitivity(data: dict, lift_required_g: float, png, csv=None
 def plot_sweep(tables: dict, case: int, png, title: str = ""):
     """Case 2 (over f) or Case 3 (over k_eta) optima: power, the optimised variables, amplitudes, lift.
     ``tables``: {(wing, drive): columns of :func:`rom.optimize.sweep_table`}."""
-    xkey, xlab = ("f_Hz", "prescribed f [Hz]") if case == 2 else ("k_eta_Nm_per_rad", "prescribed k_eta [N m/rad]")
+    xkey, xlab = ("f_Hz", "prescribed f [Hz]") if case == 2 else ("k_eta_Nm_per_rad", "prescribed k_eta [1e-4 N m/rad]")
+    xscale = 1.0 if case == 2 else 1e4
     other = ("k_eta_Nm_per_rad", "optimal k_eta [N m/rad]") if case == 2 else ("f_Hz", "optimal f [Hz]")
     fig, ax = plt.subplots(2, 3, figsize=(16, 8.5))
     for (wing, drive), t in tables.items():
         st = _DRIVE_COLOR[drive] + _WING_STYLE[wing]
         lab = f"{wing}, {drive}"
-        x = np.asarray(t[xkey], dtype=float)
+        x = np.asarray(t[xkey], dtype=float) * xscale
         feas = np.asarray(t["feasible"], dtype=bool)
         y = np.where(feas, np.asarray(t["power_W_per_kg"], dtype=float), np.nan)
         ax[0, 0].plot(x, y, st, marker="o", ms=3, label=lab)
