@@ -204,7 +204,7 @@ def plot_kers_vs_nonkers(records: list, png, csv=None, title: str = ""):
     xs = np.arange(n)
     ax[0].bar(xs - 0.2, rows["power_kers_W_per_kg"], 0.4, label="KERS power (Eq. 36)")
     ax[0].bar(xs + 0.2, rows["power_nonkers_W_per_kg"], 0.4, label="non-KERS power (Eq. 37)")
-    ax[0].set_xticks(xs, [f"{w}\noptimised for {d}" for w, d in zip(rows["wing"], rows["drive"])], fontsize=8)
+    ax[0].set_xticks(xs, [f"{w}\n{d}-optimised" for w, d in zip(rows["wing"], rows["drive"])], fontsize=8)
     ax[0].set_ylabel("power per kg of lift [W/kg]")
     lo = np.nanmin(rows["power_kers_W_per_kg"] + rows["power_nonkers_W_per_kg"])
     ax[0].set_ylim(0.9 * lo, None)
