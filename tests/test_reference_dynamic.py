@@ -154,6 +154,29 @@ def test_stiff_plate_matches_rom_rigid_wing_fine():
         assert getattr(mr, name) == pytest.approx(getattr(mo, name), rel=5e-3), name
 
 
+def test_stiff_plate_with_heave_matches_rom_rigid_wing():
+    """Sweep and heave (15 deg at twice the flapping frequency): mean lift, KERS power and the heave torque of a
+    stiff plate agree with rom's rigid wing.
+
+    2x1 mesh, 200 steps per cycle, 2 cycles. Mean lift within 1 % and KERS power and the heave drive torque (rms)
+    within 4 % (measured 0.03 %, 1.8 % and 1.8 %): the one-step load lag at h = T/200 and generalised-alpha's
+    damping; the heave enters both through the prescribed frame only, so a sign or axis error would show as a
+    factor. (At 100 steps per cycle this case does not converge: the lagged loads are too coarse.)
+    """
+    case = fig4_case(1e10)
+    case = dataclasses.replace(
+        case, kinematics=dataclasses.replace(case.kinematics, heave_amplitude=math.radians(15.0), heave_phase=0.7),
+        solver=SolverSettings(steps_per_cycle=200, cycles=2))
+    ref = simulate_reference(case, "2x1")
+    rom = simulate(dataclasses.replace(case, model=ModelParams(rigid=True)))
+    mr, mo = ref.metrics(), rom.metrics()
+    assert mr.lift_mean_N == pytest.approx(mo.lift_mean_N, rel=0.01)
+    assert mr.power_kers_W == pytest.approx(mo.power_kers_W, rel=0.04)
+    sl = ref.analysed
+    rms = lambda x: float(np.sqrt(np.mean(x[sl] ** 2)))  # noqa: E731
+    assert rms(ref.torque_heave) == pytest.approx(rms(rom.torque_heave), rel=0.04)
+
+
 def test_vacuum_stiff_plate_pitch_follows_roms_rigid_wing():
     """In vacuum only inertia and the root spring act: the pitch history matches rom's rigid wing.
 
