@@ -14,12 +14,13 @@ Our additions, each a parameter:
   twist range the model was validated for); the search stays in the conventional regime and the best flipped
   design (root pitch above the limit) is reported separately (:attr:`OptimizationResult.flipped`).
 * Smooth objective. With the paper's Newmark (gamma = 1/2, beta = 1/4) the almost undamped, very fast spanwise
-  shortening mode, excited by the impulsive start, leaves a ripple of a few tenths of a percent on the
-  cycle-3 mean power that oscillates in the design variables (period ~2 % in E): finite-difference gradients
-  see it. The optimiser therefore evaluates designs with the numerically damped Newmark
-  gamma = 1/2 + alpha, beta = (1 + alpha)^2 / 4 (``newmark_damping`` alpha, default 0.1), which removes that
-  mode within a fraction of a cycle and changes the power by ~0.2 % (measured against the paper's integrator
-  at 2000 steps per cycle); the optimum is re-evaluated with the paper's integrator
+  shortening mode leaves a ripple on the cycle-3 mean power that oscillates in the design variables (period of a
+  few % in E). At k_eta = 5e-4, E = 1e6 Pa, f = 25 Hz, over +-3 % in E, the RMS of the second differences of the
+  power is 8e-4 of its mean with an undeformed start and 1.6e-4 with rom's default relaxed start: finite-difference
+  gradients see it. The optimiser therefore evaluates designs with the numerically damped Newmark
+  gamma = 1/2 + alpha, beta = (1 + alpha)^2 / 4 (``newmark_damping`` alpha, default 0.1): 3e-7 there, with either
+  start. It changes the power by <= 0.15 % and the lift by <= 0.3 % at E = 1e5, 1e6, 1e7 Pa (against the
+  paper's Newmark at 2000 steps per cycle). The optimum is re-evaluated with the paper's integrator
   (:attr:`OptimizationResult.paper_metrics`). ``newmark_damping=0`` optimises the paper's objective as is.
 * Scaled variables: log10 k_eta, log10 E and f, mapped to the unit box of the bounds.
 
