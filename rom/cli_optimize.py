@@ -7,7 +7,6 @@ are ignored. Progress goes to stderr, a summary to stdout.
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 import math
 import time
 from pathlib import Path
