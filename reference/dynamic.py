@@ -48,9 +48,11 @@ prediction to t_{n+1}, ``DynamicSettings.load_predictor``, feeds the acceleratio
 predicted velocities and is unstable on 4x2 and finer meshes; off by default.)
 The recorded lift, drag and aerodynamic power are the exact quasi-steady loads of each recorded state.
 
-Solver: generalised-alpha (spectral radius 0.8), index-3 constraints, EigenSparse, modified Newton with one
-Jacobian per step (the fast-turning plate's Jacobian is stale after a step: measured 3-4 iterations per step
-against 8 with the default update rule).
+Solver: generalised-alpha (spectral radius 0.8), index-3 constraints, EigenSparse, modified Newton (relative
+tolerance 1e-6). The Jacobian (about 30 ms on 8x4, most of a step's cost) of a stiff, fast-turning plate is stale
+after one step; measured on 8x4, one cycle of 500 steps: E = 1e10 Pa 14.5 s with a Jacobian every step against
+16.6 s with Exudyn's update rule, E = 1e8 the same, E = 1e7 14.1 s against 8.5 s, E = 1e5 14.6 s against 7.3 s;
+so ``jacobian_every_step`` defaults to E > 3e8 Pa.
 
 Strip kinematics (reference's own modelling of rom's Eq. 6-9 on a deformable plate)
 -----------------------------------------------------------------------------------
@@ -105,8 +107,10 @@ class DynamicSettings:
     spectral_radius: float = 0.8  # generalised-alpha spectral radius at infinity [-]
     load_predictor: bool = False  # True: loads from the Taylor-predicted state at t_{n+1} (else from t_n)
     frame_inertia_ratio: float = 1e-6  # inertia of each root angle / the wing's pitch inertia mu c^3 R/3 [-]
-    newton_relative_tolerance: float = 1e-8  # Exudyn Newton relative tolerance [-]
+    newton_relative_tolerance: float = 1e-6  # Exudyn Newton relative tolerance [-] (1e-8 changed no metric
+    #                                          beyond the 6th digit, at twice the time)
     newton_max_iterations: int = 25  # [-]
+    jacobian_every_step: bool | None = None  # None: only for E > 3e8 Pa (see the module docstring)
 
     def __post_init__(self):
         if not isinstance(self.mesh, MeshParams):
@@ -119,6 +123,9 @@ class DynamicSettings:
         _positive("DynamicSettings", "frame_inertia_ratio", self.frame_inertia_ratio)
         _positive("DynamicSettings", "newton_relative_tolerance", self.newton_relative_tolerance)
         _integer("DynamicSettings", "newton_max_iterations", self.newton_max_iterations, 1)
+        if self.jacobian_every_step is not None and not isinstance(self.jacobian_every_step, (bool, np.bool_)):
+            raise ParameterError(f"DynamicSettings.jacobian_every_step must be None, True or False, "
+                                 f"got {self.jacobian_every_step!r}")
 
     @classmethod
     def with_mesh(cls, mesh, **kw) -> "DynamicSettings":
@@ -856,9 +863,8 @@ class DynamicModel:
         ti.generalizedAlpha.spectralRadius = s.spectral_radius
         ti.generalizedAlpha.computeInitialAccelerations = True
         ti.newton.useModifiedNewton = True
-        # the Jacobian of the fast-turning plate is stale after one step: one update per step, then 2-3
-        # modified-Newton iterations (measured: 3 iterations and 1 Jacobian per step instead of 8 and 0.8)
-        ti.newton.modifiedNewtonJacUpdatePerStep = True
+        jac = s.jacobian_every_step
+        ti.newton.modifiedNewtonJacUpdatePerStep = bool(case.wing.young_modulus > 3e8 if jac is None else jac)
         ti.newton.relativeTolerance = s.newton_relative_tolerance
         ti.newton.maxIterations = s.newton_max_iterations
         ti.adaptiveStep = False
