@@ -48,6 +48,7 @@ class RunSettings:
     include_rigid: bool
     quick: bool
     dynamic_mesh_check: tuple = ()  # ((E, mesh), ...) extra reference runs for its mesh sensitivity
+    static_extension: tuple = ()  # ((case, E, load factor), ...) static solves at the dynamic wings' twists
 
     @classmethod
     def full(cls) -> "RunSettings":
@@ -55,7 +56,8 @@ class RunSettings:
                    mesh_check_moduli=(1e4, 1e6), twist_moduli=(1e8, 1e7, 1e6, 1e5),
                    dynamic_moduli=(1e8, 1e7, 1e6, 1e5), dynamic_mesh="8x4", dynamic_steps_per_cycle=None,
                    dynamic_cycles=None, include_rigid=True, quick=False,
-                   dynamic_mesh_check=((1e6, "4x2"), (1e6, "12x6")))
+                   dynamic_mesh_check=((1e6, "4x2"), (1e6, "12x6")),
+                   static_extension=tuple((c, 1e4, f) for c in ("b", "c") for f in (2.0, 4.0, 8.0)))
 
     @classmethod
     def quick_set(cls) -> "RunSettings":
@@ -79,7 +81,7 @@ def run(outdir, quick: bool = False, settings: RunSettings | None = None, refere
     progress(f"validation ({'quick' if st.quick else 'full'}) into {out}", quiet)
     sv = static_validation.run(out, young_moduli=st.static_moduli, mesh=st.static_mesh,
                                fine_mesh=st.static_fine_mesh, mesh_check_moduli=st.mesh_check_moduli,
-                               reference=reference, quiet=quiet)
+                               reference=reference, extension=st.static_extension, quiet=quiet)
     to = twist_order.run(out, young_moduli=st.twist_moduli, quiet=quiet)
     dy = dynamic_crosscheck.run(out, young_moduli=st.dynamic_moduli, mesh=st.dynamic_mesh,
                                 include_rigid=st.include_rigid, steps_per_cycle=st.dynamic_steps_per_cycle,
@@ -168,7 +170,8 @@ def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float) -> dict:
         "quick": st.quick, "settings": st.as_dict(), "reference_available": bool(sv.reference and dy.reference),
         "static_reference": sv.reference, "dynamic_reference": dy.reference,
         "static_mesh": sv.mesh, "dynamic_mesh": dy.mesh,
-        "static": static, "static_mesh_check": sv.mesh_check, "dynamic": dynamic,
+        "static": static, "static_mesh_check": sv.mesh_check, "static_extension": sv.extension,
+        "dynamic": dynamic,
         "dynamic_mesh_check": dy.mesh_check,
         "twist_order": [{k: r[k] for k in ("E_Pa", "order", "twist_amplitude_deg", "max_twist_diff_deg",
                                            "twist_amplitude_rel", "lift_mean_rel", "power_kers_rel")}
@@ -260,27 +263,37 @@ def _dynamic_findings(dy, sv=None) -> list[str]:
         if sv is not None and sv.reference:
             static_diffs = []
             for case in ("b", "c"):
-                rr = [s_ for s_ in sv.rows if s_["case"] == case and math.isfinite(s_["ref_tip_twist_deg"])]
+                rr = [s_ for s_ in list(sv.rows) + list(sv.extension)
+                      if s_["case"] == case and math.isfinite(s_["ref_tip_twist_deg"])]
                 if not rr:
                     continue
                 near = min(rr, key=lambda s_: abs(s_["ref_tip_twist_deg"] - tw_ref))
-                txt += (f" Static case ({case}) at a similar tip twist (E = {fmt_e(near['E_Pa'])} Pa, plate "
-                        f"{near['ref_tip_twist_deg']:.1f} deg): rom's tip twist "
-                        f"{fmt_pct(rel_diff(near['rom_tip_twist_deg'], near['ref_tip_twist_deg']))}, u_A "
-                        f"{fmt_pct(near['err_u_A'])}.")
-                static_diffs.append(rel_diff(near["rom_tip_twist_deg"], near["ref_tip_twist_deg"]))
+                d = rel_diff(near["rom_tip_twist_deg"], near["ref_tip_twist_deg"])
+                static_diffs.append(d)
+                txt += (f" Static case ({case}) at the nearest tip twist (E = {fmt_e(near['E_Pa'])} Pa, load x"
+                        f"{near.get('load_factor', 1.0):g}, plate {near['ref_tip_twist_deg']:.1f} deg): rom's tip twist "
+                        f"{fmt_pct(d)}, u_A {fmt_pct(near['err_u_A'])}.")
             dyn = r["rel_twist_amplitude"]
-            similar = [d for d in static_diffs if math.isfinite(d) and d * dyn > 0 and 0.5 <= abs(d / dyn) <= 2.0]
-            if similar:
-                txt += (" The dynamic twist difference has the sign and size of a static one at the same twist, where "
-                        "the plate's TE shortens more than its LE while rom's shortening is chord-uniform (see the "
-                        "static findings), which over-stiffens rom's membrane coupling; so the likely cause is the "
-                        "linear, chord-uniform spanwise shortening. Lift and power differ because the twist and the "
-                        "pitch do (both models evaluate the same load function).")
+            same = [d for d in static_diffs if math.isfinite(d) and d * dyn > 0]
+            if same:
+                share = max(abs(d) for d in same) / abs(dyn)
+                txt += (f" The static stiffness gap at the same twist has the same sign and is up to "
+                        f"{100 * min(share, 9.99):.0f} % of the dynamic one. Statically the gap is largest under the "
+                        "area (sweep-acceleration-like) load, case (b), whose plate TE shortens about twice as much "
+                        "as its LE while rom's shortening is chord-uniform, over-stiffening rom's membrane coupling: "
+                        "that is the static share of the cause (rom's linear, chord-uniform spanwise shortening).")
+                if share < 0.8:
+                    txt += (" The rest is not explained by the static stiffness. Candidates, not isolated here: the "
+                            "chordwise distribution of the plate's own inertia and of the strip loads at large twist "
+                            "(rom's chords are straight, so are its inertia and load arms), and the twist amplitude "
+                            "being a maximum over the cycle that sits on the torsional oscillation visible in the "
+                            "histories, which a stiffer rom changes in phase and size. (The plate's tip twist is the "
+                            "angle of its tip chord's LE-TE secant.)")
             else:
-                txt += (" The static comparisons at the same twist do not reproduce this difference, so it is not "
-                        "only the static stiffness: the dynamic coupling (inertia of the cambered, non-uniformly "
-                        "shortened plate, the load lag of the reference) must contribute.")
+                txt += (" The static comparisons at the same twist do not reproduce this difference, so the static "
+                        "stiffness is not the cause; the dynamic coupling is.")
+            txt += (" Lift and power differ because the twist and the pitch do (both models evaluate the same load "
+                    "function).")
         lines.append(txt)
     return lines
 
@@ -312,6 +325,8 @@ def render(sv, to, dy, tm, st: RunSettings, summ: dict) -> str:
          "![static validation](static_validation.png)", "", static_validation.markdown_table(sv), "",
          f"Reference mesh convergence ({sv.mesh} vs {sv.fine_mesh}):", "", static_validation.mesh_table(sv), "",
          "Findings:", "", *_static_findings(sv), "",
+         "Scaled loads at E = 1e4 Pa, to reach the tip twists of the soft dynamic wings (60-80 deg) statically "
+         "(rom order 2, plate mesh as above):", "", static_validation.extension_table(sv), "",
          "## 2. Twist-order convergence (paper Fig. 4)", "",
          "f = 25 Hz, k_eta = 5e-4 N m/rad; tip twist over the analysed (3rd) cycle for orders 1..5.", "",
          "![twist order](twist_order.png)", "", twist_order.markdown_table(to), "",

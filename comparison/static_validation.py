@@ -13,7 +13,7 @@ tip displacement between LE and TE (rom: one linear shortening u_tip x/R for the
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -73,6 +73,7 @@ class StaticValidationResults:
     fine_mesh: str | None
     reference: bool  # False: reference not available, ref_* are NaN
     files: dict
+    extension: list = field(default_factory=list)  # scaled-load solves (see run)
 
     def max_abs_err(self, key: str = "err_u_A", case: str | None = None) -> float:
         v = [abs(r[key]) for r in self.rows if (case is None or r["case"] == case) and math.isfinite(r[key])]
@@ -81,8 +82,12 @@ class StaticValidationResults:
 
 def run(outdir, cases=("a", "b", "c"), young_moduli=FULL_MODULI, mesh="16x8", fine_mesh="32x16",
         mesh_check_moduli=(1e4, 1e6), orders=ROM_ORDERS, reference: bool | None = None,
-        quiet: bool = False) -> StaticValidationResults:
-    """Solve every (case, E) with rom (each order) and the reference; write static_validation.png/.csv/.json."""
+        extension=(), quiet: bool = False) -> StaticValidationResults:
+    """Solve every (case, E) with rom (each order) and the reference; write static_validation.png/.csv/.json.
+
+    extension: ((case, E, load factor), ...) extra solves with the case's loads scaled, to reach the tip twists of
+    the soft dynamic wings (60-80 deg) statically; reported in ``.extension`` (rom order 2 only), not in the figure.
+    """
     out = outdir_path(outdir)
     use_ref = reference_available() if reference is None else reference
     wing0 = WingParams()
@@ -129,6 +134,25 @@ def run(outdir, cases=("a", "b", "c"), young_moduli=FULL_MODULI, mesh="16x8", fi
                      f"{row['ref_u_A_m'] * 1e3:.4g} mm ({fmt_pct(row['err_u_A'])}); u_B rom "
                      f"{row['rom_u_B_m'] * 1e3:.4g} mm, ref {row['ref_u_B_m'] * 1e3:.4g} mm "
                      f"({fmt_pct(row['err_u_B'])}); tip twist rom {row['rom_tip_twist_deg']:.2f} deg", quiet)
+    ext_rows = []
+    if use_ref:
+        for name, E, factor in extension:
+            load, wing = static_case(name).scaled(factor), WingParams(young_modulus=E)
+            r = solve_static(load, wing, 2)
+            ref = reference_static(load, wing, mesh)
+            row = {"case": name, "E_Pa": float(E), "load_factor": float(factor), "rom_u_A_m": r.u_A_m,
+                   "rom_u_B_m": r.u_B_m, "rom_tip_twist_deg": math.degrees(r.tip_twist), "rom_u_tip_m": r.u_tip,
+                   "ref_u_A_m": ref["u_A_m"], "ref_u_B_m": ref["u_B_m"],
+                   "ref_tip_twist_deg": math.degrees(ref["tip_twist_rad"]), "ref_wall_time_s": ref["wall_time_s"]}
+            row.update({f"ref_{k}": v for k, v in ref.items()
+                        if k not in ("u_A_m", "u_B_m", "tip_twist_rad", "wall_time_s")})
+            row["err_u_A"] = rel_diff(row["rom_u_A_m"], row["ref_u_A_m"])
+            row["err_u_B"] = rel_diff(row["rom_u_B_m"], row["ref_u_B_m"])
+            row["err_tip_twist"] = rel_diff(row["rom_tip_twist_deg"], row["ref_tip_twist_deg"])
+            ext_rows.append(row)
+            progress(f"static {name} x{factor:g}: E = {fmt_e(E)} Pa: tip twist rom {row['rom_tip_twist_deg']:.1f} deg, "
+                     f"ref {row['ref_tip_twist_deg']:.1f} deg ({fmt_pct(row['err_tip_twist'])}); u_A "
+                     f"{fmt_pct(row['err_u_A'])}, u_B {fmt_pct(row['err_u_B'])}", quiet)
     mesh_check = []
     if use_ref and fine_mesh:
         for name in cases:
@@ -154,9 +178,10 @@ def run(outdir, cases=("a", "b", "c"), young_moduli=FULL_MODULI, mesh="16x8", fi
                                               "thickness_m": wing0.thickness, "poisson_ratio": wing0.poisson_ratio},
                                      "loads": {k: {"A0_N_per_m": STATIC_CASES[k].A0,
                                                    "B0_N_per_m2": STATIC_CASES[k].B0} for k in cases},
-                                     "rows": rows, "mesh_check": mesh_check}))}
+                                     "rows": rows, "mesh_check": mesh_check, "extension": ext_rows}))}
     files["png"] = str(_plot(out / "static_validation.png", rows, cases, orders, use_ref, mesh))
-    return StaticValidationResults(rows, mesh_check, str(mesh), fine_mesh if use_ref else None, use_ref, files)
+    return StaticValidationResults(rows, mesh_check, str(mesh), fine_mesh if use_ref else None, use_ref, files,
+                                   ext_rows)
 
 
 def _plot(path, rows, cases, orders, use_ref, mesh):
@@ -216,4 +241,17 @@ def mesh_table(res: StaticValidationResults) -> str:
         lines.append(f"| {c['case']} | {fmt_e(c['E_Pa'])} | {c['u_A_m'] * 1e3:.4g} / {c['fine_u_A_m'] * 1e3:.4g} | "
                      f"{fmt_pct(c['mesh_diff_u_A'], 2)} | {c['u_B_m'] * 1e3:.4g} / {c['fine_u_B_m'] * 1e3:.4g} | "
                      f"{fmt_pct(c['mesh_diff_u_B'], 2)} |")
+    return "\n".join(lines)
+
+
+def extension_table(res: StaticValidationResults) -> str:
+    if not res.extension:
+        return "(no scaled-load solves)"
+    lines = ["| case | load factor | E [Pa] | tip twist rom / plate [deg] | diff | err u_A | err u_B | "
+             "plate camber [% c] | plate TE/LE tip shortening |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in res.extension:
+        lines.append(f"| {r['case']} | {r['load_factor']:g} | {fmt_e(r['E_Pa'])} | {r['rom_tip_twist_deg']:.1f} / "
+                     f"{r['ref_tip_twist_deg']:.1f} | {fmt_pct(r['err_tip_twist'])} | {fmt_pct(r['err_u_A'])} | "
+                     f"{fmt_pct(r['err_u_B'])} | {100 * r['ref_tip_camber']:.1f} | "
+                     f"{r['ref_u_tip_TE_m'] / r['ref_u_tip_LE_m']:.2f} |")
     return "\n".join(lines)
