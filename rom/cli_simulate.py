@@ -40,7 +40,7 @@ def add_case_arguments(p) -> None:
     g.add_argument("--rigid", action="store_true", help="rigid wing (no twist, no shortening)")
     g.add_argument("--strips", type=int, default=_S.strips, metavar="N", help="aerodynamic strips (%(default)s)")
     g.add_argument("--gauss-points", type=int, default=_S.gauss_points, metavar="N",
-                   help="spanwise Gauss points of the structural integrals (%(default)s)")
+                   help="spanwise Gauss points of the structural integrals (default: 2 x order + 4)")
     g.add_argument("--steps-per-cycle", type=int, default=_S.steps_per_cycle, metavar="N", help="(%(default)s)")
     g.add_argument("--cycles", type=int, default=_S.cycles, metavar="N", help="simulated cycles; the last is analysed (%(default)s)")
     g.add_argument("--newton-tol", type=float, default=_S.newton_tol, metavar="TOL", help="(%(default)s)")

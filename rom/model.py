@@ -58,7 +58,8 @@ def build_model(case: Case) -> ModelArrays:
     w, m, s = case.wing, case.model, case.solver
     R, c, mu = w.span, w.chord, w.areal_density
     n = 0 if m.rigid else m.order
-    xi, wi = np.polynomial.legendre.leggauss(s.gauss_points)
+    ng = s.gauss_points or 2 * n + 4
+    xi, wi = np.polynomial.legendre.leggauss(ng)
     xg = 0.5 * R * (xi + 1.0)
     wg = 0.5 * R * wi
     xs = (np.arange(s.strips) + 0.5) * R / s.strips
@@ -67,7 +68,7 @@ def build_model(case: Case) -> ModelArrays:
         Ng, dNg, ddNg = shape_functions(xg, n, R)
         Ns = shape_functions(xs, n, R)[0]
     else:
-        Ng = dNg = ddNg = np.zeros((s.gauss_points, 0))
+        Ng = dNg = ddNg = np.zeros((ng, 0))
         Ns = np.zeros((s.strips, 0))
     return ModelArrays(
         n=n, nz=1 if m.rigid else n + 2, span=R, chord=c,

@@ -76,8 +76,8 @@ def integrate(M, pres, free0, h, gamma, beta, tol, maxit, z, zd, zdd, hist):
         else:
             cv, cq = gamma * h, beta * h * h
             hh = cq
-            for i in range(free0, nz):
-                zdd[k, i] = zdd[k - 1, i]
+            for i in range(free0, nz):  # predictor: linear extrapolation of the accelerations
+                zdd[k, i] = 2.0 * zdd[k - 1, i] - zdd[k - 2, i] if k > 1 else zdd[k - 1, i]
         it = 0
         while True:
             if k > 0:

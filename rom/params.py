@@ -262,7 +262,9 @@ class SolverSettings:
 
     Chordwise integrals are done in closed form (the chordwise coordinate enters Eq. 3 linearly), so there is no
     chordwise quadrature to choose; ``gauss_points`` sets the spanwise Gauss-Legendre rule of the structural
-    (mass, inertia, strain-energy) integrals and ``strips`` the blade-element strips of the loads.
+    (mass, inertia, strain-energy) integrals and ``strips`` the blade-element strips of the loads. The automatic
+    rule, 2 n + 4 points for twist order n (6 for a rigid wing), integrates the paper's wings to 1e-12 relative
+    (measured against 20 points; the integrands are polynomials of degree up to 4 n times sin/cos of the twist).
 
     ``start``: the motion starts at eta = 0, at rest but for the prescribed sweep velocity (an impulsive start).
     "undeformed" also starts the twist and shortening at zero, as the notes read the paper; "relaxed" (default)
@@ -273,7 +275,7 @@ class SolverSettings:
     """
 
     strips: int = 50  # number of blade-element strips (midpoint rule over the span)
-    gauss_points: int = 12  # spanwise Gauss-Legendre points of the structural integrals
+    gauss_points: int | None = None  # spanwise Gauss-Legendre points of the structural integrals; None: 2 n + 4
     steps_per_cycle: int = 500  # Newmark steps per flapping cycle
     cycles: int = 3  # simulated cycles; the last one is analysed
     newmark_gamma: float = 0.5  # [-]
@@ -284,7 +286,8 @@ class SolverSettings:
 
     def __post_init__(self):
         _integer("SolverSettings", "strips", self.strips, 1)
-        _integer("SolverSettings", "gauss_points", self.gauss_points, 2, 64)
+        if self.gauss_points is not None:
+            _integer("SolverSettings", "gauss_points", self.gauss_points, 2, 64)
         _integer("SolverSettings", "steps_per_cycle", self.steps_per_cycle, 4)
         _integer("SolverSettings", "cycles", self.cycles, 1)
         _integer("SolverSettings", "newton_max_iter", self.newton_max_iter, 1)
