@@ -51,7 +51,8 @@ def integrate(M, pres, free0, h, gamma, beta, tol, maxit, z, zd, zdd, hist):
 
     M: ModelArrays; pres[k] = (phi, theta, eta, phid, thetad, etad, phidd, thetadd, etadd) at step k (eta used
     only if free0 == 1, i.e. the pitch is prescribed); z, zd, zdd (nt, nz) with row 0 holding the initial
-    state; hist (nt, H_SIZE). Newton stops when the largest update of a coordinate (angles in rad, u_tip / R)
+    state; hist (nt, H_SIZE). The analytic Jacobian of the predictor is reused for the second iteration (which
+    usually only confirms convergence) and recomputed from the third on. Newton stops when the largest update of a coordinate (angles in rad, u_tip / R)
     is below ``tol``; the recorded forces are those of the last residual evaluation, which differs from the
     converged state by less than that. Returns (status, step, residual): status 0 if all steps converged, 1 if
     Newton failed at ``step`` with free-residual norm ``residual``.
@@ -64,6 +65,7 @@ def integrate(M, pres, free0, h, gamma, beta, tol, maxit, z, zd, zdd, hist):
     nf = nz - free0
     Rf = np.empty(nf)
     Jf = np.empty((nf, nf))
+    J0 = np.empty((nf, nf))
     scale = np.ones(nz)
     if nz > 1:
         scale[nz - 1] = M.span  # u_tip is measured against the span
@@ -84,14 +86,17 @@ def integrate(M, pres, free0, h, gamma, beta, tol, maxit, z, zd, zdd, hist):
                 for i in range(free0, nz):
                     z[k, i] = z[k - 1, i] + h * zd[k - 1, i] + h * h * ((0.5 - beta) * zdd[k - 1, i] + beta * zdd[k, i])
                     zd[k, i] = zd[k - 1, i] + h * ((1.0 - gamma) * zdd[k - 1, i] + gamma * zdd[k, i])
+            fresh = nf > 0 and it != 1  # Jacobian: fresh, reused once, then fresh again
             assemble(M, pres[k, 0], pres[k, 1], pres[k, 3], pres[k, 4], pres[k, 6], pres[k, 7],
-                     z[k], zd[k], zdd[k], cv, cq, nf > 0, G, Kf, A, J, out, work)
+                     z[k], zd[k], zdd[k], cv, cq, fresh, G, Kf, A, J, out, work)
             res = 0.0
             for i in range(nf):
                 Rf[i] = -(G[free0 + i] + Kf[free0 + i] - A[free0 + i])
                 res += Rf[i] * Rf[i]
                 for j in range(nf):
-                    Jf[i, j] = J[free0 + i, free0 + j]
+                    if fresh:
+                        J0[i, j] = J[free0 + i, free0 + j]
+                    Jf[i, j] = J0[i, j]
             res = math.sqrt(res)
             if not math.isfinite(res):
                 return 1, k, res
