@@ -14,8 +14,8 @@ Model (Exudyn, one fresh SystemContainer per run)
 * Pitch joint: eta is the joint angle itself, so a ``CoordinateSpringDamper`` on eta of stiffness k_eta is a
   torsional spring that is exact at any angle (no linearisation in slopes).
 * Plate: ``ObjectANCFThinPlate`` elements (``reference.plate.build_plate``), undeformed in the x-z plane (LE
-  z0 = 0 along +x, TE at z0 = -c). Attachment by coordinate-vector constraints with Python constraint/Jacobian user functions
-  that act on [phi, theta, eta] and one plate node's total coordinates [r, r_x, r_s] (r_s = dr/ds, s = -z0 from
+  z0 = 0 along +x, TE at z0 = -c). Attachment by coordinate-vector constraints with Python constraint/Jacobian
+  user functions that act on [phi, theta, eta] and one plate node's total coordinates [r, r_x, r_s] (r_s = dr/ds, s = -z0 from
   LE to TE, as ``reference.plate``; no rotational GenericJoint axes on slope nodes):
   - root chord nodes (x = 0, chord point z0): r = R_A R_x(eta) [0, 0, z0] and r_s = -R_A R_x(eta) e_z (the root
     chord is straight, unstretched and turns with the pitch; its spanwise slope is free: hinged root);
@@ -105,7 +105,8 @@ class DynamicSettings:
 
     mesh: MeshParams = MeshParams()  # plate elements spanwise x chordwise, and the integration rule
     spectral_radius: float = 0.8  # generalised-alpha spectral radius at infinity [-]
-    load_predictor: bool = False  # True: loads from the Taylor-predicted state at t_{n+1} (else from t_n)
+    load_predictor: bool = False  # True: loads from the Taylor-predicted state at t_{n+1} (else from t_n);
+    #                               unstable on 4x2 and finer meshes (see the module docstring)
     frame_inertia_ratio: float = 1e-6  # inertia of each root angle / the wing's pitch inertia mu c^3 R/3 [-]
     newton_relative_tolerance: float = 1e-6  # Exudyn Newton relative tolerance [-] (1e-8 changed no metric
     #                                          beyond the 6th digit, at twice the time)
@@ -751,9 +752,10 @@ class DynamicModel:
         return ((q[self.ltg] + self.q_ref).reshape(shp), qd[self.ltg].reshape(shp), qdd[self.ltg].reshape(shp))
 
     def frame_state(self):
-        sd = self.mbs.systemData
-        return (np.asarray(sd.GetODE2Coordinates())[self.ltg_frame], np.asarray(sd.GetODE2Coordinates_t())[self.ltg_frame],
-                np.asarray(sd.GetODE2Coordinates_tt())[self.ltg_frame])
+        """Current [phi, theta, eta], their rates and accelerations [rad, rad/s, rad/s^2]."""
+        sd, i = self.mbs.systemData, self.ltg_frame
+        return (np.asarray(sd.GetODE2Coordinates())[i], np.asarray(sd.GetODE2Coordinates_t())[i],
+                np.asarray(sd.GetODE2Coordinates_tt())[i])
 
     def _plate_mass_matrix(self):
         exu = self.exu
@@ -761,6 +763,7 @@ class DynamicModel:
         ss = exu.SimulationSettings()
         ss.staticSolver.verboseMode = 0
         ss.solution.file.write = False
+        ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
         solver.InitializeSolver(self.mbs, ss)
         solver.ComputeMassMatrix(self.mbs)
         from scipy.sparse import csr_matrix
