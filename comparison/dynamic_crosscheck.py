@@ -145,6 +145,13 @@ def run(outdir, young_moduli=FIG4_YOUNG_MODULI, mesh="8x4", include_rigid=True, 
                 row[f"ref_{k}"] = math.nan
                 row[f"rel_{k}"] = math.nan
         row["time_ratio_ref_over_rom"] = row["ref_wall_time_s"] / row["rom_wall_time_s"]
+        # high-frequency content of the drive power (rms of second differences over the analysed cycle),
+        # plate / rom: > 1 when the plate's own modes (chordwise bending, higher torsion) show up, which rom lacks
+        if "ref_power_total" in h:
+            hf = [float(np.sqrt(np.mean(np.diff(h[f"{w}_power_total"], 2) ** 2))) for w in ("ref", "rom")]
+            row["hf_power_ratio"] = hf[0] / hf[1] if hf[1] > 0 else math.nan
+        else:
+            row["hf_power_ratio"] = math.nan
         rows.append(row)
         hists[label] = h
         progress(f"dynamic {label}: twist ampl. rom {math.degrees(row['rom_twist_amplitude']):.2f} deg, ref "

@@ -141,7 +141,7 @@ def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float) -> dict:
             "rom_power_kers_W": r["rom_power_kers_W"], "ref_power_kers_W": r["ref_power_kers_W"],
             "rom_power_nonkers_W": r["rom_power_nonkers_W"], "ref_power_nonkers_W": r["ref_power_nonkers_W"],
             "rom_wall_time_s": r["rom_wall_time_s"], "ref_wall_time_s": r["ref_wall_time_s"],
-            "ref_error": r.get("ref_error", "")}
+            "ref_error": r.get("ref_error", ""), "hf_power_ratio": r.get("hf_power_ratio")}
     elastic = [r for r in dy.rows if r["label"] != "rigid"]
     maxima = {
         "static_max_abs_err_u_A": _finite_max_abs([r["err_u_A"] for r in sv.rows]),
@@ -273,15 +273,22 @@ def _dynamic_findings(dy, sv=None) -> list[str]:
                 txt += (f" Static case ({case}) at the nearest tip twist (E = {fmt_e(near['E_Pa'])} Pa, load x"
                         f"{near.get('load_factor', 1.0):g}, plate {near['ref_tip_twist_deg']:.1f} deg): rom's tip twist "
                         f"{fmt_pct(d)}, u_A {fmt_pct(near['err_u_A'])}.")
+            near_b = None
+            rb = [s_ for s_ in list(sv.rows) + list(sv.extension)
+                  if s_["case"] == "b" and math.isfinite(s_["ref_tip_twist_deg"]) and "ref_u_tip_TE_m" in s_]
+            if rb:
+                near_b = min(rb, key=lambda s_: abs(s_["ref_tip_twist_deg"] - tw_ref))
+            ratio_b = (near_b["ref_u_tip_TE_m"] / near_b["ref_u_tip_LE_m"]) if near_b else math.nan
             dyn = r["rel_twist_amplitude"]
             same = [d for d in static_diffs if math.isfinite(d) and d * dyn > 0]
             if same:
                 share = max(abs(d) for d in same) / abs(dyn)
                 txt += (f" The static stiffness gap at the same twist has the same sign and is up to "
                         f"{100 * min(share, 9.99):.0f} % of the dynamic one. Statically the gap is largest under the "
-                        "area (sweep-acceleration-like) load, case (b), whose plate TE shortens about twice as much "
-                        "as its LE while rom's shortening is chord-uniform, over-stiffening rom's membrane coupling: "
-                        "that is the static share of the cause (rom's linear, chord-uniform spanwise shortening).")
+                        f"area (sweep-acceleration-like) load, case (b), whose plate TE shortens {ratio_b:.2f} times "
+                        "as much as its LE there while rom's shortening is chord-uniform, over-stiffening rom's "
+                        "membrane coupling: that is the static share of the cause (rom's linear, chord-uniform "
+                        "spanwise shortening).")
                 if share < 0.8:
                     txt += (" The rest is not explained by the static stiffness. Candidates, not isolated here: the "
                             "chordwise distribution of the plate's own inertia and of the strip loads at large twist "
@@ -292,6 +299,11 @@ def _dynamic_findings(dy, sv=None) -> list[str]:
             else:
                 txt += (" The static comparisons at the same twist do not reproduce this difference, so the static "
                         "stiffness is not the cause; the dynamic coupling is.")
+            hf = r.get("hf_power_ratio", math.nan)
+            if math.isfinite(hf) and hf > 5.0:  # the stiff wings show 2-3 (the plate's stiff modes)
+                txt += (f" The plate's drive power carries {hf:.1f} times rom's high-frequency content (rms of second "
+                        "differences over the cycle): modes of the plate that rom does not have (its chords are "
+                        "straight and its twist a polynomial) are excited.")
             txt += (" Lift and power differ because the twist and the pitch do (both models evaluate the same load "
                     "function).")
         lines.append(txt)
