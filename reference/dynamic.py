@@ -79,6 +79,7 @@ import numpy as np
 
 from rom._jit import njit
 from rom.aero import strip_loads
+from rom.kinematics import sweep_heave_frame
 from rom.metrics import CycleMetrics, cycle_metrics
 from rom.params import Case, ParameterError, _finite, _integer, _positive
 
@@ -478,37 +479,11 @@ class StripLoads:
 # --------------------------------------------------------------------------------------------------
 # rigid-frame helpers
 # --------------------------------------------------------------------------------------------------
-def _rz(a):
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _ry(a):
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
-def _drz(a):
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[-s, -c, 0.0], [c, -s, 0.0], [0.0, 0.0, 0.0]])
-
-
-def _dry(a):
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[-s, 0.0, c], [0.0, 0.0, 0.0], [-c, 0.0, -s]])
-
-
-def frame_A(phi, theta):
-    """R_A = R_phi R_theta (Eq. 1) and its derivatives with respect to phi and theta."""
-    Rz, Ry = _rz(phi), _ry(theta)
-    return Rz @ Ry, _drz(phi) @ Ry, Rz @ _dry(theta)
-
-
-def frame_omega(phi, theta, phid, thetad):
-    """Angular velocity of the frame A in inertial components [rad/s] (Eq. 8)."""
-    st, ct = math.sin(theta), math.cos(theta)
-    Om_A = np.array([-st * phid, thetad, ct * phid])
-    return frame_A(phi, theta)[0] @ Om_A
+def frame_A(phi, theta, phid=0.0, thetad=0.0):
+    """R_A = R_phi R_theta (Eq. 1) and the frame's angular velocity in inertial components [rad/s] (Eq. 8),
+    from :func:`rom.kinematics.sweep_heave_frame`."""
+    R_A, Om_A, _, _ = sweep_heave_frame(float(phi), float(theta), float(phid), float(thetad), 0.0, 0.0)
+    return R_A, R_A @ Om_A
 
 
 # --------------------------------------------------------------------------------------------------
@@ -673,8 +648,7 @@ class DynamicModel:
         # initial frame state (rom's start)
         phi0, phid0, _ = (float(v) for v in kin.sweep(0.0))
         th0, thd0, _ = (float(v) for v in kin.heave(0.0))
-        RA0 = frame_A(phi0, th0)[0]
-        om0 = frame_omega(phi0, th0, phid0, thd0)
+        RA0, om0 = frame_A(phi0, th0, phid0, thd0)
 
         # root body: [phi, theta, eta]
         self.J_frame = settings.frame_inertia_ratio * w.areal_density * c**3 * R / 3.0
