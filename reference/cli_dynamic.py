@@ -10,8 +10,7 @@ from __future__ import annotations
 import sys
 import time
 
-from rom.cli_simulate import add_case_arguments, add_output_arguments, case_from_args, metrics_record, summary_text
-from rom.io import write_csv, write_json
+from rom.cli_simulate import add_case_arguments, add_output_arguments, case_from_args, metrics_record, write_outputs
 from rom.params import ParameterError
 
 from .plate import MeshParams
@@ -34,7 +33,7 @@ def _run(a) -> int:
         raise ParameterError("--rigid: the reference has no rigid wing; use a large --young-modulus (e.g. 1e10)")
     mesh = MeshParams.parse(a.mesh)
     settings = DynamicSettings(mesh=mesh, spectral_radius=a.spectral_radius,
-                               load_predictor=not a.no_load_predictor)
+                               load_predictor=a.load_predictor)
     print(f"reference {mesh.label}: {case.solver.cycles} cycles x {case.solver.steps_per_cycle} steps, "
           f"E = {case.wing.young_modulus:.3g} Pa", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
@@ -47,15 +46,7 @@ def _run(a) -> int:
                                  "root": "hinged (root chord rigid, turns with the pitch)",
                                  "loads": "quasi-steady strip loads (rom.aero.strip_loads), follower, "
                                           "applied from the pre-step state"}
-    print(summary_text(rec))
-    if a.json:
-        write_json(a.json, rec)
-    if a.csv:
-        write_csv(a.csv, history_columns(res))
-    if a.plot:
-        from rom.plots import plot_histories
-
-        plot_histories(res, a.plot, title=rec["model"])
+    write_outputs(a, rec, res, history_columns(res))
     return 0
 
 
@@ -68,7 +59,8 @@ def register(rsub) -> None:
                    help="plate elements spanwise x chordwise (%(default)s)")
     g.add_argument("--spectral-radius", type=float, default=0.8, metavar="RHO",
                    help="generalised-alpha spectral radius (%(default)s)")
-    g.add_argument("--no-load-predictor", action="store_true",
-                   help="loads from the state at the start of each step (default: Taylor-predicted to its end)")
+    g.add_argument("--load-predictor", action="store_true",
+                   help="loads from the state Taylor-predicted to the end of each step (default: from its start; "
+                        "the predictor is unstable on 4x2 and finer meshes, see reference.dynamic)")
     add_output_arguments(p)
     p.set_defaults(func=_run)

@@ -132,16 +132,21 @@ def _run(a) -> int:
     res = simulate(case)
     wall = time.perf_counter() - t0
     rec = metrics_record(res.metrics(), case, wall, "rom-rigid" if case.model.rigid else f"rom-order{case.model.order}")
+    write_outputs(a, rec, res, history_columns(res))
+    return 0
+
+
+def write_outputs(a, rec: dict, res, columns: dict) -> None:
+    """Print the summary and write what --json, --csv and --plot ask for (rom and reference alike)."""
     print(summary_text(rec))
     if a.json:
         write_json(a.json, rec)
     if a.csv:
-        write_csv(a.csv, history_columns(res))
+        write_csv(a.csv, columns)
     if a.plot:
         from .plots import plot_histories
 
         plot_histories(res, a.plot, title=rec["model"])
-    return 0
 
 
 def register(sub) -> None:
