@@ -94,19 +94,21 @@ def chord_kinematics(Om_A, Omd_A, psi, psid, psidd, x):
 
 
 @njit
-def chord_kinematics_derivatives(Om_A, Omd_A, psi, x):
-    """Derivatives of (v_ye, v_ze, a_ye) with respect to psi, at fixed psid, psidd (from Eq. 6-8).
+def chord_load_rates(Om_A, Omd_A, cos_psi, sin_psi, psid, psidd, x):
+    """The five chord rates the strip loads use (Eq. 6-9) and their derivatives with respect to psi.
 
-    d v_ye/d psi = v_ze, d v_ze/d psi = -v_ye and d a_ye/d psi = x(-cos psi Omd_y - sin psi Omd_z + Om_x omega_ze);
-    omega_xe and alpha_xe depend only on psid and psidd (with unit derivative), and a_ye not on psid.
+    Returns (v_ye, v_ze, omega_xe, a_ye, alpha_xe, dv_ye/dpsi, dv_ze/dpsi, da_ye/dpsi) for the chord at span x [m]
+    with total pitch psi (given by its cosine and sine), at fixed psid, psidd: the same values as
+    :func:`chord_rates`, with d v_ye/d psi = v_ze, d v_ze/d psi = -v_ye; omega_xe and alpha_xe depend only on psid
+    and psidd (with unit derivative), and a_ye = x (-sin psi Omd_y + cos psi Omd_z + Om_x omega_ye) not on psid.
     """
-    c, s = math.cos(psi), math.sin(psi)
+    c, s = cos_psi, sin_psi
+    wx = Om_A[0] + psid
     wy = c * Om_A[1] + s * Om_A[2]
     wz = -s * Om_A[1] + c * Om_A[2]
-    dvy = -x * wy
-    dvz = -x * wz
+    ay = x * (-s * Omd_A[1] + c * Omd_A[2] + Om_A[0] * wy)
     day = x * (-c * Omd_A[1] - s * Omd_A[2] + Om_A[0] * wz)
-    return dvy, dvz, day
+    return x * wz, -x * wy, wx, ay, Omd_A[0] + psidd, -x * wy, -x * wz, day
 
 
 def strip_frames(phi, theta, psi):

@@ -21,7 +21,7 @@ import numpy as np
 from ._jit import njit
 from .aero import N_TERMS, force_coefficient_slope, qs_moment_derivatives, qs_terms
 from .inertia import station_inertia, station_kinetic_energy
-from .kinematics import chord_kinematics_derivatives, chord_rates, frame_rates
+from .kinematics import chord_load_rates, frame_rates
 from .params import Case
 from .structure import assemble_strain_energy
 from .twist import shape_functions
@@ -155,15 +155,15 @@ def assemble(M, phi, theta, phid, thetad, phidd, thetadd, z, zd, zdd, cv, cq, wa
                 psid += M.Ns[k, j] * zd[1 + j]
                 psidd += M.Ns[k, j] * zdd[1 + j]
                 Bp[1 + j] = M.Ns[k, j]
-            v_e, w_e, a_e, al_e = chord_rates(Om, Omd, psi, psid, psidd, x)
-            qs_terms(v_e[1], v_e[2], w_e[0], a_e[1], al_e[0], c, M.K, M.rho_f, F, dcp)
+            cp, sp = math.cos(psi), math.sin(psi)
+            vy, vz, wx, ay, alx, kvy, kvz, kay = chord_load_rates(Om, Omd, cp, sp, psid, psidd, x)
+            qs_terms(vy, vz, wx, ay, alx, c, M.K, M.rho_f, F, dcp)
             Ftot = 0.0
             Mx = 0.0  # moment about the leading edge (the strip's own pitch), Eq. 27-28
             for i in range(N_TERMS):
                 Ftot += F[i]
                 Mx += c * dcp[i] * F[i]
             Mz = x * Ftot  # moment about z_e of the forces at [x, 0, -c d]
-            cp, sp = math.cos(psi), math.sin(psi)
             # strip moment vector [Mx, 0, Mz]_e in A components: R_x(psi) [Mx, 0, Mz]
             A_Th0 += w * Mx
             A_Th1 += w * (-sp * Mz)
@@ -175,10 +175,8 @@ def assemble(M, phi, theta, phid, thetad, phidd, thetadd, z, zd, zdd, cv, cq, wa
             lift += R_A[2][1] * f_A1 + R_A[2][2] * f_A2
             drag += R_A[1][1] * f_A1 + R_A[1][2] * f_A2
             if want_jac:
-                dvy, dvz, dwx, day, dalx = qs_moment_derivatives(v_e[1], v_e[2], w_e[0], c, M.K, M.rho_f, F, dcp)
-                kvy, kvz, kay = chord_kinematics_derivatives(Om, Omd, psi, x)
-                dM_dpsi = dvy * kvy + dvz * kvz + day * kay
-                Deff = w * (dalx + cv * dwx + cq * dM_dpsi)
+                dvy, dvz, dwx, day, dalx = qs_moment_derivatives(vy, vz, wx, c, M.K, M.rho_f, F, dcp)
+                Deff = w * (dalx + cv * dwx + cq * (dvy * kvy + dvz * kvz + day * kay))
                 for i in range(nz):
                     for j in range(nz):
                         J[i, j] -= Deff * Bp[i] * Bp[j]
