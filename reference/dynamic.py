@@ -80,7 +80,7 @@ import numpy as np
 from rom._jit import njit
 from rom.aero import strip_loads
 from rom.kinematics import sweep_heave_frame
-from rom.metrics import CycleMetrics, cycle_metrics
+from rom.metrics import CycleMetrics, analysed_cycle, cycle_metrics
 from rom.params import Case, ParameterError, _finite, _integer, _positive
 
 from .plate import MeshParams, Plate, build_plate
@@ -612,10 +612,8 @@ class ReferenceResult:
 
     @property
     def analysed(self) -> slice:
-        """Samples of the analysed (last) cycle, both ends included (as rom)."""
-        s = self.case.solver
-        k0 = (s.cycles - 1) * s.steps_per_cycle
-        return slice(k0, k0 + s.steps_per_cycle + 1)
+        """Samples of the analysed (last) cycle, both ends included."""
+        return analysed_cycle(self.case.solver)
 
     def metrics(self) -> CycleMetrics:
         return cycle_metrics(self)

@@ -53,6 +53,12 @@ class CycleMetrics:
         return d
 
 
+def analysed_cycle(solver) -> slice:
+    """Samples of the analysed (last) cycle of a run with these SolverSettings, both ends included."""
+    k0 = (solver.cycles - 1) * solver.steps_per_cycle
+    return slice(k0, k0 + solver.steps_per_cycle + 1)
+
+
 def cycle_mean(x: np.ndarray) -> float:
     """Periodic trapezoidal mean of samples x[0..N] of one cycle (x[N] duplicates x[0] in a periodic state)."""
     x = np.asarray(x, dtype=float)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import newmark as nm
-from .metrics import CycleMetrics, cycle_metrics
+from .metrics import CycleMetrics, analysed_cycle, cycle_metrics
 from .model import ModelArrays, build_model
 from .params import Case, ParameterError
 
@@ -63,9 +63,7 @@ class SimulationResult:
     @property
     def analysed(self) -> slice:
         """Samples of the analysed (last) cycle, both ends included."""
-        s = self.case.solver
-        k0 = (s.cycles - 1) * s.steps_per_cycle
-        return slice(k0, k0 + s.steps_per_cycle + 1)
+        return analysed_cycle(self.case.solver)
 
     def metrics(self) -> CycleMetrics:
         return cycle_metrics(self)
