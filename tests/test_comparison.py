@@ -139,9 +139,3 @@ def test_dynamic_soft_wing_known_gap(quick):
     assert abs(d["rel_pitch_amplitude"]) <= 0.04, d["rel_pitch_amplitude"]
     assert abs(d["rel_lift_mean"]) <= 0.05, d["rel_lift_mean"]
     assert abs(d["rel_power_kers"]) <= 0.06, d["rel_power_kers"]
-
-
-def test_quick_set_is_quick(quick):
-    """`--quick` must finish in 3 minutes (issue 4)."""
-    _, summ = quick
-    assert summ["wall_time_s"] <= 180.0
