@@ -223,3 +223,22 @@ def evaluate(M: ModelArrays, frame, z, zd, zdd, cv: float = 0.0, cq: float = 0.0
     out = np.empty(OUT_SIZE)
     assemble(M, *map(float, frame), z, zd, zdd, float(cv), float(cq), True, G, Kf, A, J, out, workspace(M))
     return Forces(G, Kf, A, J, *out[:8])
+
+
+def mass_matrix(M: ModelArrays, frame, z, added_mass: bool = True) -> np.ndarray:
+    """Effective mass matrix on the body coordinates, M^w (+ M^am if ``added_mass``) (Eq. 13, 29-30).
+
+    frame = (phi, theta, phid, thetad, phidd, thetadd); z the body coordinates. The mass matrix is d G/d z''
+    (and -d A/d z'' for the added mass), which is what :func:`assemble` returns as J with cv = cq = 0.
+    """
+    if not added_mass and M.rho_f > 0.0:
+        M = M._replace(rho_f=0.0)
+    nz = M.nz
+    return evaluate(M, frame, z, np.zeros(nz), np.zeros(nz)).J
+
+
+def velocity_forces(M: ModelArrays, frame, z, zd) -> np.ndarray:
+    """Q_v on the body coordinates (Eq. 16): the inertial forces at zero accelerations of all coordinates."""
+    phi, theta, phid, thetad = (float(v) for v in frame[:4])
+    nz = M.nz
+    return evaluate(M._replace(rho_f=0.0), (phi, theta, phid, thetad, 0.0, 0.0), z, zd, np.zeros(nz)).G

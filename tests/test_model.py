@@ -89,3 +89,23 @@ def test_pitch_inertia_torque_in_sweep_acceleration():
     A = 3000.0
     f = evaluate(build_model(case), (0.0, 0, 0.0, 0, A, 0), [0.0], [0.0], [0.0])
     assert f.G[0] == pytest.approx(A * w.areal_density * w.chord**2 * w.span**2 / 4, rel=1e-12)
+
+
+def test_inertial_forces_split_into_mass_matrix_and_velocity_terms():
+    """G = M^w z'' + M^w_(z,phi/theta) (phi'', theta'') + Q_v (Eq. 15): G is linear in the accelerations, with
+    the mass matrix as its coefficient and Q_v (Eq. 16) as its value at zero accelerations; checked to 1e-12."""
+    from rom.model import mass_matrix, velocity_forces
+
+    case = Case(fluid=FluidParams(density=0.0))
+    M = build_model(case)
+    z, zd, zdd = state(M.nz, np.random.default_rng(11))
+    frame = (0.3, 0.1, 20.0, 4.0, 0.0, 0.0)  # no prescribed accelerations
+    G = evaluate(M, frame, z, zd, zdd).G
+    Mm = mass_matrix(M, frame, z)
+    Qv = velocity_forces(M, frame, z, zd)
+    np.testing.assert_allclose(G, Mm @ zdd + Qv, rtol=1e-12, atol=1e-12 * np.abs(G).max())
+    assert np.abs(Qv).max() > 1e-6 * np.abs(G).max()  # centrifugal/Coriolis terms are there
+    # with air, the added mass adds a symmetric positive semi-definite part (Eq. 29)
+    Ma = mass_matrix(build_model(Case()), frame, z) - Mm
+    np.testing.assert_allclose(Ma, Ma.T, atol=1e-14 * np.abs(Mm).max())
+    assert np.all(np.linalg.eigvalsh(Ma) > -1e-15 * np.abs(Mm).max())
