@@ -224,7 +224,6 @@ def _plot(path, label, h, mesh):
     ax[0].set_title(f"rom vs reference, {label}")
     fig.tight_layout()
     save_figure(fig, path)
-    plt.close(fig)
     return path
 
 

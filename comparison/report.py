@@ -10,7 +10,6 @@ import platform
 import time
 from dataclasses import dataclass
 
-import numpy as np
 
 from rom.io import atomic_write_bytes, write_json
 

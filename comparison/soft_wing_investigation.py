@@ -456,7 +456,6 @@ def _plot(path, label, hist, shape, fields):
     ax[1].set_title("spanwise twist shape")
     fig.tight_layout()
     save_figure(fig, path)
-    plt.close(fig)
 
 
 if __name__ == "__main__":

@@ -215,7 +215,6 @@ def _plot(path, rows, cases, orders, use_ref, mesh):
     fig.suptitle("Static validation (paper Fig. 6): trailing edge at the tip (A) and mid-span (B)")
     fig.tight_layout()
     save_figure(fig, path)
-    plt.close(fig)
     return path
 
 

@@ -99,7 +99,6 @@ def _plot(path, young_moduli, orders, tT, hist):
     fig.suptitle("Twist-order convergence (paper Fig. 4): f = 25 Hz, $k_\\eta$ = 5e-4 N m/rad")
     fig.tight_layout()
     save_figure(fig, path)
-    plt.close(fig)
     return path
 
 

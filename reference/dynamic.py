@@ -162,7 +162,7 @@ def _shape12_dxi(xi, eta, sx, sy):
     """d/dxi of :func:`_shape12` (vectorised)."""
     xi = np.asarray(xi, float)
     eta = np.asarray(eta, float)
-    Lx1, Lx2, Ly1, Ly2 = 0.5 * (1 - xi), 0.5 * (1 + xi), 0.5 * (1 - eta), 0.5 * (1 + eta)
+    Ly1, Ly2 = 0.5 * (1 - eta), 0.5 * (1 + eta)
     dL1, dL2 = -0.5 + 0 * xi, 0.5 + 0 * xi
     dhx1, dhx2 = 0.75 * (xi**2 - 1), 0.75 * (1 - xi**2)
     hy1, hy2 = 0.25 * (2 - 3 * eta + eta**3), 0.25 * (2 + 3 * eta - eta**3)
@@ -774,7 +774,6 @@ class DynamicModel:
         if self.M_plate is None:
             self.M_plate = self._plate_mass_matrix()
         Mp = self.M_plate
-        kin = case.kinematics
         pm = self.pmap
         W_tip_le = pm.dense([case.wing.span], [0.0])
         W_tip_te = pm.dense([case.wing.span], [-case.wing.chord])

@@ -243,7 +243,7 @@ def solve_static(wing: WingParams, load_case, mesh=DEFAULT_STATIC_MESH, root: st
     if not ok:
         raise StaticSolveError(f"Exudyn SolveStatic did not converge for {what}")
 
-    R, c = wing.span, wing.chord
+    R = wing.span
     pA, pB = plate.position(*plate.point_A), plate.position(*plate.point_B)
     pLE = plate.position(R, 0.0)
     chord = pA - pLE

@@ -62,9 +62,14 @@ def write_csv(path, columns: dict) -> Path:
     return atomic_write_bytes(path, buf.getvalue().encode())
 
 
-def save_figure(fig, path) -> Path:
-    """Save a matplotlib figure atomically (PNG by the path's suffix)."""
+def save_figure(fig, path, close: bool = True) -> Path:
+    """Save a matplotlib figure atomically (format by the path's suffix), then close it unless ``close=False``."""
     path = Path(path)
     buf = io.BytesIO()
     fig.savefig(buf, format=path.suffix.lstrip(".") or "png", dpi=130, bbox_inches="tight")
-    return atomic_write_bytes(path, buf.getvalue())
+    atomic_write_bytes(path, buf.getvalue())
+    if close:
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+    return path

@@ -19,12 +19,6 @@ _WING_STYLE = {"twistable": "-", "rigid": "--"}
 _DRIVE_COLOR = {"kers": "C0", "nonkers": "C3"}
 
 
-def _finish(fig, path):
-    save_figure(fig, path)
-    plt.close(fig)
-    return path
-
-
 def history_table(results: dict) -> dict:
     """CSV columns of the analysed cycle of each wing's optimum: {wing: SimulationResult} -> columns."""
     cols = {}
@@ -74,7 +68,7 @@ def plot_case1_histories(results: dict, png, csv=None, title: str = ""):
         a.set_xlabel("t / T (analysed cycle)")
     if title:
         fig.suptitle(title)
-    return _finish(fig, png)
+    return save_figure(fig, png)
 
 
 def plot_frequency_sensitivity(data: dict, lift_required_g: float, png, csv=None, title: str = ""):
@@ -103,7 +97,7 @@ def plot_frequency_sensitivity(data: dict, lift_required_g: float, png, csv=None
         a.legend(fontsize=7)
     if title:
         fig.suptitle(title)
-    return _finish(fig, png)
+    return save_figure(fig, png)
 
 
 def plot_sweep(tables: dict, case: int, png, title: str = ""):
@@ -138,7 +132,7 @@ def plot_sweep(tables: dict, case: int, png, title: str = ""):
         a.legend(fontsize=7)
     if title:
         fig.suptitle(title)
-    return _finish(fig, png)
+    return save_figure(fig, png)
 
 
 def map_table(data: dict) -> dict:
@@ -187,7 +181,7 @@ def plot_map(data: dict, lift_required_g: float, png, optimum: dict | None = Non
         a.set_title(f"{lab}\nhatched: lift < {lift_required_g:g} g (dashed: = {lift_required_g:g} g)", fontsize=9)
     if title:
         fig.suptitle(title)
-    return _finish(fig, png)
+    return save_figure(fig, png)
 
 
 def plot_kers_vs_nonkers(records: list, png, csv=None, title: str = ""):
@@ -220,7 +214,7 @@ def plot_kers_vs_nonkers(records: list, png, csv=None, title: str = ""):
     ax[1].text(0.0, 0.95, "\n".join(txt), va="top", family="monospace", fontsize=8)
     if title:
         fig.suptitle(title)
-    return _finish(fig, png)
+    return save_figure(fig, png)
 
 
 def plot_smoothness(line: dict, png, csv=None, fd_step: float | None = None, title: str = ""):
@@ -255,4 +249,4 @@ def plot_smoothness(line: dict, png, csv=None, fd_step: float | None = None, tit
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    return _finish(fig, png)
+    return save_figure(fig, png)

@@ -34,5 +34,4 @@ def plot_histories(res, path, title: str | None = None):
     if title:
         ax[0].set_title(title)
     save_figure(fig, path)
-    plt.close(fig)
     return path

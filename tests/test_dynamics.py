@@ -1,5 +1,4 @@
 """Time integration: conservation, periodic power balance, limits, symmetry and convergence."""
-import dataclasses as dc
 import math
 
 import numpy as np
@@ -7,7 +6,6 @@ import pytest
 
 import rom
 from rom.cases import FIG4_YOUNG_MODULI, fig4_case
-from rom.metrics import cycle_mean
 from rom.params import Case, FluidParams, Harmonic, Kinematics, ModelParams, SolverSettings, WingParams
 
 

@@ -1,5 +1,4 @@
 """The coupled equations (Eq. 30-34): consistent Jacobian, mass matrix, kinetic energy."""
-import math
 
 import numpy as np
 import pytest

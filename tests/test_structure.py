@@ -1,12 +1,11 @@
 """Strain energy of the twist model (Eq. 17-22): closed-form limits and consistent derivatives."""
-import math
 
 import numpy as np
 import pytest
 import sympy as sp
 
 from rom.model import build_model
-from rom.params import Case, ModelParams, SolverSettings, WingParams
+from rom.params import Case, ModelParams, WingParams
 from rom.structure import assemble_strain_energy, strain_energy_density
 from rom.twist import shape_functions
 
