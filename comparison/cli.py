@@ -19,3 +19,6 @@ def register(sub) -> None:
     p.add_argument("--no-reference", action="store_true",
                    help="rom only (the reference columns are left empty)")
     p.set_defaults(func=_run)
+    from .crosscheck_cli import register as register_crosscheck
+
+    register_crosscheck(sub)

@@ -1,0 +1,150 @@
+"""``twistwing crosscheck``: optima and/or a validity map on the Exudyn plate, one batch of cached tasks.
+
+Checks every input first (rom models, optima files, grid, frequency, bounds, mesh, solver settings, the cache
+folder, the scheduler) and refuses a bad one by name before any run; then runs the plate runs of both checks in
+one batch (:func:`comparison.tasks.run_tasks`, so the workers stay busy across them), then each check's
+comparison and figures (:mod:`comparison.crosscheck_optima`, :mod:`comparison.validity_map`), and writes
+``crosscheck.json`` (keys: ``designs``, ``n_reference_runs``, ``n_cached``, ``n_failed``, ``wall_time_s``, ...)
+and ``crosscheck.csv``.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from rom.io import write_csv, write_json
+
+from . import crosscheck_optima, validity_map
+from .common import outdir_path, progress
+from .crosscheck_designs import LIFT_TOL, csv_columns, resolve_models, solver_settings
+from .tasks import ResultCache, open_executor, run_tasks
+
+
+@dataclass
+class CrosscheckResults:
+    summary: dict  # what crosscheck.json holds
+    optima: object = None  # crosscheck_optima.OptimaResults or None
+    map: object = None  # validity_map.MapResults or None
+    files: dict = field(default_factory=dict)
+
+
+def _max_abs(records, key):
+    vals = [(abs(r["diff"][key]), r["label"], r["diff"][key]) for r in records
+            if r["diff"].get(key) is not None and math.isfinite(r["diff"][key])]
+    if not vals:
+        return {"value": None, "label": None}
+    v = max(vals)
+    return {"value": v[2], "label": v[1]}
+
+
+def findings(records, models, map_res=None) -> dict:
+    """Per rom model: optima keeping their lift on the plate, largest lift and power errors, the trusted cells."""
+    out = {}
+    for model in models:
+        recs = [r for r in records if r["model"] == model and r["check"] == "optima"]
+        ok = [r for r in recs if r["reference"] is not None]
+        d = {"n_optima": len(recs), "n_optima_with_plate": len(ok),
+             "n_lift_constraint_holds": sum(1 for r in ok if r["lift_constraint_holds"]),
+             "max_abs_diff_lift": _max_abs(ok, "lift_mean_N"), "max_abs_diff_power_kers": _max_abs(ok, "power_kers_W"),
+             "max_abs_diff_power_nonkers": _max_abs(ok, "power_nonkers_W")}
+        if map_res is not None:
+            g = map_res.grids[model]
+            t = validity_map.trusted(g)
+            d["map_cells_within_3pct"] = int(t.sum())
+            d["map_cells"] = int(t.size)
+            d["map_trusted_cells"] = [{"k_eta_Nm_per_rad": float(g["k_eta_Nm_per_rad"][i, j]),
+                                       "E_Pa": float(g["E_Pa"][i, j])}
+                                      for i in range(t.shape[0]) for j in range(t.shape[1]) if t[i, j]]
+        out[model] = d
+    return out
+
+
+def run(outdir, optima=(), grid=None, frequency=None, *, k_bounds=None, E_bounds=None, polish=False,
+        model="paper", mesh="8x4", steps_per_cycle=500, cycles=3, workers=2, scheduler=None, cache=None,
+        quiet=False) -> CrosscheckResults:
+    """The whole command; see the module docstring. ``optima``: paths of ``twistwing optimize`` JSON files;
+    ``grid``/``frequency`` [Hz]: the validity map (both or neither); ``cache``: folder (default ``outdir/cache``)."""
+    from rom.params import ParameterError
+
+    t0 = time.perf_counter()
+    # ---- every input, before any run
+    models = resolve_models(model)
+    if not optima and grid is None:
+        raise ParameterError("crosscheck: give --optima PATH ... and/or --grid N --frequency HZ")
+    if (grid is None) != (frequency is None):
+        raise ParameterError("crosscheck: --grid and --frequency go together")
+    if polish and not optima:
+        raise ParameterError("crosscheck: --polish needs --optima")
+    if grid is None and (k_bounds is not None or E_bounds is not None):
+        raise ParameterError("crosscheck: --k-bounds/--E-bounds need --grid")
+    opt_designs = crosscheck_optima.load_optima(optima) if optima else []
+    map_designs_ = validity_map.map_designs(grid, frequency, k_bounds, E_bounds) if grid is not None else []
+    solver = solver_settings(steps_per_cycle, cycles)
+    opt_tasks = [d.task(mesh, solver) for d in opt_designs]  # validates the mesh
+    map_tasks = [d.task(mesh, solver) for d in map_designs_]
+    out = outdir_path(outdir)
+    cache = ResultCache(cache if cache is not None else out / "cache")
+    cache.check_writable()
+    res = CrosscheckResults(summary={})
+    with open_executor(workers, scheduler) as ex:
+        progress(f"crosscheck: {len(opt_designs)} optima, {len(map_designs_)} map cells, "
+                 f"{len({t.key for t in opt_tasks + map_tasks})} distinct plate runs on {mesh}, "
+                 f"{steps_per_cycle} steps/cycle x {cycles} cycles; rom models {', '.join(models)}; "
+                 f"{ex.kind} executor ({ex.workers} worker{'s' if ex.workers > 1 else ''}); cache {cache.path}",
+                 quiet)
+        outcomes = run_tasks(opt_tasks + map_tasks, ex, cache, quiet=quiet, desc="plate runs")
+        o_opt, o_map = outcomes[:len(opt_tasks)], outcomes[len(opt_tasks):]
+        if opt_designs:
+            res.optima = crosscheck_optima.run(out, opt_designs, models, mesh=mesh, steps_per_cycle=steps_per_cycle,
+                                               cycles=cycles, do_polish=polish, executor=ex, cache=cache,
+                                               outcomes=o_opt, quiet=quiet)
+        if map_designs_:
+            res.map = validity_map.run(out, grid, frequency, models, k_bounds=k_bounds, E_bounds=E_bounds, mesh=mesh,
+                                       steps_per_cycle=steps_per_cycle, cycles=cycles, marks=opt_designs,
+                                       executor=ex, cache=cache, outcomes=o_map, quiet=quiet)
+    records = (res.optima.records if res.optima else []) + (res.map.records if res.map else [])
+    all_out = list(outcomes) + (res.optima.outcomes[len(o_opt):] if res.optima else [])
+    uniq = {}
+    for o in all_out:
+        uniq.setdefault(o.key, o)
+    summ = {
+        "designs": records,
+        "n_designs": len(uniq),
+        "n_reference_runs": sum(1 for o in uniq.values() if not o.cached),
+        "n_cached": sum(1 for o in uniq.values() if o.cached),
+        "n_failed": sum(1 for o in uniq.values() if not o.ok),
+        "wall_time_s": time.perf_counter() - t0,
+        "settings": {"mesh": mesh, "steps_per_cycle": steps_per_cycle, "cycles": cycles, "models": list(models),
+                     "executor": ex.kind, "workers": ex.workers, "scheduler": scheduler, "cache": str(cache.path),
+                     "lift_tolerance": LIFT_TOL, "optima_files": [str(p) for p in optima],
+                     "grid": grid, "frequency_Hz": frequency,
+                     "k_bounds": list(res.map.grids[models[0]]["k_eta_Nm_per_rad"][[0, -1], 0]) if res.map else None,
+                     "E_bounds": list(res.map.grids[models[0]]["E_Pa"][0, [0, -1]]) if res.map else None},
+        "findings": findings(records, models, res.map),
+        "polish": res.optima.polish if res.optima else [],
+        "failures": [{"key": o.key, "error": o.error} for o in uniq.values() if not o.ok],
+    }
+    res.summary = summ
+    res.files["json"] = str(write_json(out / "crosscheck.json", summ))
+    if records:
+        res.files["csv"] = str(write_csv(out / "crosscheck.csv", csv_columns(records)))
+    for part in (res.optima, res.map):
+        if part is not None:
+            res.files.update({f"{'optima' if part is res.optima else 'map'}_{k}": v for k, v in part.files.items()})
+    progress(f"crosscheck: {summ['n_designs']} plate designs: {summ['n_reference_runs']} run, {summ['n_cached']} "
+             f"cached, {summ['n_failed']} failed; {summ['wall_time_s']:.1f} s; {Path(res.files['json'])}", quiet)
+    for m, f in summ["findings"].items():
+        if f["n_optima"]:
+            dl, dp = f["max_abs_diff_lift"]["value"], f["max_abs_diff_power_kers"]["value"]
+            progress(f"  rom {m}: {f['n_lift_constraint_holds']}/{f['n_optima_with_plate']} optima keep their lift on "
+                     f"the plate; largest lift error {_pct(dl)}, KERS power error {_pct(dp)}", quiet)
+        if "map_cells" in f:
+            progress(f"  rom {m}: {f['map_cells_within_3pct']}/{f['map_cells']} map cells within 3 % in lift and "
+                     f"power", quiet)
+    return res
+
+
+def _pct(x):
+    return "n/a" if x is None else f"{100 * x:+.1f} %"

@@ -1,0 +1,238 @@
+"""Every optimum of ``twistwing optimize`` JSON files run on the Exudyn plate and compared with rom.
+
+Twistable optima run as they are, rigid ones on a plate of E = 1e10 Pa (the dynamic cross-check's stand-in for a
+rigid wing). rom runs each with every requested structural model, with the paper's Newmark (the optimiser's
+damped Newmark moves the lift by 0.03 %). ``polish``: the plate's f at which its mean lift equals the required
+lift, by a secant search on f (k_eta and E kept), started from f_opt and f_opt sqrt(L_req / L_plate) (quasi-steady
+lift grows as f^2 at a fixed stroke); it reports the plate-verified f and power per kg beside rom's.
+
+Writes crosscheck_optima.png (lift and power of each optimum, rom and plate), crosscheck_optima.csv and, with
+``polish``, polish.csv / polish.json.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from rom.io import save_figure, write_csv, write_json
+from rom.params import G0, ParameterError
+
+from .common import outdir_path, plt, rel_diff
+from .crosscheck_designs import Design, compare, csv_columns, per_kg, rom_metrics, solver_settings
+from .tasks import ResultCache, open_executor, run_tasks
+
+#: polish: the plate's lift must be within this of the requirement [-] (the plate's mesh moves it by 0.05 %)
+POLISH_TOL = 1e-3
+#: polish: plate runs per optimum at most, besides the unpolished one (the secant converges in 2-3 here)
+POLISH_RUNS = 4
+_REQUIRED_KEYS = ("wing", "drive", "f_Hz", "k_eta_Nm_per_rad", "lift_required_g")
+
+
+def _case_number(path: Path, doc: dict, rec: dict) -> str:
+    if isinstance(doc.get("case"), int):
+        return f"case{doc['case']}"
+    fixed = rec.get("fixed") or {}
+    if not fixed:
+        return "case1"
+    return "case2" if "frequency" in fixed else "case3" if "root_stiffness" in fixed else path.stem
+
+
+def load_optima(paths) -> list[Design]:
+    """The optima of ``twistwing optimize`` JSON files, as designs; refuses a missing, malformed or wrong-kind
+    file by name (ParameterError) before anything runs. Flipped designs (reported beside an optimum) are not
+    optima and are left out."""
+    designs: list[Design] = []
+    for p in paths:
+        path = Path(p)
+        if not path.is_file():
+            raise ParameterError(f"--optima {str(p)!r}: no such file")
+        try:
+            doc = json.loads(path.read_text())
+        except (OSError, UnicodeDecodeError, ValueError) as exc:
+            raise ParameterError(f"--optima {str(p)!r}: not a JSON file ({exc})") from None
+        results = doc.get("results") if isinstance(doc, dict) else None
+        if not isinstance(results, list) or not results:
+            kind = f"keys {sorted(doc)[:6]}" if isinstance(doc, dict) else type(doc).__name__
+            raise ParameterError(f"--optima {str(p)!r}: not a 'twistwing optimize' result (expected a non-empty "
+                                 f"'results' list of optima, got {kind})")
+        for i, rec in enumerate(results):
+            missing = [k for k in _REQUIRED_KEYS if not isinstance(rec, dict) or k not in rec]
+            if not missing and rec["wing"] == "twistable" and "E_Pa" not in rec:
+                missing = ["E_Pa"]
+            if missing:
+                raise ParameterError(f"--optima {str(p)!r}: results[{i}] is not an optimum (missing "
+                                     f"{', '.join(missing)})")
+            group = _case_number(path, doc, rec)
+            fixed = rec.get("fixed") or {}
+            tag = "".join(f" {'f' if k == 'frequency' else 'k_eta'}={v:.4g}" for k, v in fixed.items())
+            try:
+                designs.append(Design(
+                    label=f"{group} {rec['wing']}/{rec['drive']}{tag}", check="optima", group=group, wing=rec["wing"],
+                    drive=rec["drive"], root_stiffness=rec["k_eta_Nm_per_rad"], young_modulus=rec.get("E_Pa"),
+                    frequency=rec["f_Hz"], lift_required_N=float(rec["lift_required_g"]) * 1e-3 * G0,
+                    source=f"{path.name}#{i}", rom_power_W_per_kg=float(rec.get("power_W_per_kg", math.nan))))
+            except (ParameterError, TypeError, ValueError) as exc:
+                raise ParameterError(f"--optima {str(p)!r}: results[{i}]: {exc}") from None
+    return designs
+
+
+@dataclass
+class OptimaResults:
+    records: list  # crosscheck.json design entries (one per optimum and rom model)
+    polish: list = field(default_factory=list)  # one dict per optimum, see polish()
+    outcomes: list = field(default_factory=list)  # TaskOutcome of every plate run (unpolished and polish)
+    files: dict = field(default_factory=dict)
+
+
+def _drive_power(metrics: dict, drive: str) -> float:
+    return metrics["power_kers_W"] if drive == "kers" else metrics["power_nonkers_W"]
+
+
+def polish(designs, outcomes0, executor, cache, mesh, solver, models, quiet=False) -> tuple[list, list]:
+    """Secant search on f per optimum until the plate's mean lift is the required lift (see the module
+    docstring). Rounds run the next f of every unfinished optimum together. Returns (rows, outcomes)."""
+    hist = {i: [] for i in range(len(designs))}  # i -> [(f, plate lift N, outcome)]
+    for i, (d, o) in enumerate(zip(designs, outcomes0)):
+        if o.ok:
+            hist[i].append((d.frequency, o.metrics["lift_mean_N"], o))
+    all_out = []
+
+    def converged(i):
+        return bool(hist[i]) and abs(hist[i][-1][1] / designs[i].lift_required_N - 1.0) <= POLISH_TOL
+
+    for rnd in range(POLISH_RUNS):
+        nxt = {}
+        for i, d in enumerate(designs):
+            h = hist[i]
+            if not h or converged(i) or not all(x[2].ok for x in h) or h[-1][1] <= 0:
+                continue
+            L_req = d.lift_required_N
+            if len(h) == 1:
+                f_new = h[0][0] * math.sqrt(L_req / h[0][1])
+            else:
+                (f0, L0, _), (f1, L1, _) = h[-2], h[-1]
+                f_new = f1 - (L1 - L_req) * (f1 - f0) / (L1 - L0) if L1 != L0 else f1
+            if not (math.isfinite(f_new) and 0.5 * h[0][0] <= f_new <= 2.0 * h[0][0]):
+                continue  # the secant left a sensible bracket: report as not converged
+            nxt[i] = d.at_frequency(f_new, f"{d.label} polish{rnd + 1}")
+        if not nxt:
+            break
+        outs = run_tasks([nd.task(mesh, solver) for nd in nxt.values()], executor, cache, quiet=quiet,
+                         desc=f"polish {rnd + 1}")
+        for (i, nd), o in zip(nxt.items(), outs):
+            all_out.append(o)
+            hist[i].append((nd.frequency, o.metrics["lift_mean_N"] if o.ok else math.nan, o))
+    rows = []
+    for i, d in enumerate(designs):
+        h = [x for x in hist[i] if x[2].ok]
+        row = {"label": d.label, "group": d.group, "wing": d.wing, "drive": d.drive, "k_eta_Nm_per_rad":
+               d.root_stiffness, "E_Pa": d.young_modulus, "rom_f_Hz": d.frequency,
+               "rom_power_W_per_kg": d.rom_power_W_per_kg, "n_plate_runs": len(hist[i]), "converged": converged(i)}
+        if h:
+            f_p, L_p, o = h[-1]
+            m = o.metrics
+            row.update(plate_f_Hz=f_p, plate_lift_mean_g=L_p / G0 * 1e3,
+                       plate_power_W_per_kg=per_kg(_drive_power(m, d.drive), L_p),
+                       plate_power_kers_W_per_kg=per_kg(m["power_kers_W"], L_p),
+                       plate_power_nonkers_W_per_kg=per_kg(m["power_nonkers_W"], L_p))
+            row["diff_f"] = rel_diff(d.frequency, f_p)
+            row["diff_power_W_per_kg"] = rel_diff(d.rom_power_W_per_kg, row["plate_power_W_per_kg"])
+        else:
+            row.update(plate_f_Hz=math.nan, plate_lift_mean_g=math.nan, plate_power_W_per_kg=math.nan,
+                       plate_power_kers_W_per_kg=math.nan, plate_power_nonkers_W_per_kg=math.nan, diff_f=math.nan,
+                       diff_power_W_per_kg=math.nan)
+        rows.append(row)
+    return rows, all_out
+
+
+def run(outdir, designs, models=("paper",), *, mesh="8x4", steps_per_cycle=500, cycles=3, do_polish=False,
+        executor=None, cache=None, workers=2, scheduler=None, outcomes=None, quiet=False) -> OptimaResults:
+    """Cross-check the optima ``designs`` (:func:`load_optima`); see the module docstring.
+
+    executor/cache: an open :class:`comparison.tasks.Executor` and :class:`ResultCache` (else one is opened with
+    ``workers``/``scheduler`` and the cache is ``outdir/cache``); outcomes: the plate runs of ``designs`` if
+    already done (in order).
+    """
+    out = outdir_path(outdir)
+    solver = solver_settings(steps_per_cycle, cycles)
+    if executor is None:
+        cache = cache or ResultCache(out / "cache")
+        cache.check_writable()
+        with open_executor(workers, scheduler) as ex:
+            return run(outdir, designs, models, mesh=mesh, steps_per_cycle=steps_per_cycle, cycles=cycles,
+                       do_polish=do_polish, executor=ex, cache=cache, outcomes=outcomes, quiet=quiet)
+    if outcomes is None:
+        outcomes = run_tasks([d.task(mesh, solver) for d in designs], executor, cache, quiet=quiet, desc="optima")
+    records = []
+    for d, o in zip(designs, outcomes):
+        for model in models:
+            rom, err = rom_metrics(d, model, solver)
+            records.append(compare(d, model, rom, err, o, mesh, solver))
+    res = OptimaResults(records=records, outcomes=list(outcomes))
+    if do_polish:
+        res.polish, extra = polish(designs, outcomes, executor, cache, mesh, solver, models, quiet)
+        res.outcomes += extra
+        res.files["polish_json"] = str(write_json(out / "polish.json", {"tolerance": POLISH_TOL, "rows": res.polish}))
+        res.files["polish_csv"] = str(write_csv(out / "polish.csv", {k: [r[k] for r in res.polish]
+                                                                     for k in res.polish[0]}))
+    if records:
+        res.files["csv"] = str(write_csv(out / "crosscheck_optima.csv", csv_columns(records)))
+        res.files["png"] = str(plot(out / "crosscheck_optima.png", records, res.polish, mesh))
+    return res
+
+
+def plot(path, records, polish_rows=(), mesh="8x4"):
+    """Lift [g] and power of the optimum's drive [W/kg] per optimum: rom (each model) and the plate."""
+    models = list(dict.fromkeys(r["model"] for r in records))
+    first = [r for r in records if r["model"] == models[0]]
+    n = len(first)
+    x = np.arange(n)
+    fig, ax = plt.subplots(2, 1, figsize=(max(7.0, 0.16 * n + 3), 7), sharex=True)
+
+    def val(rec, who, key):
+        d = rec[who]
+        return math.nan if d is None or d.get(key) is None else d[key]
+
+    def ppk(rec, who):
+        d = rec[who]
+        if d is None:
+            return math.nan
+        p = d["power_kers_W"] if rec["parameters"]["drive"] == "kers" else d["power_nonkers_W"]
+        return per_kg(p, d["lift_mean_N"])
+
+    ax[0].plot(x, [val(r, "reference", "lift_mean_g") for r in first], "ks", mfc="none", label=f"plate {mesh}")
+    ax[1].plot(x, [ppk(r, "reference") for r in first], "ks", mfc="none", label=f"plate {mesh}")
+    for mk, model in zip(("o", "^", "v"), models):
+        recs = [r for r in records if r["model"] == model]
+        ax[0].plot(x, [val(r, "rom", "lift_mean_g") for r in recs], mk, ms=4, label=f"rom ({model})")
+        ax[1].plot(x, [ppk(r, "rom") for r in recs], mk, ms=4, label=f"rom ({model})")
+    if polish_rows:
+        ax[1].plot(x, [r["plate_power_W_per_kg"] for r in polish_rows], "r_", ms=9,
+                   label="plate at its own 1 g frequency (polish)")
+    req = [r["parameters"]["lift_required_g"] for r in first]
+    ax[0].plot(x, req, "-", color="0.6", lw=0.8, label="required lift")
+    groups = [r["group"] for r in first]
+    for a in ax:
+        for k in range(1, n):
+            if groups[k] != groups[k - 1]:
+                a.axvline(k - 0.5, color="0.8", lw=0.8)
+        a.grid(True, alpha=0.3)
+    starts = [0] + [k for k in range(1, n) if groups[k] != groups[k - 1]]
+    for s in starts:
+        ax[0].text(s, 1.0, groups[s], transform=ax[0].get_xaxis_transform(), va="bottom", fontsize=8)
+    rigid = [k for k in range(n) if first[k]["parameters"]["wing"] == "rigid"]
+    if rigid:
+        ax[1].plot(rigid, [ax[1].get_ylim()[0]] * len(rigid), "|", color="0.4", ms=6, label="rigid wing")
+    ax[0].set_ylabel("mean lift [g]")
+    ax[1].set_ylabel("power of its drive [W/kg]")
+    ax[1].set_xlabel("optimum (in file order)")
+    ax[0].legend(fontsize=7, ncol=2)
+    ax[1].legend(fontsize=7, ncol=2)
+    fig.suptitle("optima: rom vs Exudyn plate (same strip loads)", y=1.0)
+    fig.tight_layout()
+    save_figure(fig, path)
+    return path

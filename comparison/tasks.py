@@ -1,0 +1,356 @@
+"""Reference runs as cached, resumable tasks on an executor (local processes, this process, or a Dask cluster).
+
+No physics here. A :class:`ReferenceTask` is one run of the Exudyn plate (``reference.dynamic``) of one case on
+one mesh. Its result is stored as one small JSON file in a :class:`ResultCache` directory, written atomically
+(``rom.io``), under a key that hashes everything the run depends on:
+
+* the case as the reference reads it: ``wing``, ``kinematics``, ``fluid`` and the solver's ``strips``,
+  ``steps_per_cycle`` and ``cycles`` (rom's Newmark and Newton settings and ``model`` are not read by the
+  reference and are left out, so that every rom model shares one plate run);
+* the mesh and the :class:`reference.dynamic.DynamicSettings` that differ from their defaults;
+* the code: twistwing's and Exudyn's versions and :data:`CACHE_VERSION` (bump it when a change of the
+  reference changes its results; speed-ups that keep the results keep the cache).
+
+:func:`run_tasks` looks every task up in the cache, runs the missing ones on the executor (one task per run: a
+run takes 10-60 s, so per-task overhead does not matter), writes each result the moment it arrives (an
+interrupted sweep resumes where it stopped), shows a tqdm progress bar with an ETA, and records a failed run
+(the reference did not converge, a parameter out of range) with its error instead of stopping the sweep.
+Ctrl-C stops at once: the local worker processes are killed, what is cached stays.
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import contextlib
+import dataclasses
+import hashlib
+import json
+import math
+import os
+import signal
+import sys
+import time
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+
+from rom.io import atomic_write_bytes, write_json
+from rom.params import Case, Harmonic, ParameterError
+
+#: bump when a change of the reference (physics, loads, solver defaults) changes its results
+CACHE_VERSION = 1
+#: default number of local worker processes
+DEFAULT_WORKERS = 2
+#: seconds to wait for a Dask scheduler before refusing the address
+SCHEDULER_TIMEOUT_S = 5.0
+#: CycleMetrics fields stored per run (SI units, radians)
+_METRIC_FIELDS = ("lift_mean_N", "drag_mean_N", "power_kers_W", "power_nonkers_W", "power_aero_W",
+                  "power_inertial_W", "power_elastic_W", "pitch_amplitude", "twist_amplitude", "tip_pitch_amplitude",
+                  "lift_first_half_N", "lift_second_half_N")
+
+
+def _version(dist: str) -> str:
+    try:
+        return metadata.version(dist)
+    except metadata.PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "unknown"
+
+
+def _canonical(x):
+    """JSON-able canonical form: dataclasses as dicts, floats by repr (exact), laws by their parameters."""
+    if dataclasses.is_dataclass(x) and not isinstance(x, type):
+        return {f.name: _canonical(getattr(x, f.name)) for f in dataclasses.fields(x)}
+    if isinstance(x, bool) or x is None or isinstance(x, (int, str)):
+        return x
+    if isinstance(x, float):
+        return repr(x)
+    if isinstance(x, (tuple, list)):
+        return [_canonical(v) for v in x]
+    raise ParameterError(f"reference task: cannot key a case holding {type(x).__name__} {x!r} "
+                         "(only numbers and Harmonic laws are cacheable)")
+
+
+def _non_default(settings) -> dict:
+    """The DynamicSettings fields that differ from their defaults, and the mesh (a field added later with a
+    default then keeps the cache; a changed default is a change of the code: bump CACHE_VERSION)."""
+    default = type(settings)()
+    out = {f.name: _canonical(getattr(settings, f.name)) for f in dataclasses.fields(settings)
+           if f.name == "mesh" or getattr(settings, f.name) != getattr(default, f.name)}
+    return out
+
+
+@dataclass(frozen=True)
+class ReferenceTask:
+    """One run of the reference plate: ``case`` on ``mesh`` ('NXxNY', spanwise x chordwise elements)."""
+
+    case: Case
+    mesh: str = "8x4"
+
+    def __post_init__(self):
+        if not isinstance(self.case, Case):
+            raise ParameterError(f"ReferenceTask.case must be a rom.params.Case, got {self.case!r}")
+        from reference.dynamic import parse_mesh
+
+        m = parse_mesh(self.mesh)  # refuses a malformed mesh by name
+        object.__setattr__(self, "mesh", f"{m.spanwise}x{m.chordwise}")
+        if self.case.model.prescribed_pitch is not None:
+            raise ParameterError("ReferenceTask: a prescribed pitch law is not cacheable")
+        for name in ("sweep_law", "heave_law"):
+            law = getattr(self.case.kinematics, name)
+            if law is not None and not isinstance(law, Harmonic):
+                raise ParameterError(f"ReferenceTask: Kinematics.{name} {law!r} is not cacheable (use Harmonic)")
+
+    def settings(self):
+        from reference.dynamic import DynamicSettings
+
+        return DynamicSettings.with_mesh(self.mesh)
+
+    def describe(self) -> dict:
+        """Everything the run depends on (the key is its hash)."""
+        c, s = self.case, self.case.solver
+        return {"cache_version": CACHE_VERSION, "twistwing": _version("twistwing"), "exudyn": _version("exudyn"),
+                "wing": _canonical(c.wing), "kinematics": _canonical(c.kinematics), "fluid": _canonical(c.fluid),
+                "solver": {"strips": s.strips, "steps_per_cycle": s.steps_per_cycle, "cycles": s.cycles},
+                "mesh": self.mesh, "settings": _non_default(self.settings())}
+
+    @property
+    def key(self) -> str:
+        text = json.dumps(self.describe(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+def run_task(task: ReferenceTask) -> dict:
+    """Run one reference task (in a worker): {'status': 'ok', 'metrics', 'wall_time_s'} or {'status': 'failed',
+    'error'} when the run fails for a reason of the design (no convergence, parameter out of range)."""
+    from reference.dynamic import simulate_reference
+
+    t0 = time.perf_counter()
+    try:
+        res = simulate_reference(task.case, settings=task.settings())
+        m = res.metrics()
+    except (RuntimeError, ArithmeticError, ValueError) as exc:  # ParameterError is a ValueError
+        return {"status": "failed", "error": f"{type(exc).__name__}: {exc}", "wall_time_s": time.perf_counter() - t0}
+    metrics = {k: float(getattr(m, k)) for k in _METRIC_FIELDS}
+    if not all(math.isfinite(v) for v in metrics.values()):
+        return {"status": "failed", "error": "non-finite metrics", "wall_time_s": time.perf_counter() - t0}
+    return {"status": "ok", "metrics": metrics, "wall_time_s": time.perf_counter() - t0}
+
+
+# --------------------------------------------------------------------------------------------------
+# the cache
+# --------------------------------------------------------------------------------------------------
+class ResultCache:
+    """One JSON file per task key in ``path`` (created if missing), written atomically."""
+
+    def __init__(self, path):
+        self.path = Path(path)
+
+    def check_writable(self) -> None:
+        """Create the folder and write/remove a probe file: ParameterError naming the folder if that fails."""
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+            probe = atomic_write_bytes(self.path / f".probe-{os.getpid()}", b"ok")
+            probe.unlink()
+        except OSError as exc:
+            raise ParameterError(f"--cache {str(self.path)!r} is not a writable folder ({exc.strerror or exc})") \
+                from None
+
+    def file(self, key: str) -> Path:
+        return self.path / f"{key}.json"
+
+    def get(self, key: str) -> dict | None:
+        """The stored record of ``key``, or None (missing or unreadable: then it is run again)."""
+        try:
+            rec = json.loads(self.file(key).read_text())
+        except (OSError, ValueError):
+            return None
+        if not isinstance(rec, dict) or rec.get("key") != key or rec.get("status") not in ("ok", "failed"):
+            return None
+        return rec
+
+    def put(self, task: ReferenceTask, result: dict) -> dict:
+        rec = {"key": task.key, **result, "task": task.describe(),
+               "finished_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+        write_json(self.file(task.key), rec)
+        return rec
+
+
+# --------------------------------------------------------------------------------------------------
+# executors
+# --------------------------------------------------------------------------------------------------
+def _worker_init():  # pragma: no cover - runs in the workers
+    # Ctrl-C goes to the whole process group: the parent kills the workers, which must not print tracebacks
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def connect_scheduler(address: str, timeout: float = SCHEDULER_TIMEOUT_S):
+    """A Dask ``distributed.Client`` of the scheduler at ``address``; ParameterError if it is not reachable within
+    ``timeout`` s or dask is not installed."""
+    try:
+        from distributed import Client
+    except ImportError as exc:  # pragma: no cover - depends on the installation
+        raise ParameterError(f"--scheduler {address!r} needs dask: pip install 'twistwing[dist]' ({exc})") from None
+    try:
+        return Client(address, timeout=timeout)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ParameterError(f"--scheduler {address!r}: no Dask scheduler reachable within {timeout:g} s "
+                             f"({type(exc).__name__}: {exc})") from None
+
+
+class Executor:
+    """Where the tasks run: ``kind`` 'local' (a process pool of ``workers``), 'inline' (this process) or 'dask'."""
+
+    def __init__(self, kind: str, pool=None, client=None, workers: int = 1):
+        self.kind, self.pool, self.client, self.workers = kind, pool, client, workers
+
+    def submit(self, task: ReferenceTask):
+        if self.kind == "dask":
+            return self.client.submit(run_task, task, pure=False)
+        return self.pool.submit(run_task, task)
+
+    def as_completed(self, futures):
+        if self.kind == "dask":
+            from distributed import as_completed
+
+            return as_completed(futures)
+        return cf.as_completed(futures)
+
+    def kill(self):
+        """Stop at once (Ctrl-C): kill the local workers; on Dask, cancel what has not started."""
+        if self.kind == "local" and self.pool is not None:
+            for p in list(getattr(self.pool, "_processes", {}).values()):
+                with contextlib.suppress(Exception):
+                    p.kill()
+            self.pool.shutdown(wait=False, cancel_futures=True)
+
+
+@contextlib.contextmanager
+def open_executor(workers: int = DEFAULT_WORKERS, scheduler: str | None = None):
+    """The executor of a sweep (see :class:`Executor`); a scheduler address wins over ``workers``."""
+    if scheduler:
+        client = connect_scheduler(scheduler)
+        try:
+            n = max(1, sum(client.nthreads().values()))
+            yield Executor("dask", client=client, workers=n)
+        finally:
+            client.close()
+        return
+    if workers is None or workers <= 1:
+        yield Executor("inline", workers=1)
+        return
+    pool = cf.ProcessPoolExecutor(max_workers=int(workers), initializer=_worker_init)
+    ex = Executor("local", pool=pool, workers=int(workers))
+    try:
+        yield ex
+    except BaseException:
+        ex.kill()
+        raise
+    else:
+        pool.shutdown(wait=True)
+
+
+# --------------------------------------------------------------------------------------------------
+# running a batch
+# --------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class TaskOutcome:
+    """The result of one task: metrics (CycleMetrics fields, SI) if ok, else the error; cached or run now."""
+
+    task: ReferenceTask
+    key: str
+    status: str  # 'ok' or 'failed'
+    metrics: dict | None
+    error: str
+    cached: bool
+    wall_time_s: float  # of the run itself (also when it was cached)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+
+def _outcome(task, rec, cached) -> TaskOutcome:
+    return TaskOutcome(task=task, key=task.key, status=rec["status"], metrics=rec.get("metrics"),
+                       error=rec.get("error", ""), cached=cached, wall_time_s=float(rec.get("wall_time_s", math.nan)))
+
+
+class _Interrupt:
+    """SIGINT during an inline run: Exudyn turns an exception in a user function into a solver error, so the
+    signal is remembered and re-raised as KeyboardInterrupt after the run instead of recording a failure."""
+
+    def __init__(self):
+        self.hit = False
+
+    def __enter__(self):
+        def handler(signum, frame):
+            self.hit = True
+            raise KeyboardInterrupt
+
+        self._old = signal.signal(signal.SIGINT, handler)
+        return self
+
+    def __exit__(self, *exc):
+        signal.signal(signal.SIGINT, self._old)
+        return False
+
+
+def run_tasks(tasks, executor: Executor, cache: ResultCache, *, quiet: bool = False, desc: str = "reference",
+              ) -> list[TaskOutcome]:
+    """Outcomes of ``tasks`` in input order: from the cache, else run on ``executor`` and stored at once.
+
+    Equal tasks (same key) run once. A failed run is stored with its error (it is a property of the design, so
+    a rerun does not repeat it; delete its file to retry); a lost worker is reported and not stored.
+    """
+    from tqdm.auto import tqdm
+
+    tasks = list(tasks)
+    unique: dict[str, ReferenceTask] = {}
+    for t in tasks:
+        unique.setdefault(t.key, t)
+    done: dict[str, TaskOutcome] = {}
+    for k, t in unique.items():
+        rec = cache.get(k)
+        if rec is not None:
+            done[k] = _outcome(t, rec, True)
+    todo = [t for k, t in unique.items() if k not in done]
+    n_fail = sum(1 for o in done.values() if not o.ok)
+    bar = tqdm(total=len(unique), initial=len(done), desc=desc, unit="run", disable=quiet or not unique,
+               file=sys.stderr, dynamic_ncols=True, smoothing=0.1)
+    bar.set_postfix(cached=len(done), failed=n_fail)
+
+    def finish(t, result):
+        nonlocal n_fail
+        if result.get("status") in ("ok", "failed"):
+            rec = cache.put(t, result)
+        else:
+            rec = result
+        o = _outcome(t, rec, False)
+        done[t.key] = o
+        n_fail += not o.ok
+        bar.update(1)
+        bar.set_postfix(cached=sum(1 for x in done.values() if x.cached), failed=n_fail)
+
+    try:
+        if executor.kind == "inline":
+            for t in todo:
+                with _Interrupt() as intr:
+                    result = run_task(t)
+                if intr.hit:
+                    raise KeyboardInterrupt
+                finish(t, result)
+        elif todo:
+            futs = {executor.submit(t): t for t in todo}
+            for fut in executor.as_completed(list(futs)):
+                t = futs[fut]
+                try:
+                    result = fut.result()
+                except (KeyboardInterrupt, SystemExit):
+                    raise
+                except Exception as exc:  # a worker died or the cluster lost the task: not a property of the design
+                    result = {"status": "lost", "error": f"{type(exc).__name__}: {exc}"}
+                finish(t, result)
+    except BaseException:
+        bar.close()
+        executor.kill()
+        raise
+    bar.close()
+    return [done[t.key] for t in tasks]

@@ -1,0 +1,181 @@
+"""Where rom can be trusted: an N x N map over (k_eta, E) at one frequency, rom vs the Exudyn plate.
+
+Cells are log-spaced over the bounds (default: ``rom.optimize.Bounds``' k_eta and E, the optimiser's search box),
+on the paper's wing (:class:`rom.params.Case` defaults). Per rom model, one figure of three panels: the relative
+errors (rom - plate)/plate of the mean lift, the KERS power and the tip-twist amplitude, with the rom and plate
+1 g lines, the 3 % line of max(|lift error|, |KERS power error|) and the optima marked. Writes
+validity_map_<model>.png and validity_map.csv (one row per cell and model).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rom.io import save_figure, write_csv
+from rom.params import G0, ParameterError
+
+from .common import outdir_path, plt
+from .crosscheck_designs import Design, compare, csv_columns, rom_metrics, solver_settings
+from .tasks import ResultCache, open_executor, run_tasks
+
+#: the error level of the 'trust' line [-] (issue 13: rom good enough where lift and power agree within 3 %)
+TRUST_LEVEL = 0.03
+
+
+def default_bounds() -> tuple[tuple[float, float], tuple[float, float]]:
+    """(k_eta [N m/rad], E [Pa]) bounds of the optimiser's search box."""
+    from rom.optimize import Bounds
+
+    b = Bounds()
+    return tuple(b.root_stiffness), tuple(b.young_modulus)
+
+
+def check_bounds(name: str, pair) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in pair)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be two numbers LO HI, got {pair!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi):
+        raise ParameterError(f"{name} must have 0 < LO < HI, got {lo!r} {hi!r}")
+    return lo, hi
+
+
+def map_designs(n: int, frequency: float, k_bounds=None, E_bounds=None) -> list[Design]:
+    """The N x N cells, k_eta-major ([i_k * n + i_E])."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
+        raise ParameterError(f"--grid must be an integer >= 2, got {n!r}")
+    if n > 100:
+        raise ParameterError(f"--grid must be <= 100 (each cell is a plate run of ~20 s), got {n!r}")
+    try:
+        f = float(frequency)
+    except (TypeError, ValueError):
+        raise ParameterError(f"--frequency must be a number [Hz], got {frequency!r}") from None
+    if not (math.isfinite(f) and 0 < f <= 200):
+        raise ParameterError(f"--frequency must be in (0, 200] Hz, got {frequency!r}")
+    dk, dE = default_bounds()
+    kb = check_bounds("--k-bounds", k_bounds if k_bounds is not None else dk)
+    Eb = check_bounds("--E-bounds", E_bounds if E_bounds is not None else dE)
+    ks, Es = np.geomspace(*kb, n), np.geomspace(*Eb, n)
+    return [Design(label=f"map k_eta={k:.4g} E={E:.4g}", check="map", group="map", wing="twistable", drive=None,
+                   root_stiffness=float(k), young_modulus=float(E), frequency=f, lift_required_N=1e-3 * G0,
+                   source=f"grid {n}x{n} [{i},{j}]")
+            for i, k in enumerate(ks) for j, E in enumerate(Es)]
+
+
+@dataclass
+class MapResults:
+    n: int
+    frequency: float
+    records: list  # crosscheck.json design entries (cell-major, then model)
+    grids: dict = field(default_factory=dict)  # model -> {name: (n, n) array [i_k, i_E]}
+    outcomes: list = field(default_factory=list)
+    files: dict = field(default_factory=dict)
+
+
+def _grids(records, n) -> dict:
+    def arr(get):
+        return np.array([get(r) for r in records], dtype=float).reshape(n, n)
+
+    def g(who, key):
+        return lambda r: math.nan if r[who] is None else r[who][key]
+
+    return {"k_eta_Nm_per_rad": arr(lambda r: r["parameters"]["k_eta_Nm_per_rad"]),
+            "E_Pa": arr(lambda r: r["parameters"]["E_Pa"]),
+            "rom_lift_mean_g": arr(g("rom", "lift_mean_g")), "ref_lift_mean_g": arr(g("reference", "lift_mean_g")),
+            "diff_lift": arr(lambda r: r["diff"]["lift_mean_N"]), "diff_power_kers": arr(lambda r: r["diff"]["power_kers_W"]),
+            "diff_power_nonkers": arr(lambda r: r["diff"]["power_nonkers_W"]),
+            "diff_twist": arr(lambda r: r["diff"]["twist_amplitude_deg"])}
+
+
+def trusted(grids) -> np.ndarray:
+    """Cells where rom's mean lift and KERS and non-KERS power are within TRUST_LEVEL of the plate."""
+    with np.errstate(invalid="ignore"):
+        e = np.fmax(np.fmax(np.abs(grids["diff_lift"]), np.abs(grids["diff_power_kers"])),
+                    np.abs(grids["diff_power_nonkers"]))
+        return np.where(np.isfinite(e), e <= TRUST_LEVEL, False)
+
+
+def run(outdir, n: int, frequency: float, models=("paper",), *, k_bounds=None, E_bounds=None, mesh="8x4",
+        steps_per_cycle=500, cycles=3, marks=(), executor=None, cache=None, workers=2, scheduler=None,
+        outcomes=None, quiet=False) -> MapResults:
+    """The N x N validity map (see the module docstring); ``marks``: optima designs to mark on the figures.
+
+    executor/cache/outcomes as :func:`comparison.crosscheck_optima.run`.
+    """
+    out = outdir_path(outdir)
+    designs = map_designs(n, frequency, k_bounds, E_bounds)
+    solver = solver_settings(steps_per_cycle, cycles)
+    if executor is None:
+        cache = cache or ResultCache(out / "cache")
+        cache.check_writable()
+        with open_executor(workers, scheduler) as ex:
+            return run(outdir, n, frequency, models, k_bounds=k_bounds, E_bounds=E_bounds, mesh=mesh,
+                       steps_per_cycle=steps_per_cycle, cycles=cycles, marks=marks, executor=ex, cache=cache,
+                       outcomes=outcomes, quiet=quiet)
+    if outcomes is None:
+        outcomes = run_tasks([d.task(mesh, solver) for d in designs], executor, cache, quiet=quiet, desc="map")
+    records, by_model = [], {m: [] for m in models}
+    for d, o in zip(designs, outcomes):
+        for model in models:
+            rom, err = rom_metrics(d, model, solver)
+            rec = compare(d, model, rom, err, o, mesh, solver)
+            records.append(rec)
+            by_model[model].append(rec)
+    res = MapResults(n=n, frequency=float(frequency), records=records, outcomes=list(outcomes))
+    for model, recs in by_model.items():
+        res.grids[model] = _grids(recs, n)
+        res.files[f"png_{model}"] = str(plot(out / f"validity_map_{model}.png", res.grids[model], model,
+                                             float(frequency), marks, mesh))
+    res.files["csv"] = str(write_csv(out / "validity_map.csv", csv_columns(records)))
+    return res
+
+
+def plot(path, g, model, frequency, marks=(), mesh="8x4"):
+    K, E = g["k_eta_Nm_per_rad"], g["E_Pa"]
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), sharey=True)
+    levels = np.array([-30, -20, -10, -5, -3, -1, 1, 3, 5, 10, 20, 30])
+    ok = trusted(g)
+    for ax, (key, title) in zip(axes, (("diff_lift", "mean lift"), ("diff_power_kers", "KERS power"),
+                                        ("diff_twist", "tip-twist amplitude"))):
+        Z = np.ma.masked_invalid(100.0 * g[key])
+        if Z.count() >= 4:
+            lim = float(np.nanmax(np.abs(Z.filled(np.nan)))) if Z.count() else 1.0
+            lv = levels[np.abs(levels) <= max(lim, 1.0) * 1.001]
+            lv = np.unique(np.concatenate([[-max(lim, 1.0) * 1.001], lv, [max(lim, 1.0) * 1.001]]))
+            cs = ax.contourf(K, E, Z, levels=lv, cmap="RdBu_r", vmin=-min(lim, 30), vmax=min(lim, 30))
+            fig.colorbar(cs, ax=ax, label="(rom - plate) / plate [%]")
+        bad = ~np.isfinite(g[key])
+        if bad.any():
+            ax.plot(K[bad], E[bad], "kx", ms=6, label="run failed")
+        for who, style, lab in (("rom_lift_mean_g", "-", "rom 1 g"), ("ref_lift_mean_g", "--", "plate 1 g")):
+            L = np.ma.masked_invalid(g[who])
+            if L.count() >= 4 and np.nanmin(g[who]) < 1.0 < np.nanmax(g[who]):
+                ax.contour(K, E, L, levels=[1.0], colors="k", linestyles=style, linewidths=1.5)
+                ax.plot([], [], "k" + style, label=lab)
+        if np.any(ok) and not np.all(ok):
+            ax.contour(K, E, ok.astype(float), levels=[0.5], colors="g", linewidths=2.0)
+            ax.plot([], [], "g-", lw=2, label=f"rom within {100 * TRUST_LEVEL:.0f} % (lift, power)")
+        ax.plot(K[ok], E[ok], "g.", ms=4)
+        for d in marks:
+            if d.rigid or not (K.min() <= d.root_stiffness <= K.max() and E.min() <= d.young_modulus <= E.max()):
+                continue
+            case1 = d.group == "case1"
+            ax.plot(d.root_stiffness, d.young_modulus, "*" if case1 else "o", color="gold" if case1 else "0.3",
+                    mec="k", ms=11 if case1 else 4, zorder=5)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("k_eta [N m/rad]")
+        ax.set_title(f"{title} error")
+    axes[0].set_ylabel("E [Pa]")
+    if marks:
+        axes[0].plot([], [], "*", color="gold", mec="k", ms=11, label="Case 1 optima")
+        axes[0].plot([], [], "o", color="0.3", mec="k", ms=4, label="Case 2/3 optima")
+    h, lab = axes[0].get_legend_handles_labels()
+    uniq = dict(zip(lab, h))
+    axes[0].legend(uniq.values(), uniq.keys(), fontsize=7, loc="lower left")
+    fig.suptitle(f"rom ({model}) vs Exudyn plate {mesh}, f = {frequency:.4g} Hz: relative errors", y=1.02)
+    fig.tight_layout()
+    save_figure(fig, path)
+    return path
