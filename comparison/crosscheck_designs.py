@@ -160,6 +160,8 @@ def compare(design: Design, model: str, rom: dict | None, rom_error: str, outcom
     """One crosscheck.json design entry: parameters, rom and reference metrics, their relative differences."""
     r, f = metrics_record(rom), metrics_record(outcome.metrics if outcome.ok else None)
     diff = {k: (rel_diff(r[k], f[k]) if (r and f) else math.nan) for k in METRIC_KEYS}
+    if design.rigid:  # rom's rigid wing has no twist, the stiff plate ~0.03 deg: no relative error to speak of
+        diff["twist_amplitude_deg"] = math.nan
     holds = None if f is None else bool(f["lift_mean_N"] >= design.lift_required_N * (1.0 - LIFT_TOL))
     params = design.parameters()
     params.update(mesh=mesh, steps_per_cycle=solver.steps_per_cycle, cycles=solver.cycles)

@@ -217,7 +217,7 @@ class Executor:
     def kill(self):
         """Stop at once (Ctrl-C): kill the local workers; on Dask, cancel what has not started."""
         if self.kind == "local" and self.pool is not None:
-            for p in list(getattr(self.pool, "_processes", {}).values()):
+            for p in list((getattr(self.pool, "_processes", None) or {}).values()):
                 with contextlib.suppress(Exception):
                     p.kill()
             self.pool.shutdown(wait=False, cancel_futures=True)
