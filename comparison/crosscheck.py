@@ -14,7 +14,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from rom.io import write_csv, write_json
+from rom.io import atomic_write_bytes, write_csv, write_json
 
 from . import crosscheck_optima, validity_map
 from .common import outdir_path, progress
@@ -54,6 +54,9 @@ def findings(records, models, map_res=None) -> dict:
             t = validity_map.trusted(g)
             d["map_cells_within_3pct"] = int(t.sum())
             d["map_cells"] = int(t.size)
+            d["map_trusted_from_E_Pa"] = [  # per k_eta: the lowest E from which every stiffer cell is trusted
+                {"k_eta_Nm_per_rad": float(g["k_eta_Nm_per_rad"][i, 0]),
+                 "E_Pa": _trusted_from(g["E_Pa"][i], t[i])} for i in range(t.shape[0])]
             d["map_trusted_cells"] = [{"k_eta_Nm_per_rad": float(g["k_eta_Nm_per_rad"][i, j]),
                                        "E_Pa": float(g["E_Pa"][i, j])}
                                       for i in range(t.shape[0]) for j in range(t.shape[1]) if t[i, j]]
@@ -124,10 +127,12 @@ def run(outdir, optima=(), grid=None, frequency=None, *, k_bounds=None, E_bounds
                      "E_bounds": list(res.map.grids[models[0]]["E_Pa"][0, [0, -1]]) if res.map else None},
         "findings": findings(records, models, res.map),
         "polish": res.optima.polish if res.optima else [],
-        "failures": [{"key": o.key, "error": o.error} for o in uniq.values() if not o.ok],
+        "failures": [{"key": o.key, "designs": sorted({r["label"] for r in records if r["key"] == o.key}),
+                      "error": o.error} for o in uniq.values() if not o.ok],
     }
     res.summary = summ
     res.files["json"] = str(write_json(out / "crosscheck.json", summ))
+    res.files["md"] = str(atomic_write_bytes(out / "crosscheck.md", markdown(summ).encode()))
     if records:
         res.files["csv"] = str(write_csv(out / "crosscheck.csv", csv_columns(records)))
     for part in (res.optima, res.map):
@@ -144,6 +149,60 @@ def run(outdir, optima=(), grid=None, frequency=None, *, k_bounds=None, E_bounds
             progress(f"  rom {m}: {f['map_cells_within_3pct']}/{f['map_cells']} map cells within 3 % in lift and "
                      f"power", quiet)
     return res
+
+
+def _trusted_from(E_row, ok_row):
+    """The lowest E of the run of trusted cells that reaches the stiffest one (None if that one is not)."""
+    E_min = None
+    for E, ok in zip(E_row[::-1], ok_row[::-1]):
+        if not ok:
+            break
+        E_min = float(E)
+    return E_min
+
+
+def markdown(summary: dict) -> str:
+    """Tables of the optima and the map cells (rom - plate) / plate, for crosscheck.md."""
+    def pct(x):
+        return "n/a" if x is None or not math.isfinite(x) else f"{100 * x:+.1f} %"
+
+    def num(d, k, fmt="{:.4g}"):
+        return "failed" if d is None else fmt.format(d[k])
+
+    lines = [f"# crosscheck: rom vs Exudyn plate ({summary['settings']['mesh']}, "
+             f"{summary['settings']['steps_per_cycle']} steps/cycle x {summary['settings']['cycles']} cycles)", "",
+             f"{summary['n_designs']} plate designs: {summary['n_reference_runs']} run, {summary['n_cached']} "
+             f"cached, {summary['n_failed']} failed. Differences are (rom - plate) / plate.", ""]
+    recs = summary["designs"]
+    for check, title in (("optima", "Optima"), ("map", "Map cells")):
+        rs = [r for r in recs if r["check"] == check]
+        if not rs:
+            continue
+        lines += [f"## {title}", "",
+                  "| design | rom model | lift rom / plate [g] | lift | KERS power | non-KERS power | twist ampl. | "
+                  "pitch ampl. | plate lift >= required |", "|---|---|---|---|---|---|---|---|---|"]
+        for r in rs:
+            d = r["diff"]
+            holds = {True: "yes", False: "**no**", None: "n/a"}[r["lift_constraint_holds"]]
+            lines.append(f"| {r['label']} | {r['model']} | {num(r['rom'], 'lift_mean_g', '{:.4f}')} / "
+                         f"{num(r['reference'], 'lift_mean_g', '{:.4f}')} | {pct(d['lift_mean_N'])} | "
+                         f"{pct(d['power_kers_W'])} | {pct(d['power_nonkers_W'])} | {pct(d['twist_amplitude_deg'])} | "
+                         f"{pct(d['pitch_amplitude_deg'])} | {holds} |")
+        lines.append("")
+    if summary.get("polish"):
+        lines += ["## Polish: the plate's own 1 g frequency", "",
+                  "| optimum | f rom / plate [Hz] | diff | power rom / plate [W/kg] | diff | plate lift [g] | runs | "
+                  "converged |", "|---|---|---|---|---|---|---|---|"]
+        for p in summary["polish"]:
+            lines.append(f"| {p['label']} | {p['rom_f_Hz']:.4g} / {p['plate_f_Hz']:.4g} | {pct(p['diff_f'])} | "
+                         f"{p['rom_power_W_per_kg']:.4g} / {p['plate_power_W_per_kg']:.4g} | "
+                         f"{pct(p['diff_power_W_per_kg'])} | {p['plate_lift_mean_g']:.4f} | {p['n_plate_runs']} | "
+                         f"{'yes' if p['converged'] else 'no'} |")
+        lines.append("")
+    if summary.get("failures"):
+        lines += ["## Failed plate runs", ""] + [f"- {', '.join(f['designs']) or f['key']}: {f['error']}"
+                                                for f in summary["failures"]] + [""]
+    return "\n".join(lines)
 
 
 def _pct(x):
