@@ -133,49 +133,53 @@ def run(outdir, n: int, frequency: float, models=("paper",), *, k_bounds=None, E
 
 
 def plot(path, g, model, frequency, marks=(), mesh="8x4"):
+    from matplotlib.colors import BoundaryNorm
+    from matplotlib.ticker import NullFormatter
+
     K, E = g["k_eta_Nm_per_rad"], g["E_Pa"]
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), sharey=True)
-    levels = np.array([-30, -20, -10, -5, -3, -1, 1, 3, 5, 10, 20, 30])
+    fig, axes = plt.subplots(1, 3, figsize=(15, 5.0), sharey=True)
+    levels = [-50, -30, -20, -10, -5, -3, -1, 1, 3, 5, 10, 20, 30, 50]  # [%]
+    cmap = plt.get_cmap("RdBu_r")
+    norm = BoundaryNorm(levels, cmap.N, extend="both")
     ok = trusted(g)
     for ax, (key, title) in zip(axes, (("diff_lift", "mean lift"), ("diff_power_kers", "KERS power"),
                                         ("diff_twist", "tip-twist amplitude"))):
         Z = np.ma.masked_invalid(100.0 * g[key])
         if Z.count() >= 4:
-            lim = float(np.nanmax(np.abs(Z.filled(np.nan)))) if Z.count() else 1.0
-            lv = levels[np.abs(levels) <= max(lim, 1.0) * 1.001]
-            lv = np.unique(np.concatenate([[-max(lim, 1.0) * 1.001], lv, [max(lim, 1.0) * 1.001]]))
-            cs = ax.contourf(K, E, Z, levels=lv, cmap="RdBu_r", vmin=-min(lim, 30), vmax=min(lim, 30))
-            fig.colorbar(cs, ax=ax, label="(rom - plate) / plate [%]")
+            cs = ax.contourf(K, E, Z, levels=levels, cmap=cmap, norm=norm, extend="both")
+            fig.colorbar(cs, ax=ax, label="(rom - plate) / plate [%]", ticks=levels)
         bad = ~np.isfinite(g[key])
         if bad.any():
-            ax.plot(K[bad], E[bad], "kx", ms=6, label="run failed")
-        for who, style, lab in (("rom_lift_mean_g", "-", "rom 1 g"), ("ref_lift_mean_g", "--", "plate 1 g")):
+            ax.plot(K[bad], E[bad], "kx", ms=7, mew=1.5, clip_on=False, zorder=6)
+        for who, style in (("rom_lift_mean_g", "-"), ("ref_lift_mean_g", "--")):
             L = np.ma.masked_invalid(g[who])
             if L.count() >= 4 and np.nanmin(g[who]) < 1.0 < np.nanmax(g[who]):
                 ax.contour(K, E, L, levels=[1.0], colors="k", linestyles=style, linewidths=1.5)
-                ax.plot([], [], "k" + style, label=lab)
         if np.any(ok) and not np.all(ok):
-            ax.contour(K, E, ok.astype(float), levels=[0.5], colors="g", linewidths=2.0)
-            ax.plot([], [], "g-", lw=2, label=f"rom within {100 * TRUST_LEVEL:.0f} % (lift, power)")
-        ax.plot(K[ok], E[ok], "g.", ms=4)
+            ax.contour(K, E, ok.astype(float), levels=[0.5], colors="lime", linewidths=2.5)
+        ax.plot(K[ok], E[ok], ".", color="lime", mec="k", mew=0.3, ms=6, clip_on=False, zorder=4)
         for d in marks:
             if d.rigid or not (K.min() <= d.root_stiffness <= K.max() and E.min() <= d.young_modulus <= E.max()):
                 continue
             case1 = d.group == "case1"
             ax.plot(d.root_stiffness, d.young_modulus, "*" if case1 else "o", color="gold" if case1 else "0.3",
-                    mec="k", ms=11 if case1 else 4, zorder=5)
+                    mec="k", ms=13 if case1 else 4, zorder=5)
         ax.set_xscale("log")
         ax.set_yscale("log")
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_xlabel("k_eta [N m/rad]")
         ax.set_title(f"{title} error")
     axes[0].set_ylabel("E [Pa]")
+    handles = [plt.Line2D([], [], color="k", ls="-", label="rom: 1 g"),
+               plt.Line2D([], [], color="k", ls="--", label="plate: 1 g"),
+               plt.Line2D([], [], color="lime", lw=2.5, marker=".", mec="k",
+                          label=f"rom within {100 * TRUST_LEVEL:.0f} % in lift, KERS and non-KERS power"),
+               plt.Line2D([], [], color="k", marker="x", ls="", label="plate run failed")]
     if marks:
-        axes[0].plot([], [], "*", color="gold", mec="k", ms=11, label="Case 1 optima")
-        axes[0].plot([], [], "o", color="0.3", mec="k", ms=4, label="Case 2/3 optima")
-    h, lab = axes[0].get_legend_handles_labels()
-    uniq = dict(zip(lab, h))
-    axes[0].legend(uniq.values(), uniq.keys(), fontsize=7, loc="lower left")
-    fig.suptitle(f"rom ({model}) vs Exudyn plate {mesh}, f = {frequency:.4g} Hz: relative errors", y=1.02)
-    fig.tight_layout()
+        handles += [plt.Line2D([], [], marker="*", color="gold", mec="k", ms=13, ls="", label="Case 1 optima"),
+                    plt.Line2D([], [], marker="o", color="0.3", mec="k", ms=4, ls="", label="Case 2/3 optima")]
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, bbox_to_anchor=(0.5, -0.02))
+    fig.suptitle(f"rom ({model}) vs Exudyn plate {mesh}, f = {frequency:.4g} Hz: relative errors", y=1.0)
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     save_figure(fig, path)
     return path
