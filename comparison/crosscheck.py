@@ -82,6 +82,8 @@ def run(outdir, optima=(), grid=None, frequency=None, *, k_bounds=None, E_bounds
         raise ParameterError("crosscheck: --polish needs --optima")
     if grid is None and (k_bounds is not None or E_bounds is not None):
         raise ParameterError("crosscheck: --k-bounds/--E-bounds need --grid")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ParameterError(f"--workers must be an integer >= 1, got {workers!r}")
     opt_designs = crosscheck_optima.load_optima(optima) if optima else []
     map_designs_ = validity_map.map_designs(grid, frequency, k_bounds, E_bounds) if grid is not None else []
     solver = solver_settings(steps_per_cycle, cycles)
@@ -119,6 +121,8 @@ def run(outdir, optima=(), grid=None, frequency=None, *, k_bounds=None, E_bounds
         "n_cached": sum(1 for o in uniq.values() if o.cached),
         "n_failed": sum(1 for o in uniq.values() if not o.ok),
         "wall_time_s": time.perf_counter() - t0,
+        # sum of the distinct plate runs' own wall times, also of the cached ones (what the sweep cost once)
+        "reference_run_time_total_s": sum(o.wall_time_s for o in uniq.values() if math.isfinite(o.wall_time_s)),
         "settings": {"mesh": mesh, "steps_per_cycle": steps_per_cycle, "cycles": cycles, "models": list(models),
                      "executor": ex.kind, "workers": ex.workers, "scheduler": scheduler, "cache": str(cache.path),
                      "lift_tolerance": LIFT_TOL, "optima_files": [str(p) for p in optima],

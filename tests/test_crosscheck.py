@@ -223,6 +223,7 @@ def _cli(args, **kw):
     (["--optima", "docs/optimisation/map_kers.csv"], "not a JSON file"),
     (["--optima", "docs/optimisation/case1_smoothness.json"], "not a 'twistwing optimize' result"),
     (["--grid", "2", "--frequency", "20", "--model", "nope"], "--model must be one of"),
+    (["--grid", "2", "--frequency", "20", "--workers", "0"], "--workers must be an integer >= 1"),
 ])
 def test_cli_refuses_bad_input_by_name(tmp_path, args, words):
     r = _cli(args + ["--out", str(tmp_path / "o"), "--quiet"])
