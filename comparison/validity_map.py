@@ -137,7 +137,7 @@ def plot(path, g, model, frequency, marks=(), mesh="8x4"):
     from matplotlib.ticker import NullFormatter
 
     K, E = g["k_eta_Nm_per_rad"], g["E_Pa"]
-    fig, axes = plt.subplots(1, 3, figsize=(15, 5.0), sharey=True)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 5.0), sharey=True, layout="constrained")
     levels = [-50, -30, -20, -10, -5, -3, -1, 1, 3, 5, 10, 20, 30, 50]  # [%]
     cmap = plt.get_cmap("RdBu_r")
     norm = BoundaryNorm(levels, cmap.N, extend="both")
@@ -145,9 +145,14 @@ def plot(path, g, model, frequency, marks=(), mesh="8x4"):
     for ax, (key, title) in zip(axes, (("diff_lift", "mean lift"), ("diff_power_kers", "KERS power"),
                                         ("diff_twist", "tip-twist amplitude"))):
         Z = np.ma.masked_invalid(100.0 * g[key])
+        fin = ~Z.mask if np.ndim(Z.mask) else np.ones(Z.shape, bool)
+        cs = None
         if Z.count() >= 4:
             cs = ax.contourf(K, E, Z, levels=levels, cmap=cmap, norm=norm, extend="both")
-            fig.colorbar(cs, ax=ax, label="(rom - plate) / plate [%]", ticks=levels)
+        if fin.any():  # each cell's own value on top (the contours interpolate; a sparse grid has no contours)
+            sc = ax.scatter(K[fin], E[fin], c=Z.data[fin], cmap=cmap, norm=norm, marker="s", s=40, edgecolors="k",
+                            linewidths=0.4, zorder=3, clip_on=False)
+            fig.colorbar(cs or sc, ax=ax, label="(rom - plate) / plate [%]", ticks=levels, extend="both")
         bad = ~np.isfinite(g[key])
         if bad.any():
             ax.plot(K[bad], E[bad], "kx", ms=7, mew=1.5, clip_on=False, zorder=6)
@@ -157,7 +162,7 @@ def plot(path, g, model, frequency, marks=(), mesh="8x4"):
                 ax.contour(K, E, L, levels=[1.0], colors="k", linestyles=style, linewidths=1.5)
         if np.any(ok) and not np.all(ok):
             ax.contour(K, E, ok.astype(float), levels=[0.5], colors="lime", linewidths=2.5)
-        ax.plot(K[ok], E[ok], ".", color="lime", mec="k", mew=0.3, ms=6, clip_on=False, zorder=4)
+        ax.plot(K[ok], E[ok], ".", color="lime", mec="k", mew=0.3, ms=5, clip_on=False, zorder=4)
         for d in marks:
             if d.rigid or not (K.min() <= d.root_stiffness <= K.max() and E.min() <= d.young_modulus <= E.max()):
                 continue
@@ -166,7 +171,8 @@ def plot(path, g, model, frequency, marks=(), mesh="8x4"):
                     mec="k", ms=13 if case1 else 4, zorder=5)
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.xaxis.set_minor_formatter(NullFormatter())
+        if K.max() / K.min() >= 10.0:  # minor labels only where no decade is labelled
+            ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_xlabel("k_eta [N m/rad]")
         ax.set_title(f"{title} error")
     axes[0].set_ylabel("E [Pa]")
@@ -178,8 +184,7 @@ def plot(path, g, model, frequency, marks=(), mesh="8x4"):
     if marks:
         handles += [plt.Line2D([], [], marker="*", color="gold", mec="k", ms=13, ls="", label="Case 1 optima"),
                     plt.Line2D([], [], marker="o", color="0.3", mec="k", ms=4, ls="", label="Case 2/3 optima")]
-    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, bbox_to_anchor=(0.5, -0.02))
-    fig.suptitle(f"rom ({model}) vs Exudyn plate {mesh}, f = {frequency:.4g} Hz: relative errors", y=1.0)
-    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8)
+    fig.suptitle(f"rom ({model}) vs Exudyn plate {mesh}, f = {frequency:.4g} Hz: relative errors")
     save_figure(fig, path)
     return path
