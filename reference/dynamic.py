@@ -81,7 +81,8 @@ from rom._jit import njit
 from rom.aero import strip_loads
 from rom.kinematics import sweep_heave_frame
 from rom.metrics import CycleMetrics, analysed_cycle, cycle_metrics
-from rom.params import Case, ParameterError, _finite, _integer, _positive
+from rom.checks import finite, integer, positive
+from rom.params import Case, ParameterError
 
 from .plate import MeshParams, Plate, build_plate
 
@@ -117,14 +118,14 @@ class DynamicSettings:
     def __post_init__(self):
         if not isinstance(self.mesh, MeshParams):
             raise ParameterError(f"DynamicSettings.mesh must be a reference.plate.MeshParams, got {self.mesh!r}")
-        r = _finite("DynamicSettings", "spectral_radius", self.spectral_radius)
+        r = finite("DynamicSettings", "spectral_radius", self.spectral_radius)
         if not 0.0 <= r <= 1.0:
             raise ParameterError(f"DynamicSettings.spectral_radius must be in [0, 1], got {self.spectral_radius!r}")
         if not isinstance(self.load_predictor, (bool, np.bool_)):
             raise ParameterError(f"DynamicSettings.load_predictor must be True or False, got {self.load_predictor!r}")
-        _positive("DynamicSettings", "frame_inertia_ratio", self.frame_inertia_ratio)
-        _positive("DynamicSettings", "newton_relative_tolerance", self.newton_relative_tolerance)
-        _integer("DynamicSettings", "newton_max_iterations", self.newton_max_iterations, 1)
+        positive("DynamicSettings", "frame_inertia_ratio", self.frame_inertia_ratio)
+        positive("DynamicSettings", "newton_relative_tolerance", self.newton_relative_tolerance)
+        integer("DynamicSettings", "newton_max_iterations", self.newton_max_iterations, 1)
         if self.jacobian_every_step is not None and not isinstance(self.jacobian_every_step, (bool, np.bool_)):
             raise ParameterError(f"DynamicSettings.jacobian_every_step must be None, True or False, "
                                  f"got {self.jacobian_every_step!r}")

@@ -31,7 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rom.params import ParameterError, WingParams, _integer
+from rom.checks import integer
+from rom.params import ParameterError, WingParams
 
 #: node coordinate indices of a NodePointSlope12 node
 POSITION = (0, 1, 2)  # r [m]
@@ -56,8 +57,8 @@ class MeshParams:
     reduced_integration: bool = True
 
     def __post_init__(self):
-        _integer("MeshParams", "spanwise", self.spanwise, 1, 200)
-        _integer("MeshParams", "chordwise", self.chordwise, 1, 100)
+        integer("MeshParams", "spanwise", self.spanwise, 1, 200)
+        integer("MeshParams", "chordwise", self.chordwise, 1, 100)
         if not isinstance(self.reduced_integration, (bool, np.bool_)):
             raise ParameterError(
                 f"MeshParams.reduced_integration must be True or False, got {self.reduced_integration!r}")
@@ -261,7 +262,7 @@ class Plate:
         With order 3 the consistent load vector of a load linear in x and constant in z (and of any load of
         degree <= 2 in each direction) is integrated exactly against the element's cubic shape functions.
         """
-        order = _integer("area_quadrature", "order", order, 1, 10)
+        order = integer("area_quadrature", "order", order, 1, 10)
         g, w = np.polynomial.legendre.leggauss(order)
         pts = []
         for i in range(self.mesh.spanwise):
@@ -280,7 +281,7 @@ class Plate:
 
         With order 3 a line load quadratic in x is integrated exactly against the cubic shape functions.
         """
-        order = _integer("line_quadrature", "order", order, 1, 10)
+        order = integer("line_quadrature", "order", order, 1, 10)
         g, w = np.polynomial.legendre.leggauss(order)
         pts = []
         for i in range(self.mesh.spanwise):

@@ -42,7 +42,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rom.cases import STATIC_CASES, StaticLoadCase, static_case
-from rom.params import ParameterError, WingParams, _integer, as_dict
+from rom.checks import integer
+from rom.params import ParameterError, WingParams, as_dict
 
 from .plate import (POSITION, SLOPE_CHORD, SLOPE_SPAN, MeshParams, Plate, build_plate,
                     ground_coordinate_constraints)
@@ -68,9 +69,9 @@ class StaticSettings:
     min_load_step: float = 1e-4  # smallest load-factor increment of the adaptive stepping before failing [-]
 
     def __post_init__(self):
-        _integer("StaticSettings", "load_steps", self.load_steps, 1, 10000)
-        _integer("StaticSettings", "quadrature_order", self.quadrature_order, 1, 10)
-        _integer("StaticSettings", "newton_max_iterations", self.newton_max_iterations, 1, 1000)
+        integer("StaticSettings", "load_steps", self.load_steps, 1, 10000)
+        integer("StaticSettings", "quadrature_order", self.quadrature_order, 1, 10)
+        integer("StaticSettings", "newton_max_iterations", self.newton_max_iterations, 1, 1000)
         tol = self.newton_relative_tolerance
         if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not (0.0 < tol < 1.0):
             raise ParameterError(f"StaticSettings.newton_relative_tolerance must be in (0, 1), got {tol!r}")

@@ -8,7 +8,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from .params import Case, Kinematics, ModelParams, ParameterError, WingParams, _nonnegative
+from .checks import nonnegative
+from .params import Case, Kinematics, ModelParams, ParameterError, WingParams
 
 #: Young's moduli of the paper's Fig. 4 wings [Pa]
 FIG4_YOUNG_MODULI = (1e8, 1e7, 1e6, 1e5)
@@ -46,9 +47,9 @@ class StaticLoadCase:
     chord_fraction: float = 0.4  # [-], line-load position behind the leading edge, as a fraction of c
 
     def __post_init__(self):
-        _nonnegative("StaticLoadCase", "A0", self.A0)
-        _nonnegative("StaticLoadCase", "B0", self.B0)
-        f = _nonnegative("StaticLoadCase", "chord_fraction", self.chord_fraction)
+        nonnegative("StaticLoadCase", "A0", self.A0)
+        nonnegative("StaticLoadCase", "B0", self.B0)
+        f = nonnegative("StaticLoadCase", "chord_fraction", self.chord_fraction)
         if f > 1.0:
             raise ParameterError(f"StaticLoadCase.chord_fraction must be in [0, 1], got {f!r}")
 

@@ -12,44 +12,14 @@ from typing import Callable, Protocol
 
 import numpy as np
 
+from .checks import ParameterError, finite, integer, nonnegative, positive  # noqa: F401
+
 G0 = 9.80665  # standard gravity [m/s^2], used to express lift in grams and power per kg of lift
 
 
-class ParameterError(ValueError):
-    """A parameter has a non-physical or unsupported value."""
-
-
-def _finite(owner: str, name: str, value) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{owner}.{name} must be a number, got {value!r}") from None
-    if not math.isfinite(v):
-        raise ParameterError(f"{owner}.{name} must be finite, got {value!r}")
-    return v
-
-
-def _positive(owner: str, name: str, value) -> float:
-    v = _finite(owner, name, value)
-    if v <= 0.0:
-        raise ParameterError(f"{owner}.{name} must be > 0, got {value!r}")
-    return v
-
-
-def _nonnegative(owner: str, name: str, value) -> float:
-    v = _finite(owner, name, value)
-    if v < 0.0:
-        raise ParameterError(f"{owner}.{name} must be >= 0, got {value!r}")
-    return v
-
-
-def _integer(owner: str, name: str, value, lo: int, hi: int | None = None) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ParameterError(f"{owner}.{name} must be an integer, got {value!r}")
-    if value < lo or (hi is not None and value > hi):
-        rng = f">= {lo}" if hi is None else f"in {lo}..{hi}"
-        raise ParameterError(f"{owner}.{name} must be {rng}, got {value!r}")
-    return int(value)
+# the validators live in rom.checks (ParameterError stays importable from here); the private names are kept
+# for code written before the move
+_finite, _positive, _nonnegative, _integer = finite, positive, nonnegative, integer
 
 
 def as_dict(obj) -> dict:
@@ -87,10 +57,10 @@ class Harmonic:
     offset: float = 0.0
 
     def __post_init__(self):
-        _nonnegative("Harmonic", "amplitude", self.amplitude)
-        _positive("Harmonic", "frequency", self.frequency)
-        _finite("Harmonic", "phase", self.phase)
-        _finite("Harmonic", "offset", self.offset)
+        nonnegative("Harmonic", "amplitude", self.amplitude)
+        positive("Harmonic", "frequency", self.frequency)
+        finite("Harmonic", "phase", self.phase)
+        finite("Harmonic", "offset", self.offset)
 
     def __call__(self, t):
         t = np.asarray(t, dtype=float)
@@ -136,8 +106,8 @@ class WingParams:
 
     def __post_init__(self):
         for name in ("span", "chord", "thickness", "density", "young_modulus", "root_stiffness"):
-            _positive("WingParams", name, getattr(self, name))
-        nu = _finite("WingParams", "poisson_ratio", self.poisson_ratio)
+            positive("WingParams", name, getattr(self, name))
+        nu = finite("WingParams", "poisson_ratio", self.poisson_ratio)
         if not (-1.0 < nu < 0.5):
             raise ParameterError(f"WingParams.poisson_ratio must be in (-1, 0.5), got {self.poisson_ratio!r}")
 
@@ -145,7 +115,7 @@ class WingParams:
     def from_mass(cls, mass: float, **kw) -> "WingParams":
         """Wing with a given total mass [kg] instead of a density."""
         base = cls(**kw)
-        m = _positive("WingParams", "mass", mass)
+        m = positive("WingParams", "mass", mass)
         return cls(**{**kw, "density": m / (base.span * base.chord * base.thickness)})
 
     @property
@@ -190,11 +160,11 @@ class Kinematics:
     heave_law: AngleLaw | None = None
 
     def __post_init__(self):
-        _positive("Kinematics", "frequency", self.frequency)
-        _nonnegative("Kinematics", "sweep_amplitude", self.sweep_amplitude)
-        _nonnegative("Kinematics", "heave_amplitude", self.heave_amplitude)
-        _finite("Kinematics", "heave_phase", self.heave_phase)
-        _integer("Kinematics", "heave_harmonic", self.heave_harmonic, 1)
+        positive("Kinematics", "frequency", self.frequency)
+        nonnegative("Kinematics", "sweep_amplitude", self.sweep_amplitude)
+        nonnegative("Kinematics", "heave_amplitude", self.heave_amplitude)
+        finite("Kinematics", "heave_phase", self.heave_phase)
+        integer("Kinematics", "heave_harmonic", self.heave_harmonic, 1)
         for name in ("sweep_law", "heave_law"):
             law = getattr(self, name)
             if law is None:
@@ -232,7 +202,7 @@ class FluidParams:
     density: float = 1.225  # rho_f [kg/m^3], not given in the paper
 
     def __post_init__(self):
-        _nonnegative("FluidParams", "density", self.density)
+        nonnegative("FluidParams", "density", self.density)
 
 
 @dataclass(frozen=True)
@@ -244,7 +214,7 @@ class ModelParams:
     prescribed_pitch: AngleLaw | None = None  # None: passive pitch on k_eta; else eta(t) is prescribed
 
     def __post_init__(self):
-        _integer("ModelParams", "order", self.order, 1, 5)
+        integer("ModelParams", "order", self.order, 1, 5)
         if not isinstance(self.rigid, (bool, np.bool_)):
             raise ParameterError(f"ModelParams.rigid must be True or False, got {self.rigid!r}")
         if self.prescribed_pitch is not None and not callable(self.prescribed_pitch):
@@ -285,17 +255,17 @@ class SolverSettings:
     start: str = "relaxed"  # "relaxed" or "undeformed": how the elastic coordinates start (see below)
 
     def __post_init__(self):
-        _integer("SolverSettings", "strips", self.strips, 1)
+        integer("SolverSettings", "strips", self.strips, 1)
         if self.gauss_points is not None:
-            _integer("SolverSettings", "gauss_points", self.gauss_points, 2, 64)
-        _integer("SolverSettings", "steps_per_cycle", self.steps_per_cycle, 4)
-        _integer("SolverSettings", "cycles", self.cycles, 1)
-        _integer("SolverSettings", "newton_max_iter", self.newton_max_iter, 1)
-        _positive("SolverSettings", "newton_tol", self.newton_tol)
+            integer("SolverSettings", "gauss_points", self.gauss_points, 2, 64)
+        integer("SolverSettings", "steps_per_cycle", self.steps_per_cycle, 4)
+        integer("SolverSettings", "cycles", self.cycles, 1)
+        integer("SolverSettings", "newton_max_iter", self.newton_max_iter, 1)
+        positive("SolverSettings", "newton_tol", self.newton_tol)
         if self.start not in ("relaxed", "undeformed"):
             raise ParameterError(f"SolverSettings.start must be 'relaxed' or 'undeformed', got {self.start!r}")
-        g = _positive("SolverSettings", "newmark_gamma", self.newmark_gamma)
-        b = _positive("SolverSettings", "newmark_beta", self.newmark_beta)
+        g = positive("SolverSettings", "newmark_gamma", self.newmark_gamma)
+        b = positive("SolverSettings", "newmark_beta", self.newmark_beta)
         if g < 0.5 or b < 0.25 * (g + 0.5) ** 2 - 1e-12:
             raise ParameterError(
                 f"SolverSettings: Newmark (gamma={g!r}, beta={b!r}) is not unconditionally stable; "

@@ -29,7 +29,8 @@ import numpy as np
 
 from .cases import StaticLoadCase
 from .model import ModelArrays, build_model
-from .params import Case, ModelParams, ParameterError, SolverSettings, WingParams, _integer, _positive
+from .checks import integer, positive
+from .params import Case, ModelParams, ParameterError, SolverSettings, WingParams
 from .structure import assemble_strain_energy
 
 
@@ -48,11 +49,11 @@ class StaticSettings:
     max_iter: int = 40  # Newton iterations per load step [-]
 
     def __post_init__(self):
-        _integer("StaticSettings", "gauss_points", self.gauss_points, 2, 64)
-        _integer("StaticSettings", "initial_steps", self.initial_steps, 1)
-        _integer("StaticSettings", "max_halvings", self.max_halvings, 0)
-        _positive("StaticSettings", "tol", self.tol)
-        _integer("StaticSettings", "max_iter", self.max_iter, 1)
+        integer("StaticSettings", "gauss_points", self.gauss_points, 2, 64)
+        integer("StaticSettings", "initial_steps", self.initial_steps, 1)
+        integer("StaticSettings", "max_halvings", self.max_halvings, 0)
+        positive("StaticSettings", "tol", self.tol)
+        integer("StaticSettings", "max_iter", self.max_iter, 1)
 
 
 @dataclass(frozen=True)
@@ -170,7 +171,7 @@ def solve_static(load: StaticLoadCase, wing: WingParams, order: int = 2,
         raise ParameterError(f"solve_static: load must be a rom.cases.StaticLoadCase, got {load!r}")
     if not isinstance(wing, WingParams):
         raise ParameterError(f"solve_static: wing must be a rom.params.WingParams, got {wing!r}")
-    _integer("solve_static", "order", order, 1, 5)
+    integer("solve_static", "order", order, 1, 5)
     st = settings or StaticSettings()
     M = _model(wing, order, st.gauss_points)
     n = M.n

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .params import _integer
+from .checks import integer
 
 
 def twist_coefficients(order: int) -> np.ndarray:
@@ -11,7 +11,7 @@ def twist_coefficients(order: int) -> np.ndarray:
 
     q_j is the twist angle at x = (j+1) R / n, so C is the inverse of the Vandermonde matrix of Eq. 5.
     """
-    n = _integer("twist", "order", order, 1, 5)
+    n = integer("twist", "order", order, 1, 5)
     xi = np.arange(1, n + 1) / n
     V = xi[:, None] ** np.arange(1, n + 1)[None, :]  # V[k, i] = (k R/n)^i / R^i
     return np.linalg.inv(V)

@@ -13,10 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .batch import dask_executor, local_executor, print_progress
-from .cli_simulate import add_case_arguments, case_from_args
-from .io import write_csv, write_json
-from .params import G0, ParameterError, _integer
+from ..batch import dask_executor, local_executor, print_progress
+from ..checks import integer
+from ..cli_simulate import add_case_arguments, case_from_args
+from ..io import write_csv, write_json
+from ..params import G0, ParameterError
 
 
 def _add_common(p) -> None:
@@ -40,7 +41,7 @@ def _add_common(p) -> None:
 
 
 def _problem_kw(a) -> dict:
-    from .optimize import Bounds
+    from .problem import Bounds
 
     if a.rigid:
         raise ParameterError("use --wing rigid instead of --rigid")
@@ -75,9 +76,11 @@ def _both(value: str, options: tuple) -> tuple:
 
 # --------------------------------------------------------------------------------------------------
 def _case1(a, kw, ex, say) -> int:
-    from . import optimize_plots as op
-    from .optimize import case_problem, frequency_sensitivity, objective_line, optimize, roughness
-    from .simulation import simulate
+    from ..simulation import simulate
+    from . import plots as op
+    from .cases import case_problem
+    from .maps import frequency_sensitivity, objective_line, roughness
+    from .search import optimize
 
     wings, drives = _both(a.wing, ("twistable", "rigid")), _both(a.drive, ("kers", "nonkers"))
     results = {}
@@ -157,8 +160,8 @@ def _case1(a, kw, ex, say) -> int:
 
 
 def _sweep(a, kw, ex, say) -> int:
-    from . import optimize_plots as op
-    from .optimize import sweep, sweep_table
+    from . import plots as op
+    from .cases import sweep, sweep_table
 
     wings, drives = _both(a.wing, ("twistable", "rigid")), _both(a.drive, ("kers", "nonkers"))
     tables, allrecs = {}, []
@@ -213,8 +216,9 @@ def _run_optimize(a) -> int:
 def _run_map(a) -> int:
     import json
 
-    from . import optimize_plots as op
-    from .optimize import OptimizationProblem, stiffness_map
+    from . import plots as op
+    from .maps import stiffness_map
+    from .problem import OptimizationProblem
 
     optimum = None
     if a.optimum:
@@ -231,7 +235,7 @@ def _run_map(a) -> int:
         raise ParameterError("twistwing map: give --frequency HZ or --optimum PATH (a case-1 JSON)")
     else:
         freq = a.frequency
-    _integer("twistwing map", "--grid", a.grid, 2)
+    integer("twistwing map", "--grid", a.grid, 2)
     a.frequency = freq
     prob = OptimizationProblem(**_problem_kw(a))
     t0 = time.perf_counter()

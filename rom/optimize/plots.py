@@ -13,7 +13,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .io import save_figure, write_csv  # noqa: E402
+from ..io import save_figure, write_csv  # noqa: E402
 
 _WING_STYLE = {"twistable": "-", "rigid": "--"}
 _DRIVE_COLOR = {"kers": "C0", "nonkers": "C3"}
