@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from ._jit import njit
+from .jit import njit
 
 #: the six load parts, in the order of the arrays returned here
 TERM_NAMES = ("trans", "rot", "coupl_I", "coupl_II", "am_I", "am_II")

@@ -18,7 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._jit import njit
+from .jit import njit
 from .aero import N_TERMS, force_coefficient_slope, qs_moment_derivatives, qs_terms
 from .inertia import station_inertia, station_kinetic_energy
 from .kinematics import chord_load_rates, frame_rates

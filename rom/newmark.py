@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 import numpy as np
 
-from ._jit import njit
+from .jit import njit
 from .model import OUT_DRAG, OUT_EK, OUT_EP, OUT_LIFT, OUT_QPHI_A, OUT_QPHI_I, OUT_QTH_A, OUT_QTH_I, OUT_SIZE, assemble, workspace
 
 # columns of the per-step history array filled by the kernel

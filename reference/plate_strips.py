@@ -1,0 +1,371 @@
+"""The plate's strip kinematics and strip loads: interpolation maps of the ANCF plate, the strip frames on the
+deformed plate, and :func:`rom.aero.strip_loads` applied to them, split into a force vector and an added-mass
+matrix (used by :mod:`reference.dynamic`; the reference's own modelling of rom's Eq. 6-9 on a deformable plate).
+
+Strip kinematics
+----------------
+For strip j (centre x_j = (j + 1/2) R / n_s in the undeformed plate, width R / n_s): LE point p = r(x_j, 0);
+e_x along the LE tangent r_x(x_j, 0); e_z along the chord secant p - r(x_j, -c) from TE to LE, made orthogonal
+to e_x; e_y = e_z x e_x. Velocities and accelerations of p come from the velocity and acceleration coordinates
+through the same shape functions; omega = 1/2 sum_i e_i x de_i/dt (exact, from the analytic rates of the
+normalised vectors); the angular acceleration is the time derivative of omega along the state's rates
+(q', q''), by a central directional difference of step 1e-6 T (truncation ~ (omega 1e-6 T)^2, negligible).
+This frame gives the angle of attack, the centres of pressure and the reported kinematics. The rate-dependent
+parts (rotation, coupling, added mass) read omega and alpha on the chord line from the LE to their own centre of
+pressure instead (:class:`StripLoads`): the same for a straight chord, and on a bent chord each part then does
+work on the motion it is computed from (symmetric damping and added mass). With the TE secant for all of them
+a soft plate (E = 1e5 Pa, 8x4) found a mode of negative effective mass that grew by 30 % per step.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from rom.aero import strip_loads
+from rom.jit import njit
+from rom.params import Case
+
+from .plate import Plate
+
+
+# --------------------------------------------------------------------------------------------------
+# plate geometry: shape functions of ObjectANCFThinPlate and evaluation maps
+# --------------------------------------------------------------------------------------------------
+def _shape12(xi, eta, sx, sy):
+    """The 12 position shape functions of ObjectANCFThinPlate at local (xi, eta) in [-1, 1]^2 (vectorised).
+
+    Per node (order (-1,-1), (1,-1), (1,1), (-1,1)): [position, x-slope * sx, y-slope * sy]; sx, sy are the
+    element side lengths (Exudyn's slopesScaling for flat elements). Returns (..., 12). Reference's own
+    transcription; checked against Exudyn's ``GetObjectOutputBody(Position)`` in the tests.
+    """
+    xi = np.asarray(xi, float)
+    eta = np.asarray(eta, float)
+    Lx1, Lx2, Ly1, Ly2 = 0.5 * (1 - xi), 0.5 * (1 + xi), 0.5 * (1 - eta), 0.5 * (1 + eta)
+    hx1, hx2 = 0.25 * (2 - 3 * xi + xi**3), 0.25 * (2 + 3 * xi - xi**3)
+    hy1, hy2 = 0.25 * (2 - 3 * eta + eta**3), 0.25 * (2 + 3 * eta - eta**3)
+    gx1, gx2 = 0.125 * (1 - xi - xi**2 + xi**3), 0.125 * (-1 - xi + xi**2 + xi**3)
+    gy1, gy2 = 0.125 * (1 - eta - eta**2 + eta**3), 0.125 * (-1 - eta + eta**2 + eta**3)
+    return np.stack([hx1 * Ly1 + hy1 * Lx1 - Lx1 * Ly1, gx1 * Ly1 * sx, gy1 * Lx1 * sy,
+                     hx2 * Ly1 + hy1 * Lx2 - Lx2 * Ly1, gx2 * Ly1 * sx, gy1 * Lx2 * sy,
+                     hx2 * Ly2 + hy2 * Lx2 - Lx2 * Ly2, gx2 * Ly2 * sx, gy2 * Lx2 * sy,
+                     hx1 * Ly2 + hy2 * Lx1 - Lx1 * Ly2, gx1 * Ly2 * sx, gy2 * Lx1 * sy], axis=-1)
+
+
+def _shape12_dxi(xi, eta, sx, sy):
+    """d/dxi of :func:`_shape12` (vectorised)."""
+    xi = np.asarray(xi, float)
+    eta = np.asarray(eta, float)
+    Ly1, Ly2 = 0.5 * (1 - eta), 0.5 * (1 + eta)
+    dL1, dL2 = -0.5 + 0 * xi, 0.5 + 0 * xi
+    dhx1, dhx2 = 0.75 * (xi**2 - 1), 0.75 * (1 - xi**2)
+    hy1, hy2 = 0.25 * (2 - 3 * eta + eta**3), 0.25 * (2 + 3 * eta - eta**3)
+    dgx1, dgx2 = 0.125 * (-1 - 2 * xi + 3 * xi**2), 0.125 * (-1 + 2 * xi + 3 * xi**2)
+    gy1, gy2 = 0.125 * (1 - eta - eta**2 + eta**3), 0.125 * (-1 - eta + eta**2 + eta**3)
+    return np.stack([dhx1 * Ly1 + hy1 * dL1 - dL1 * Ly1, dgx1 * Ly1 * sx, gy1 * dL1 * sy,
+                     dhx2 * Ly1 + hy1 * dL2 - dL2 * Ly1, dgx2 * Ly1 * sx, gy1 * dL2 * sy,
+                     dhx2 * Ly2 + hy2 * dL2 - dL2 * Ly2, dgx2 * Ly2 * sx, gy2 * dL2 * sy,
+                     dhx1 * Ly2 + hy2 * dL1 - dL1 * Ly2, dgx1 * Ly2 * sx, gy2 * dL1 * sy], axis=-1)
+
+
+class PlateMap:
+    """Linear maps from the plate's nodal coordinates to mid-surface points given by undeformed (x, z0).
+
+    ``reference.plate`` evaluates points one at a time through Exudyn outputs; the loads need, at every step,
+    positions, velocities, accelerations and spanwise slopes at all strips and the generalised forces of loads at
+    moving points, so this class holds the same interpolation as vectorised shape-function weights (reference's
+    own addition to ``reference.plate``; checked against ``Plate.position`` in the tests).
+    Nodal coordinates are held as Q of shape (3 n_nodes, 3): row 3 k + a is, for node ``nodes[k]`` (the plate's
+    nodes in ``self.nodes`` order), a = 0 position, 1 spanwise slope dr/dx, 2 chordwise slope dr/ds (s = -z0);
+    columns xyz. The value at a point is W @ Q for its weight row W.
+    """
+
+    def __init__(self, plate: Plate):
+        self.plate = plate
+        mbs = plate.mbs
+        self.R, self.c = plate.wing.span, plate.wing.chord
+        self.nx, self.ny = plate.mesh.spanwise, plate.mesh.chordwise
+        self.dx, self.ds = plate.dx, plate.ds
+        self.nodes = [int(n) for n in plate.nodes.T.ravel()]  # plate node numbers, x fastest
+        row = {n: k for k, n in enumerate(self.nodes)}
+        self.n_nodes = len(self.nodes)
+        self.elem_nodes = np.empty((self.nx, self.ny, 4), dtype=int)  # rows of each element's 4 nodes
+        for (i, j), e in np.ndenumerate(plate.elements):
+            self.elem_nodes[i, j] = [row[int(n)] for n in mbs.GetObject(int(e))["nodeNumbers"]]
+
+    def locate(self, x, z0):
+        """Element node rows (..., 4) and local (xi, eta) of undeformed points (x [m], z0 [m] in [-c, 0]).
+
+        The same element choice and local coordinates as ``Plate.locate``, vectorised.
+        """
+        x = np.clip(np.asarray(x, float), 0.0, self.R)
+        sc = np.clip(-np.asarray(z0, float), 0.0, self.c)
+        i = np.minimum((x / self.dx).astype(int), self.nx - 1)
+        j = np.minimum((sc / self.ds).astype(int), self.ny - 1)
+        xi = 2.0 * (x - i * self.dx) / self.dx - 1.0
+        eta = 2.0 * (sc - j * self.ds) / self.ds - 1.0
+        return self.elem_nodes[i, j], xi, eta
+
+    def weights(self, x, z0, derivative: str | None = None):
+        """Sparse weights of points: (rows (..., 12) into Q, values (..., 12)); derivative None or 'x' (d/dx)."""
+        nodes, xi, eta = self.locate(x, z0)
+        if derivative is None:
+            S = _shape12(xi, eta, self.dx, self.ds)
+        elif derivative == "x":
+            S = _shape12_dxi(xi, eta, self.dx, self.ds) * (2.0 / self.dx)
+        else:
+            raise ValueError(f"derivative must be None or 'x', got {derivative!r}")
+        rows = (3 * nodes[..., :, None] + np.arange(3)).reshape(nodes.shape[:-1] + (12,))
+        return rows, S
+
+    def dense(self, x, z0, derivative: str | None = None) -> np.ndarray:
+        """Dense weight matrix (n_points, 3 n_nodes) of points given by 1-D arrays x, z0."""
+        rows, S = self.weights(np.atleast_1d(x), np.atleast_1d(z0), derivative)
+        W = np.zeros((rows.shape[0], 3 * self.n_nodes))
+        for k in range(rows.shape[0]):
+            np.add.at(W[k], rows[k], S[k])
+        return W
+
+    def matrix(self, x, z0, derivative: str | None = None):
+        """The weight matrix of :meth:`dense` as a scipy CSR matrix (products without BLAS threads)."""
+        from scipy.sparse import csr_matrix
+
+        return csr_matrix(self.dense(x, z0, derivative))
+
+    def scatter_forces(self, x, z0, forces) -> np.ndarray:
+        """Work-consistent generalised forces (3 n_nodes, 3) of point forces (n, 3) [N] at undeformed (x, z0)."""
+        rows, S = self.weights(x, z0)
+        Q = np.zeros((3 * self.n_nodes, 3))
+        np.add.at(Q, rows.ravel(), (S[..., None] * np.asarray(forces)[:, None, :]).reshape(-1, 3))
+        return Q
+
+
+# --------------------------------------------------------------------------------------------------
+# strip kinematics on the deformed plate and the strip loads
+# --------------------------------------------------------------------------------------------------
+@njit
+def _strip_frame_kernel(t, td, b, bd, E, om):
+    n = t.shape[0]
+    for j in range(n):
+        # e_x = t/|t| and its rate
+        nt = math.sqrt(t[j, 0] ** 2 + t[j, 1] ** 2 + t[j, 2] ** 2)
+        ex0, ex1, ex2 = t[j, 0] / nt, t[j, 1] / nt, t[j, 2] / nt
+        s = ex0 * td[j, 0] + ex1 * td[j, 1] + ex2 * td[j, 2]
+        exd0, exd1, exd2 = (td[j, 0] - ex0 * s) / nt, (td[j, 1] - ex1 * s) / nt, (td[j, 2] - ex2 * s) / nt
+        # u = b - (b.e_x) e_x, e_z = u/|u| and their rates
+        bx = b[j, 0] * ex0 + b[j, 1] * ex1 + b[j, 2] * ex2
+        bxd = bd[j, 0] * ex0 + bd[j, 1] * ex1 + bd[j, 2] * ex2 + b[j, 0] * exd0 + b[j, 1] * exd1 + b[j, 2] * exd2
+        u0, u1, u2 = b[j, 0] - bx * ex0, b[j, 1] - bx * ex1, b[j, 2] - bx * ex2
+        ud0 = bd[j, 0] - bxd * ex0 - bx * exd0
+        ud1 = bd[j, 1] - bxd * ex1 - bx * exd1
+        ud2 = bd[j, 2] - bxd * ex2 - bx * exd2
+        nu = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+        ez0, ez1, ez2 = u0 / nu, u1 / nu, u2 / nu
+        s = ez0 * ud0 + ez1 * ud1 + ez2 * ud2
+        ezd0, ezd1, ezd2 = (ud0 - ez0 * s) / nu, (ud1 - ez1 * s) / nu, (ud2 - ez2 * s) / nu
+        # e_y = e_z x e_x and its rate
+        ey0, ey1, ey2 = ez1 * ex2 - ez2 * ex1, ez2 * ex0 - ez0 * ex2, ez0 * ex1 - ez1 * ex0
+        eyd0 = ezd1 * ex2 - ezd2 * ex1 + ez1 * exd2 - ez2 * exd1
+        eyd1 = ezd2 * ex0 - ezd0 * ex2 + ez2 * exd0 - ez0 * exd2
+        eyd2 = ezd0 * ex1 - ezd1 * ex0 + ez0 * exd1 - ez1 * exd0
+        # omega = 1/2 sum_i e_i x de_i/dt
+        om[j, 0] = 0.5 * ((ex1 * exd2 - ex2 * exd1) + (ey1 * eyd2 - ey2 * eyd1) + (ez1 * ezd2 - ez2 * ezd1))
+        om[j, 1] = 0.5 * ((ex2 * exd0 - ex0 * exd2) + (ey2 * eyd0 - ey0 * eyd2) + (ez2 * ezd0 - ez0 * ezd2))
+        om[j, 2] = 0.5 * ((ex0 * exd1 - ex1 * exd0) + (ey0 * eyd1 - ey1 * eyd0) + (ez0 * ezd1 - ez1 * ezd0))
+        E[j, 0, 0], E[j, 1, 0], E[j, 2, 0] = ex0, ex1, ex2
+        E[j, 0, 1], E[j, 1, 1], E[j, 2, 1] = ey0, ey1, ey2
+        E[j, 0, 2], E[j, 1, 2], E[j, 2, 2] = ez0, ez1, ez2
+
+
+def strip_frame(t, td, b, bd):
+    """Elastic frames E (n, 3, 3) (columns e_x, e_y, e_z) and angular velocities omega (n, 3) [rad/s].
+
+    t: LE tangent, b: chord secant TE -> LE, with their rates td, bd (arrays (n, 3)). e_x = t/|t|; e_z = the
+    part of b normal to e_x, normalised; e_y = e_z x e_x; omega = 1/2 sum_i e_i x de_i/dt (reference's own
+    modelling of the elastic frame of Eq. 6 on a deformed plate).
+    """
+    arrs = [np.ascontiguousarray(np.broadcast_to(np.asarray(v, float), np.shape(t))) for v in (t, td, b, bd)]
+    n = arrs[0].shape[0]
+    E = np.empty((n, 3, 3))
+    om = np.empty((n, 3))
+    _strip_frame_kernel(*arrs, E, om)
+    return E, om
+
+
+@dataclass(frozen=True)
+class StripState:
+    """Strip kinematics in the elastic frames (n_s, 3) each, the frames E (n_s, 3, 3), and LE positions."""
+
+    E: np.ndarray
+    p: np.ndarray  # LE point [m]
+    v_e: np.ndarray  # [m/s]
+    omega_e: np.ndarray  # [rad/s]
+    a_e: np.ndarray  # [m/s^2]
+    alpha_e: np.ndarray  # [rad/s^2]
+
+
+class StripLoads:
+    """Quasi-steady strip loads on the plate: rom.aero.strip_loads on the plate's strip kinematics.
+
+    Chord lines. The strip frame (e_x along the LE tangent, e_z along the chord secant from the TE to the LE)
+    gives the reported strip kinematics, the angle of attack and the centres of pressure d. On a bent chord the
+    rate-dependent parts (rotation, coupling, added mass) read the chord's rotation on the line from the LE to
+    their own centre of pressure instead (for a straight chord all these lines are the same): each part then
+    does work on the motion it is computed from, so its damping and added mass act on the plate as symmetric,
+    non-negative matrices. With the TE secant for all parts they were non-symmetric, and a soft plate (E = 1e5 Pa)
+    found modes of negative effective mass that grew by 30 % a step.
+    :meth:`split` separates the parts linear in the plate's accelerations (the added mass am_I, am_II, whose
+    coefficients are read off ``strip_loads`` itself with unit accelerations) into a mass matrix.
+    """
+
+    def __init__(self, case: Case, pmap: PlateMap):
+        w = case.wing
+        self.case, self.pmap = case, pmap
+        ns = case.solver.strips
+        self.ns = ns
+        self.x = (np.arange(ns) + 0.5) * w.span / ns  # strip centres [m], as rom
+        self.width = w.span / ns  # [m]
+        self.eps = 1e-6 * case.kinematics.period  # [s], directional-difference step of alpha
+        self.active = case.fluid.density > 0.0
+        zeros = np.zeros(ns)
+        self.W_le = pmap.dense(self.x, zeros)
+        self.W_tan = pmap.dense(self.x, zeros, derivative="x")
+        # added-mass coefficients from strip_loads: F_am_I = c_a a_ye, F_am_II = c_al alpha_xe (Eq. A.7)
+        z3 = np.zeros((ns, 3))
+        unit_y = np.tile([0.0, 1.0, 0.0], (ns, 1))
+        unit_x = np.tile([1.0, 0.0, 0.0], (ns, 1))
+        Fa, da = strip_loads(z3, z3, unit_y, z3, w.chord, w.aspect_ratio, max(case.fluid.density, 1.0))
+        Fal, dal = strip_loads(z3, z3, z3, unit_x, w.chord, w.aspect_ratio, max(case.fluid.density, 1.0))
+        scale = case.fluid.density / max(case.fluid.density, 1.0)
+        self.c_a, self.c_al = scale * Fa[:, 4], scale * Fal[:, 5]  # [kg/m], [kg]
+        d_fixed = {1: float(dal[0, 1]), 4: float(da[0, 4]), 5: float(dal[0, 5])}
+        # chord lines, as fractions of the chord behind the LE: 0 = the TE secant (strip frame), then the
+        # centres of pressure of the rate-dependent parts (coupling parts: 1/4 or 3/4, by the flow direction)
+        fr = [1.0]
+        for f in (d_fixed[1], 0.25, 0.75, d_fixed[4], d_fixed[5]):
+            if all(abs(f - g) > 1e-12 for g in fr):
+                fr.append(f)
+        self.fractions = np.array(fr)
+        self.W_b = [self.W_le - pmap.dense(self.x, zeros - f * w.chord) for f in self.fractions]
+        self._line_of = {f: i for i, f in enumerate(fr)}
+        self._fixed_line = {k: self._line_of[d_fixed[k]] for k in (1, 4, 5)}
+        self._fixed_line[0] = 0
+        self.S_a = pmap.dense(self.x, -w.chord * da[:, 4])  # load points of am_I, am_II
+        self.S_al = pmap.dense(self.x, -w.chord * dal[:, 5])
+        nz = lambda *W: np.flatnonzero(np.sum([np.abs(m).sum(axis=0) for m in W], axis=0) > 0)  # noqa: E731
+        self._rows = nz(self.S_a, self.S_al)  # node-slots the added-mass loads act on
+        self._cols = nz(self.W_le, self.W_tan, self.W_b[self._fixed_line[5]])  # node-slots they read
+        r, c = self._rows, self._cols
+        self._blocks = (self.W_le[:, c], self.W_tan[:, c], self.W_b[self._fixed_line[5]][:, c], self.S_a[:, r],
+                        self.S_al[:, r])
+        from scipy.sparse import csr_matrix
+
+        self.W_le, self.W_tan = csr_matrix(self.W_le), csr_matrix(self.W_tan)
+        self.W_b = [csr_matrix(W) for W in self.W_b]
+
+    # ---- kinematics ---------------------------------------------------------------------------
+    def _line(self, i, Q, Qd, Qdd):
+        """Frames, omega and alpha (alpha's velocity part only if Qdd is None) of chord line i."""
+        W = self.W_b[i]
+        t, td, b, bd = self.W_tan @ Q, self.W_tan @ Qd, W @ Q, W @ Qd
+        E, om = strip_frame(t, td, b, bd)
+        tdd, bdd = (0.0, 0.0) if Qdd is None else (self.W_tan @ Qdd, W @ Qdd)
+        e = self.eps
+        _, om_p = strip_frame(t + e * td, td + e * tdd, b + e * bd, bd + e * bdd)
+        _, om_m = strip_frame(t - e * td, td - e * tdd, b - e * bd, bd - e * bdd)
+        return E, om, (om_p - om_m) / (2.0 * e), (t, b)
+
+    @staticmethod
+    def _state(E, p, pd, pdd, om, al) -> StripState:
+        Et = np.transpose(E, (0, 2, 1))
+        loc = lambda v: np.einsum("nij,nj->ni", Et, v)  # noqa: E731
+        return StripState(E=E, p=p, v_e=loc(pd), omega_e=loc(om), a_e=loc(pdd), alpha_e=loc(al))
+
+    def kinematics(self, Q, Qd, Qdd, line: int = 0) -> StripState:
+        """Strip kinematics (strip frame: line 0, the TE secant) from nodal coordinates, velocities and
+        accelerations, each (3 n_nodes, 3)."""
+        E, om, al, _ = self._line(line, Q, Qd, Qdd)
+        return self._state(E, self.W_le @ Q, self.W_le @ Qd, self.W_le @ Qdd, om, al)
+
+    def _strip_loads(self, st: StripState):
+        w, f = self.case.wing, self.case.fluid
+        if not self.active:
+            return np.zeros((self.ns, 6)), np.full((self.ns, 6), 0.5)
+        return strip_loads(st.v_e, st.omega_e, st.a_e, st.alpha_e, w.chord, w.aspect_ratio, f.density)
+
+    def loads(self, Q, Qd, Qdd):
+        """Loads of a state: F (n_s, 6) [N/m], d (n_s, 6) [chords], force directions e_y (n_s, 6, 3), strip state.
+
+        Qdd None: accelerations zero and alpha's velocity part only (the rest of :meth:`split`).
+        """
+        p, pd = self.W_le @ Q, self.W_le @ Qd
+        pdd = np.zeros_like(p) if Qdd is None else self.W_le @ Qdd
+        lines = [self._line(i, Q, Qd, Qdd) for i in range(len(self.fractions))]
+        states = [self._state(E, p, pd, pdd, om, al) for E, om, al, _ in lines]
+        res = [self._strip_loads(st) for st in states]
+        F0, d = res[0]
+        F = np.empty_like(F0)
+        ey = np.empty((self.ns, 6, 3))
+        for k in range(6):
+            if k in self._fixed_line:
+                li = np.full(self.ns, self._fixed_line[k])
+            else:  # coupling parts: the line through their own centre of pressure (1/4 or 3/4)
+                li = np.where(d[:, k] < 0.5, self._line_of[0.25], self._line_of[0.75])
+            for i in np.unique(li):
+                m = li == i
+                F[m, k] = res[i][0][m, k]
+                ey[m, k] = states[i].E[m, :, 1]
+        return F, d, ey, states[0]
+
+    def point_forces(self, F, d, ey):
+        """Each strip part's force (n_s * 6, 3) [N] along its e_y and its undeformed application point (x, z0)."""
+        forces = (F[:, :, None] * self.width) * ey
+        xs = np.repeat(self.x, F.shape[1])
+        zs = -self.case.wing.chord * np.clip(d, 0.0, 1.0).ravel()
+        return forces.reshape(-1, 3), xs, zs
+
+    def generalised(self, Q, Qd, Qdd):
+        """Generalised forces (3 n_nodes, 3), total force (3,) [N] and strip state (line 0) of one state."""
+        F, d, ey, st = self.loads(Q, Qd, Qdd)
+        forces, xs, zs = self.point_forces(F, d, ey)
+        return self.pmap.scatter_forces(xs, zs, forces), forces.sum(axis=0), st
+
+    def split(self, Q, Qd):
+        """Loads of a state split into a force vector and an added-mass matrix (reference's own modelling).
+
+        Returns (Q_rest (3 n_nodes, 3), rows, cols, M_block): the generalised forces at zero accelerations (all
+        but the acceleration-proportional parts of am_I and am_II; alpha's velocity part stays in), and the
+        block M_block (3 len(rows) x 3 len(cols); flat index 3 node-slot + xyz) of the matrix M_a with
+        Q_am = -M_a q'' on the plate coordinates, exact for the frames of the given state.
+        """
+        F, d, ey, _ = self.loads(Q, Qd, None)
+        forces, xs, zs = self.point_forces(F, d, ey)
+        Q_rest = self.pmap.scatter_forces(xs, zs, forces)
+        if not self.active:
+            return Q_rest, self._rows, self._cols, None
+        la, lal = self._fixed_line[4], self._fixed_line[5]
+        Ea = self._line(la, Q, Qd, None)[0]
+        Eal, _, _, (t, b) = self._line(lal, Q, Qd, None)
+        ey_a, ex_al, ey_al = Ea[:, :, 1], Eal[:, :, 0], Eal[:, :, 1]
+        # omega is linear in the rates (td, bd): omega = A td + B bd, so alpha_x's acceleration part is
+        # e_x . (A tdd + B bdd)
+        z = np.zeros_like(t)
+        A = np.empty((self.ns, 3, 3))
+        B = np.empty((self.ns, 3, 3))
+        for k in range(3):
+            u = z.copy()
+            u[:, k] = 1.0
+            A[:, :, k] = strip_frame(t, u, b, z)[1]
+            B[:, :, k] = strip_frame(t, z, b, u)[1]
+        gA = np.einsum("ni,nij->nj", ex_al, A)
+        gB = np.einsum("ni,nij->nj", ex_al, B)
+        r, c, w = self._rows, self._cols, self.width
+        Wle, Wtan, Wb, Sa, Sal = self._blocks
+        H = (Wle[:, :, None] * ey_a[:, None, :]).reshape(self.ns, -1)  # a_ye = H q''
+        G = (Wtan[:, :, None] * gA[:, None, :] + Wb[:, :, None] * gB[:, None, :]).reshape(self.ns, -1)
+        Ua = (Sa[:, :, None] * ey_a[:, None, :]).reshape(self.ns, -1)
+        Ual = (Sal[:, :, None] * ey_al[:, None, :]).reshape(self.ns, -1)
+        M_block = -(np.einsum("ni,nj->ij", Ua, (w * self.c_a)[:, None] * H)
+                    + np.einsum("ni,nj->ij", Ual, (w * self.c_al)[:, None] * G))
+        return Q_rest, r, c, M_block
