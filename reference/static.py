@@ -2,7 +2,7 @@
 
 The reference's own modelling of the paper's COMSOL check (Sec. 3, Fig. 5), on the mesh of :mod:`reference.plate`:
 
-Boundary conditions (on the mid-surface, ``../shared/notes/reading-the-paper.md``), as ground coordinate
+Boundary conditions (on the mid-surface, ``docs/theory.md``), as ground coordinate
 constraints:
 
 * LE points move only spanwise and the LE stays straight: at every LE node the position's y, z and the spanwise

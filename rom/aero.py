@@ -3,7 +3,7 @@
 This module is the single source of the aerodynamic model: the reduced model and the Exudyn reference both
 call :func:`strip_loads` (or its scalar kernel :func:`qs_terms`) with the kinematics of a strip's chord.
 
-Reading (``../shared/notes/reading-the-paper.md``): the pitching axis is the leading edge, so d_hat = 0; a chord
+Reading (``docs/theory.md``): the pitching axis is the leading edge, so d_hat = 0; a chord
 point sits at z_e in [-c, 0]; v_bar = sqrt(v_ye^2 + v_ze^2); alpha = arccos(v_ze / v_bar) in [0, pi];
 C_rot = C_trans(pi/2). The coupling and added-mass terms are kept as their two parts (I and II), each at its own
 centre of pressure (Eq. A.6, A.7): with d_hat = 0 the two coupling parts cancel in force beyond alpha = pi/2 but

@@ -1,6 +1,6 @@
 """Cycle metrics of the analysed cycle: mean lift, KERS and non-KERS power (Eq. 35-37), amplitudes.
 
-Definitions (``../shared/notes/reading-the-paper.md``): the analysed cycle is the last simulated one; a mean is
+Definitions (``docs/theory.md``, readings): the analysed cycle is the last simulated one; a mean is
 the periodic trapezoidal mean over its samples; an amplitude is max |signal| over it; power per kg of lift is
 mean power / (mean lift / g0).
 """

@@ -2,7 +2,7 @@
 
 Vary them with :func:`dataclasses.replace`; every field is validated in ``__post_init__`` so that a
 non-physical value is refused where it is given, with a message naming the field and the value.
-The defaults are the paper's Sec. 3 wing (see ``../shared/notes/reading-the-paper.md``).
+The defaults are the paper's Sec. 3 wing (see ``docs/theory.md``).
 """
 from __future__ import annotations
 

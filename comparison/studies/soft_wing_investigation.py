@@ -1,7 +1,8 @@
 """Investigation of the soft-wing dynamic gap, rom (order 2) vs the Exudyn plate (Fig. 4 wings, E = 1e5, 1e6 Pa).
 
-Not part of ``twistwing validate``: a one-off diagnostic (``docs/validation/soft_wing_investigation.md``) of why
-rom's tip-twist amplitude is 19 % (E = 1e5) and 9 % (E = 1e6) below the plate's. Hypotheses, each with numbers:
+Not part of ``twistwing validate``: a one-off study (``docs/validation/soft_wing_investigation.md``; run it with
+``python -m comparison.studies.soft_wing_investigation --out DIR``, about 7 min) of why rom's tip-twist amplitude
+is 19 % (E = 1e5) and 9 % (E = 1e6) below the plate's. Hypotheses, each with numbers:
 
 1. numerical damping: rom's trapezoidal Newmark against a damped Newmark (gamma 0.6, beta 0.3025); the
    reference's generalised-alpha at spectral radius 0.8 (default), 0.9 and 1.0;
@@ -31,7 +32,7 @@ from rom.params import FluidParams
 from rom.simulation import simulate
 from rom.twist import shape_functions
 
-from .common import Timer, outdir_path, plt, progress, rel_diff
+from ..common import Timer, outdir_path, plt, progress, rel_diff
 
 #: chord fractions behind the LE of the straight-line twist measures (1.0: the reference's LE-TE secant)
 CHORD_LINES = {"secant (LE-TE)": 1.0, "LE-40 %": 0.4, "LE-25 %": 0.25, "LE slope": 1e-3}
@@ -458,7 +459,19 @@ def _plot(path, label, hist, shape, fields):
     save_figure(fig, path)
 
 
-if __name__ == "__main__":
-    import sys
+def main(argv=None) -> int:
+    """``python -m comparison.studies.soft_wing_investigation --out DIR`` (about 7 min on 2 cores)."""
+    import argparse
 
-    run(sys.argv[1] if len(sys.argv) > 1 else "docs/validation")
+    p = argparse.ArgumentParser(prog="python -m comparison.studies.soft_wing_investigation",
+                                description=__doc__.splitlines()[0], allow_abbrev=False)
+    p.add_argument("--out", metavar="DIR", default="docs/validation",
+                   help="output directory of the JSON, CSV and PNG files (docs/validation)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    a = p.parse_args(argv)
+    run(a.out, quiet=a.quiet)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
