@@ -1,7 +1,7 @@
 """Benchmark of the optimisation (issue 5 targets on a 2-core machine): Case 1 (twistable, KERS) wall time
 (target <= 30 s) and a 50 x 50 (k_eta, E) map (target <= 15 s, >= 200 designs/s).
 
-    /work/venv/bin/python bench/bench_optimize.py [--workers 2] [--grid 50] [--skip-case1]
+    python bench/bench_optimize.py [--workers 2] [--grid 50] [--skip-case1]
 
 Prints the figures; the paper's resolution (500 steps per cycle, 50 strips, 3 cycles) throughout.
 """

@@ -1,4 +1,4 @@
-"""Validation of parameter values, shared by rom and the packages built on it (reference, comparison).
+"""Validation of parameter values, shared by rom and the packages built on it.
 
 Each helper checks one value before any computation and raises :class:`ParameterError` naming the owner
 (dataclass or function), the parameter, the value and the allowed range; it returns the value converted
