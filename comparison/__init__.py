@@ -8,4 +8,6 @@ CSV/JSON of the same numbers:
 * :mod:`comparison.dynamic_crosscheck` -- rom vs the Exudyn dynamic plate, the Fig. 4 wings and the rigid limit;
 * :mod:`comparison.timing` -- wall times of both models and their ratio;
 * :mod:`comparison.report` -- runs all of them, writes report.md and summary.json (``twistwing validate``).
+
+One-off studies (not part of ``validate``) live in :mod:`comparison.studies`.
 """

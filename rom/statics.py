@@ -97,7 +97,8 @@ def load_density(load: StaticLoadCase, wing: WingParams, x) -> np.ndarray:
     return load.A0 * xi**2 * load.chord_fraction * c + load.B0 * xi * 0.5 * c * c
 
 
-def _model(wing: WingParams, order: int, gauss_points: int) -> ModelArrays:
+def static_model(wing: WingParams, order: int, gauss_points: int) -> ModelArrays:
+    """Model arrays (quadrature, shape functions) of a static solution: ``wing``, twist order, Gauss points."""
     case = Case(wing=wing, model=ModelParams(order=order), solver=SolverSettings(gauss_points=gauss_points))
     return build_model(case)
 
@@ -173,7 +174,7 @@ def solve_static(load: StaticLoadCase, wing: WingParams, order: int = 2,
         raise ParameterError(f"solve_static: wing must be a rom.params.WingParams, got {wing!r}")
     integer("solve_static", "order", order, 1, 5)
     st = settings or StaticSettings()
-    M = _model(wing, order, st.gauss_points)
+    M = static_model(wing, order, st.gauss_points)
     n = M.n
     mload = load_density(load, wing, M.xg)
     scale = np.ones(n + 1)

@@ -22,7 +22,8 @@ from scipy.integrate import solve_bvp
 
 from rom.cases import STATIC_CASES, StaticLoadCase, static_case
 from rom.params import ParameterError, WingParams
-from rom.statics import StaticNewtonError, StaticSettings, load_density, potential_energy, solve_static, _model
+from rom.statics import (StaticNewtonError, StaticSettings, load_density, potential_energy, solve_static,
+                         static_model)
 
 SMALL = 1e-4  # load factor of the linear limit at E = 1e6 (scaled with E): tip twist ~1e-5 rad
 
@@ -144,7 +145,7 @@ def test_gradient_matches_finite_differences():
     """
     w = WingParams(young_modulus=1e4)
     load = static_case("c")
-    M = _model(w, 3, 16)
+    M = static_model(w, 3, 16)
     ml = load_density(load, w, M.xg)
     z = np.array([0.3, 0.55, 0.7, -4e-4])
     _, g, H = potential_energy(M, ml, z)
@@ -173,7 +174,7 @@ def test_solution_is_energy_minimum(name, E):
     w = WingParams(young_modulus=E)
     load = static_case(name)
     r = solve_static(load, w, 3)
-    M = _model(w, 3, StaticSettings().gauss_points)
+    M = static_model(w, 3, StaticSettings().gauss_points)
     ml = load_density(load, w, M.xg)
     fscale = float(np.sum(M.wg * ml))
     assert np.linalg.norm(r.gradient[:-1]) < 1e-9 * fscale
