@@ -66,9 +66,10 @@ def findings(records, models, map_res=None) -> dict:
 
 def run(outdir, optima=(), grid=None, frequency=None, *, k_bounds=None, E_bounds=None, polish=False,
         model="paper", mesh="8x4", steps_per_cycle=500, cycles=3, workers=2, scheduler=None, cache=None,
-        quiet=False) -> CrosscheckResults:
+        cached_only=False, quiet=False) -> CrosscheckResults:
     """The whole command; see the module docstring. ``optima``: paths of ``twistwing optimize`` JSON files;
-    ``grid``/``frequency`` [Hz]: the validity map (both or neither); ``cache``: folder (default ``outdir/cache``)."""
+    ``grid``/``frequency`` [Hz]: the validity map (both or neither); ``cache``: folder (default ``outdir/cache``);
+    ``cached_only``: run nothing, report what the cache holds (the rest as 'missing')."""
     from rom.params import ParameterError
 
     t0 = time.perf_counter()
@@ -99,12 +100,13 @@ def run(outdir, optima=(), grid=None, frequency=None, *, k_bounds=None, E_bounds
                  f"{steps_per_cycle} steps/cycle x {cycles} cycles; rom models {', '.join(models)}; "
                  f"{ex.kind} executor ({ex.workers} worker{'s' if ex.workers > 1 else ''}); cache {cache.path}",
                  quiet)
-        outcomes = run_tasks(opt_tasks + map_tasks, ex, cache, quiet=quiet, desc="plate runs")
+        outcomes = run_tasks(opt_tasks + map_tasks, ex, cache, quiet=quiet, desc="plate runs",
+                             cached_only=cached_only)
         o_opt, o_map = outcomes[:len(opt_tasks)], outcomes[len(opt_tasks):]
         if opt_designs:
             res.optima = crosscheck_optima.run(out, opt_designs, models, mesh=mesh, steps_per_cycle=steps_per_cycle,
                                                cycles=cycles, do_polish=polish, executor=ex, cache=cache,
-                                               outcomes=o_opt, quiet=quiet)
+                                               outcomes=o_opt, cached_only=cached_only, quiet=quiet)
         if map_designs_:
             res.map = validity_map.run(out, grid, frequency, models, k_bounds=k_bounds, E_bounds=E_bounds, mesh=mesh,
                                        steps_per_cycle=steps_per_cycle, cycles=cycles, marks=opt_designs,
@@ -117,9 +119,10 @@ def run(outdir, optima=(), grid=None, frequency=None, *, k_bounds=None, E_bounds
     summ = {
         "designs": records,
         "n_designs": len(uniq),
-        "n_reference_runs": sum(1 for o in uniq.values() if not o.cached),
+        "n_reference_runs": sum(1 for o in uniq.values() if not o.cached and o.status != "missing"),
         "n_cached": sum(1 for o in uniq.values() if o.cached),
-        "n_failed": sum(1 for o in uniq.values() if not o.ok),
+        "n_failed": sum(1 for o in uniq.values() if o.status in ("failed", "lost")),
+        "n_missing": sum(1 for o in uniq.values() if o.status == "missing"),
         "wall_time_s": time.perf_counter() - t0,
         # sum of the distinct plate runs' own wall times, also of the cached ones (what the sweep cost once)
         "reference_run_time_total_s": sum(o.wall_time_s for o in uniq.values() if math.isfinite(o.wall_time_s)),
@@ -132,7 +135,7 @@ def run(outdir, optima=(), grid=None, frequency=None, *, k_bounds=None, E_bounds
         "findings": findings(records, models, res.map),
         "polish": res.optima.polish if res.optima else [],
         "failures": [{"key": o.key, "designs": sorted({r["label"] for r in records if r["key"] == o.key}),
-                      "error": o.error} for o in uniq.values() if not o.ok],
+                      "error": o.error} for o in uniq.values() if o.status in ("failed", "lost")],
     }
     res.summary = summ
     res.files["json"] = str(write_json(out / "crosscheck.json", summ))
@@ -142,8 +145,10 @@ def run(outdir, optima=(), grid=None, frequency=None, *, k_bounds=None, E_bounds
     for part in (res.optima, res.map):
         if part is not None:
             res.files.update({f"{'optima' if part is res.optima else 'map'}_{k}": v for k, v in part.files.items()})
+    missing = f", {summ['n_missing']} not yet run (--cached-only)" if summ["n_missing"] else ""
     progress(f"crosscheck: {summ['n_designs']} plate designs: {summ['n_reference_runs']} run, {summ['n_cached']} "
-             f"cached, {summ['n_failed']} failed; {summ['wall_time_s']:.1f} s; {Path(res.files['json'])}", quiet)
+             f"cached, {summ['n_failed']} failed{missing}; {summ['wall_time_s']:.1f} s; {Path(res.files['json'])}",
+             quiet)
     for m, f in summ["findings"].items():
         if f["n_optima"]:
             dl, dp = f["max_abs_diff_lift"]["value"], f["max_abs_diff_power_kers"]["value"]
@@ -170,13 +175,15 @@ def markdown(summary: dict) -> str:
     def pct(x):
         return "n/a" if x is None or not math.isfinite(x) else f"{100 * x:+.1f} %"
 
-    def num(d, k, fmt="{:.4g}"):
-        return "failed" if d is None else fmt.format(d[k])
+    def num(r, who, k, fmt="{:.4g}"):
+        return (r["status"] if who == "reference" else "failed") if r[who] is None else fmt.format(r[who][k])
 
     lines = [f"# crosscheck: rom vs Exudyn plate ({summary['settings']['mesh']}, "
              f"{summary['settings']['steps_per_cycle']} steps/cycle x {summary['settings']['cycles']} cycles)", "",
              f"{summary['n_designs']} plate designs: {summary['n_reference_runs']} run, {summary['n_cached']} "
-             f"cached, {summary['n_failed']} failed. Differences are (rom - plate) / plate.", ""]
+             f"cached, {summary['n_failed']} failed"
+             + (f", {summary['n_missing']} not yet run" if summary.get("n_missing") else "")
+             + ". Differences are (rom - plate) / plate.", ""]
     recs = summary["designs"]
     for check, title in (("optima", "Optima"), ("map", "Map cells")):
         rs = [r for r in recs if r["check"] == check]
@@ -188,8 +195,8 @@ def markdown(summary: dict) -> str:
         for r in rs:
             d = r["diff"]
             holds = {True: "yes", False: "**no**", None: "n/a"}[r["lift_constraint_holds"]]
-            lines.append(f"| {r['label']} | {r['model']} | {num(r['rom'], 'lift_mean_g', '{:.4f}')} / "
-                         f"{num(r['reference'], 'lift_mean_g', '{:.4f}')} | {pct(d['lift_mean_N'])} | "
+            lines.append(f"| {r['label']} | {r['model']} | {num(r, 'rom', 'lift_mean_g', '{:.4f}')} / "
+                         f"{num(r, 'reference', 'lift_mean_g', '{:.4f}')} | {pct(d['lift_mean_N'])} | "
                          f"{pct(d['power_kers_W'])} | {pct(d['power_nonkers_W'])} | {pct(d['twist_amplitude_deg'])} | "
                          f"{pct(d['pitch_amplitude_deg'])} | {holds} |")
         lines.append("")

@@ -11,7 +11,8 @@ def _run(a) -> int:
     try:
         run(a.out, optima=a.optima or (), grid=a.grid, frequency=a.frequency, k_bounds=a.k_bounds,
             E_bounds=a.E_bounds, polish=a.polish, model=a.model, mesh=a.mesh, steps_per_cycle=a.steps_per_cycle,
-            cycles=a.cycles, workers=a.workers, scheduler=a.scheduler, cache=a.cache, quiet=a.quiet)
+            cycles=a.cycles, workers=a.workers, scheduler=a.scheduler, cache=a.cache, cached_only=a.cached_only,
+            quiet=a.quiet)
     except KeyboardInterrupt:
         print("\ntwistwing crosscheck: interrupted; the finished plate runs are kept in the cache "
               "(run the same command again to resume)", file=sys.stderr, flush=True)
@@ -42,6 +43,8 @@ def register(sub) -> None:
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run the plate runs on a Dask distributed cluster (e.g. tcp://host:8786)")
     p.add_argument("--cache", default=None, metavar="DIR", help="result cache (default OUT/cache)")
+    p.add_argument("--cached-only", action="store_true",
+                   help="run nothing: report what the cache holds (e.g. of a sweep under way); the rest as missing")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (crosscheck.json/.csv, figures)")
     p.add_argument("--quiet", action="store_true", help="no progress bar or lines")
     p.set_defaults(func=_run)

@@ -92,7 +92,7 @@ def _drive_power(metrics: dict, drive: str) -> float:
     return metrics["power_kers_W"] if drive == "kers" else metrics["power_nonkers_W"]
 
 
-def polish(designs, outcomes0, executor, cache, mesh, solver, models, quiet=False) -> tuple[list, list]:
+def polish(designs, outcomes0, executor, cache, mesh, solver, quiet=False, cached_only=False) -> tuple[list, list]:
     """Secant search on f per optimum until the plate's mean lift is the required lift (see the module
     docstring). Rounds run the next f of every unfinished optimum together. Returns (rows, outcomes)."""
     hist = {i: [] for i in range(len(designs))}  # i -> [(f, plate lift N, outcome)]
@@ -122,7 +122,7 @@ def polish(designs, outcomes0, executor, cache, mesh, solver, models, quiet=Fals
         if not nxt:
             break
         outs = run_tasks([nd.task(mesh, solver) for nd in nxt.values()], executor, cache, quiet=quiet,
-                         desc=f"polish {rnd + 1}")
+                         desc=f"polish {rnd + 1}", cached_only=cached_only)
         for (i, nd), o in zip(nxt.items(), outs):
             all_out.append(o)
             hist[i].append((nd.frequency, o.metrics["lift_mean_N"] if o.ok else math.nan, o))
@@ -150,7 +150,8 @@ def polish(designs, outcomes0, executor, cache, mesh, solver, models, quiet=Fals
 
 
 def run(outdir, designs, models=("paper",), *, mesh="8x4", steps_per_cycle=500, cycles=3, do_polish=False,
-        executor=None, cache=None, workers=2, scheduler=None, outcomes=None, quiet=False) -> OptimaResults:
+        executor=None, cache=None, workers=2, scheduler=None, outcomes=None, cached_only=False,
+        quiet=False) -> OptimaResults:
     """Cross-check the optima ``designs`` (:func:`load_optima`); see the module docstring.
 
     executor/cache: an open :class:`comparison.tasks.Executor` and :class:`ResultCache` (else one is opened with
@@ -164,9 +165,11 @@ def run(outdir, designs, models=("paper",), *, mesh="8x4", steps_per_cycle=500, 
         cache.check_writable()
         with open_executor(workers, scheduler) as ex:
             return run(outdir, designs, models, mesh=mesh, steps_per_cycle=steps_per_cycle, cycles=cycles,
-                       do_polish=do_polish, executor=ex, cache=cache, outcomes=outcomes, quiet=quiet)
+                       do_polish=do_polish, executor=ex, cache=cache, outcomes=outcomes, cached_only=cached_only,
+                       quiet=quiet)
     if outcomes is None:
-        outcomes = run_tasks([d.task(mesh, solver) for d in designs], executor, cache, quiet=quiet, desc="optima")
+        outcomes = run_tasks([d.task(mesh, solver) for d in designs], executor, cache, quiet=quiet, desc="optima",
+                             cached_only=cached_only)
     records = []
     for d, o in zip(designs, outcomes):
         for model in models:
@@ -174,7 +177,7 @@ def run(outdir, designs, models=("paper",), *, mesh="8x4", steps_per_cycle=500, 
             records.append(compare(d, model, rom, err, o, mesh, solver))
     res = OptimaResults(records=records, outcomes=list(outcomes))
     if do_polish:
-        res.polish, extra = polish(designs, outcomes, executor, cache, mesh, solver, models, quiet)
+        res.polish, extra = polish(designs, outcomes, executor, cache, mesh, solver, quiet, cached_only)
         res.outcomes += extra
         res.files["polish_json"] = str(write_json(out / "polish.json", {"tolerance": POLISH_TOL, "rows": res.polish}))
         res.files["polish_csv"] = str(write_csv(out / "polish.csv", {k: [r[k] for r in res.polish]

@@ -257,7 +257,7 @@ class TaskOutcome:
 
     task: ReferenceTask
     key: str
-    status: str  # 'ok' or 'failed'
+    status: str  # 'ok', 'failed' (stored), 'lost' (worker lost, not stored) or 'missing' (cached_only)
     metrics: dict | None
     error: str
     cached: bool
@@ -294,11 +294,12 @@ class _Interrupt:
 
 
 def run_tasks(tasks, executor: Executor, cache: ResultCache, *, quiet: bool = False, desc: str = "reference",
-              ) -> list[TaskOutcome]:
+              cached_only: bool = False) -> list[TaskOutcome]:
     """Outcomes of ``tasks`` in input order: from the cache, else run on ``executor`` and stored at once.
 
     Equal tasks (same key) run once. A failed run is stored with its error (it is a property of the design, so
     a rerun does not repeat it; delete its file to retry); a lost worker is reported and not stored.
+    ``cached_only``: run nothing; a task not in the cache gets status 'missing' (a report of a sweep under way).
     """
     from tqdm.auto import tqdm
 
@@ -312,6 +313,11 @@ def run_tasks(tasks, executor: Executor, cache: ResultCache, *, quiet: bool = Fa
         if rec is not None:
             done[k] = _outcome(t, rec, True)
     todo = [t for k, t in unique.items() if k not in done]
+    if cached_only:
+        for t in todo:
+            done[t.key] = TaskOutcome(task=t, key=t.key, status="missing", metrics=None, cached=False,
+                                      error="not in the cache (--cached-only)", wall_time_s=math.nan)
+        todo = []
     n_fail = sum(1 for o in done.values() if not o.ok)
     bar = tqdm(total=len(unique), initial=len(done), desc=desc, unit="run", disable=quiet or not unique,
                file=sys.stderr, dynamic_ncols=True, smoothing=0.1)

@@ -99,7 +99,7 @@ def trusted(grids) -> np.ndarray:
 
 def run(outdir, n: int, frequency: float, models=("paper",), *, k_bounds=None, E_bounds=None, mesh="8x4",
         steps_per_cycle=500, cycles=3, marks=(), executor=None, cache=None, workers=2, scheduler=None,
-        outcomes=None, quiet=False) -> MapResults:
+        outcomes=None, cached_only=False, quiet=False) -> MapResults:
     """The N x N validity map (see the module docstring); ``marks``: optima designs to mark on the figures.
 
     executor/cache/outcomes as :func:`comparison.crosscheck_optima.run`.
@@ -113,9 +113,10 @@ def run(outdir, n: int, frequency: float, models=("paper",), *, k_bounds=None, E
         with open_executor(workers, scheduler) as ex:
             return run(outdir, n, frequency, models, k_bounds=k_bounds, E_bounds=E_bounds, mesh=mesh,
                        steps_per_cycle=steps_per_cycle, cycles=cycles, marks=marks, executor=ex, cache=cache,
-                       outcomes=outcomes, quiet=quiet)
+                       outcomes=outcomes, cached_only=cached_only, quiet=quiet)
     if outcomes is None:
-        outcomes = run_tasks([d.task(mesh, solver) for d in designs], executor, cache, quiet=quiet, desc="map")
+        outcomes = run_tasks([d.task(mesh, solver) for d in designs], executor, cache, quiet=quiet, desc="map",
+                             cached_only=cached_only)
     records, by_model = [], {m: [] for m in models}
     for d, o in zip(designs, outcomes):
         for model in models:

@@ -141,6 +141,10 @@ def test_run_tasks_caches_resumes_and_records_failures(tmp_path, monkeypatch):
         # an interrupted sweep: the first 4 done, then the whole sweep again
         first = tasks.run_tasks(ts[:4], ex, cache, quiet=True)
         assert [o.cached for o in first] == [False] * 4 and len(calls) == 4
+        # a report of the sweep under way runs nothing
+        peek = tasks.run_tasks(ts, ex, cache, quiet=True, cached_only=True)
+        assert len(calls) == 4 and [o.status for o in peek[4:]] == ["missing"] * 5
+        assert [o.metrics for o in peek[:4]] == [o.metrics for o in first]
         full = tasks.run_tasks(ts + ts[:2], ex, cache, quiet=True)  # duplicates run once
     assert len(calls) == 9  # 4 + the 5 missing, nothing twice
     assert [o.cached for o in full[:4]] == [True] * 4 and not any(o.cached for o in full[4:9])
