@@ -21,11 +21,10 @@ from comparison.crosscheck import run
 
 
 def _pass(out, cache, a):
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     res = run(out, grid=a.grid, frequency=a.frequency, workers=a.workers, cache=cache, quiet=True)
-    wall = time.perf_counter() - t0
-    s = res.summary
-    return wall, s
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return wall, cpu, res.summary
 
 
 def main():
@@ -40,19 +39,22 @@ def main():
         cache = Path(a.cache) if a.cache else Path(tmp) / "cache"
         rows = []
         if not a.rerun_only:
-            wall, s = _pass(Path(tmp) / "o1", cache, a)
+            wall, cpu, s = _pass(Path(tmp) / "o1", cache, a)
             runs = s["n_reference_runs"]
-            rows.append(("map, fresh" if runs else "map (all cached)", wall, s, 900.0))
-        wall, s = _pass(Path(tmp) / "o2", cache, a)
-        rows.append(("rerun from the cache", wall, s, 5.0))
+            rows.append(("map, fresh" if runs else "map (all cached)", wall, cpu, s, 900.0))
+        wall, cpu, s = _pass(Path(tmp) / "o2", cache, a)
+        rows.append(("rerun from the cache", wall, cpu, s, 5.0))
     print(f"crosscheck map {a.grid}x{a.grid} at f = {a.frequency:g} Hz, {a.workers} workers, 8x4 plate, "
           f"500 steps/cycle x 3 cycles")
-    print(f"{'pass':<24} {'wall [s]':>10} {'runs':>6} {'cached':>7} {'failed':>7} {'s/run':>7} {'target [s]':>11}")
-    for name, wall, s, target in rows:
+    print("(main-process CPU time beside the wall time: on a shared machine the wall time of the cache pass is")
+    print(" mostly waiting for a core; the plate runs' CPU is in the workers and not counted there)")
+    print(f"{'pass':<24} {'wall [s]':>10} {'CPU [s]':>8} {'runs':>6} {'cached':>7} {'failed':>7} {'s/run':>7} "
+          f"{'target [s]':>11}")
+    for name, wall, cpu, s, target in rows:
         per = wall / s["n_reference_runs"] if s["n_reference_runs"] else float("nan")
-        print(f"{name:<24} {wall:>10.1f} {s['n_reference_runs']:>6} {s['n_cached']:>7} {s['n_failed']:>7} "
+        print(f"{name:<24} {wall:>10.1f} {cpu:>8.1f} {s['n_reference_runs']:>6} {s['n_cached']:>7} {s['n_failed']:>7} "
               f"{per:>7.1f} {target:>11.0f}  {'met' if wall <= target else 'NOT met'}")
-    print(json.dumps({name: round(wall, 2) for name, wall, _, _ in rows}))
+    print(json.dumps({name: {"wall_s": round(wall, 2), "cpu_s": round(cpu, 2)} for name, wall, cpu, _, _ in rows}))
 
 
 if __name__ == "__main__":

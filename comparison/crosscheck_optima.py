@@ -189,12 +189,13 @@ def run(outdir, designs, models=("paper",), *, mesh="8x4", steps_per_cycle=500, 
 
 
 def plot(path, records, polish_rows=(), mesh="8x4"):
-    """Lift [g] and power of the optimum's drive [W/kg] per optimum: rom (each model) and the plate."""
+    """Per optimum: mean lift [g] and power of its drive [W/kg], rom (each model) and the plate, and their
+    relative differences; rigid optima shaded."""
     models = list(dict.fromkeys(r["model"] for r in records))
     first = [r for r in records if r["model"] == models[0]]
     n = len(first)
     x = np.arange(n)
-    fig, ax = plt.subplots(2, 1, figsize=(max(7.0, 0.16 * n + 3), 7), sharex=True)
+    fig, ax = plt.subplots(3, 1, figsize=(max(7.0, 0.14 * n + 3), 9.5), sharex=True)
 
     def val(rec, who, key):
         d = rec[who]
@@ -207,35 +208,47 @@ def plot(path, records, polish_rows=(), mesh="8x4"):
         p = d["power_kers_W"] if rec["parameters"]["drive"] == "kers" else d["power_nonkers_W"]
         return per_kg(p, d["lift_mean_N"])
 
+    def dpow(rec):
+        k = "power_kers_W" if rec["parameters"]["drive"] == "kers" else "power_nonkers_W"
+        v = rec["diff"][k]
+        return math.nan if v is None else 100.0 * v
+
     ax[0].plot(x, [val(r, "reference", "lift_mean_g") for r in first], "ks", mfc="none", label=f"plate {mesh}")
     ax[1].plot(x, [ppk(r, "reference") for r in first], "ks", mfc="none", label=f"plate {mesh}")
     for mk, model in zip(("o", "^", "v"), models):
         recs = [r for r in records if r["model"] == model]
         ax[0].plot(x, [val(r, "rom", "lift_mean_g") for r in recs], mk, ms=4, label=f"rom ({model})")
         ax[1].plot(x, [ppk(r, "rom") for r in recs], mk, ms=4, label=f"rom ({model})")
+        dl = [math.nan if r["diff"]["lift_mean_N"] is None else 100.0 * r["diff"]["lift_mean_N"] for r in recs]
+        ax[2].plot(x, dl, mk, ms=4, label=f"lift, rom ({model})")
+        ax[2].plot(x, [dpow(r) for r in recs], mk, ms=4, mfc="none", label=f"power of its drive, rom ({model})")
     if polish_rows:
-        ax[1].plot(x, [r["plate_power_W_per_kg"] for r in polish_rows], "r_", ms=9,
+        ax[1].plot(x, [r["plate_power_W_per_kg"] for r in polish_rows], "r_", ms=10, mew=2,
                    label="plate at its own 1 g frequency (polish)")
-    req = [r["parameters"]["lift_required_g"] for r in first]
-    ax[0].plot(x, req, "-", color="0.6", lw=0.8, label="required lift")
+    ax[0].plot(x, [r["parameters"]["lift_required_g"] for r in first], "-", color="0.6", lw=0.8,
+               label="required lift")
+    ax[2].axhspan(-3, 3, color="g", alpha=0.12, label="within 3 %")
+    ax[2].axhline(0, color="0.5", lw=0.6)
     groups = [r["group"] for r in first]
     for a in ax:
         for k in range(1, n):
             if groups[k] != groups[k - 1]:
-                a.axvline(k - 0.5, color="0.8", lw=0.8)
+                a.axvline(k - 0.5, color="0.5", lw=0.8)
+        for k in range(n):
+            if first[k]["parameters"]["wing"] == "rigid":
+                a.axvspan(k - 0.5, k + 0.5, color="0.92", zorder=0, lw=0)
         a.grid(True, alpha=0.3)
-    starts = [0] + [k for k in range(1, n) if groups[k] != groups[k - 1]]
-    for s in starts:
-        ax[0].text(s, 1.0, groups[s], transform=ax[0].get_xaxis_transform(), va="bottom", fontsize=8)
-    rigid = [k for k in range(n) if first[k]["parameters"]["wing"] == "rigid"]
-    if rigid:
-        ax[1].plot(rigid, [ax[1].get_ylim()[0]] * len(rigid), "|", color="0.4", ms=6, label="rigid wing")
+    for k in [0] + [k for k in range(1, n) if groups[k] != groups[k - 1]]:
+        ax[0].text(k - 0.4, 1.01, groups[k], transform=ax[0].get_xaxis_transform(), va="bottom", fontsize=8)
     ax[0].set_ylabel("mean lift [g]")
     ax[1].set_ylabel("power of its drive [W/kg]")
-    ax[1].set_xlabel("optimum (in file order)")
-    ax[0].legend(fontsize=7, ncol=2)
-    ax[1].legend(fontsize=7, ncol=2)
-    fig.suptitle("optima: rom vs Exudyn plate (same strip loads)", y=1.0)
+    ax[2].set_ylabel("(rom - plate) / plate [%]")
+    ax[2].set_xlabel("optimum (in file order; rigid wings shaded)")
+    if n <= 16:
+        ax[2].set_xticks(x, [r["label"] for r in first], rotation=30, ha="right", fontsize=7)
+    for a in ax:
+        a.legend(fontsize=7, ncol=2)
+    fig.suptitle("optima: rom vs Exudyn plate (same strip loads)")
     fig.tight_layout()
     save_figure(fig, path)
     return path

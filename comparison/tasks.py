@@ -318,22 +318,22 @@ def run_tasks(tasks, executor: Executor, cache: ResultCache, *, quiet: bool = Fa
             done[t.key] = TaskOutcome(task=t, key=t.key, status="missing", metrics=None, cached=False,
                                       error="not in the cache (--cached-only)", wall_time_s=math.nan)
         todo = []
-    n_fail = sum(1 for o in done.values() if not o.ok)
     bar = tqdm(total=len(unique), initial=len(done), desc=desc, unit="run", disable=quiet or not unique,
                file=sys.stderr, dynamic_ncols=True, smoothing=0.1)
-    bar.set_postfix(cached=len(done), failed=n_fail)
+
+    def postfix():
+        st = [o.status for o in done.values()]
+        extra = {"missing": st.count("missing")} if cached_only else {}
+        bar.set_postfix(cached=sum(1 for o in done.values() if o.cached),
+                        failed=st.count("failed") + st.count("lost"), **extra)
+
+    postfix()
 
     def finish(t, result):
-        nonlocal n_fail
-        if result.get("status") in ("ok", "failed"):
-            rec = cache.put(t, result)
-        else:
-            rec = result
-        o = _outcome(t, rec, False)
-        done[t.key] = o
-        n_fail += not o.ok
+        rec = cache.put(t, result) if result.get("status") in ("ok", "failed") else result
+        done[t.key] = _outcome(t, rec, False)
         bar.update(1)
-        bar.set_postfix(cached=sum(1 for x in done.values() if x.cached), failed=n_fail)
+        postfix()
 
     try:
         if executor.kind == "inline":

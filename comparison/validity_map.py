@@ -86,7 +86,9 @@ def _grids(records, n) -> dict:
             "rom_lift_mean_g": arr(g("rom", "lift_mean_g")), "ref_lift_mean_g": arr(g("reference", "lift_mean_g")),
             "diff_lift": arr(lambda r: r["diff"]["lift_mean_N"]), "diff_power_kers": arr(lambda r: r["diff"]["power_kers_W"]),
             "diff_power_nonkers": arr(lambda r: r["diff"]["power_nonkers_W"]),
-            "diff_twist": arr(lambda r: r["diff"]["twist_amplitude_deg"])}
+            "diff_twist": arr(lambda r: r["diff"]["twist_amplitude_deg"]),
+            # 0: plate run ok, 1: failed (or its worker lost), 2: not run yet (--cached-only)
+            "status": arr(lambda r: {"ok": 0, "missing": 2}.get(r["status"], 1))}
 
 
 def trusted(grids) -> np.ndarray:
@@ -138,7 +140,8 @@ def plot(path, g, model, frequency, marks=(), mesh="8x4"):
     from matplotlib.ticker import NullFormatter
 
     K, E = g["k_eta_Nm_per_rad"], g["E_Pa"]
-    fig, axes = plt.subplots(1, 3, figsize=(15, 5.0), sharey=True, layout="constrained")
+    fig, axes = plt.subplots(1, 3, figsize=(15, 5.2), sharey=True)
+    fig.subplots_adjust(left=0.06, right=0.97, bottom=0.2, top=0.88, wspace=0.35)  # fixed: no layout engine (speed)
     levels = [-50, -30, -20, -10, -5, -3, -1, 1, 3, 5, 10, 20, 30, 50]  # [%]
     cmap = plt.get_cmap("RdBu_r")
     norm = BoundaryNorm(levels, cmap.N, extend="both")
@@ -153,10 +156,11 @@ def plot(path, g, model, frequency, marks=(), mesh="8x4"):
         if fin.any():  # each cell's own value on top (the contours interpolate; a sparse grid has no contours)
             sc = ax.scatter(K[fin], E[fin], c=Z.data[fin], cmap=cmap, norm=norm, marker="s", s=40, edgecolors="k",
                             linewidths=0.4, zorder=3, clip_on=False)
-            fig.colorbar(cs or sc, ax=ax, label="(rom - plate) / plate [%]", ticks=levels, extend="both")
-        bad = ~np.isfinite(g[key])
-        if bad.any():
-            ax.plot(K[bad], E[bad], "kx", ms=7, mew=1.5, clip_on=False, zorder=6)
+            fig.colorbar(cs or sc, ax=ax, label="(rom - plate) / plate [%]", ticks=levels, extend="both", pad=0.03)
+        st = g.get("status", np.where(np.isfinite(g[key]), 0, 1))
+        for code, style in ((1, dict(marker="x", color="k", ms=7, mew=1.5)), (2, dict(marker="o", color="0.6", ms=3))):
+            if np.any(st == code):
+                ax.plot(K[st == code], E[st == code], ls="", clip_on=False, zorder=6, **style)
         for who, style in (("rom_lift_mean_g", "-"), ("ref_lift_mean_g", "--")):
             L = np.ma.masked_invalid(g[who])
             if L.count() >= 4 and np.nanmin(g[who]) < 1.0 < np.nanmax(g[who]):
@@ -182,10 +186,12 @@ def plot(path, g, model, frequency, marks=(), mesh="8x4"):
                plt.Line2D([], [], color="lime", lw=2.5, marker=".", mec="k",
                           label=f"rom within {100 * TRUST_LEVEL:.0f} % in lift, KERS and non-KERS power"),
                plt.Line2D([], [], color="k", marker="x", ls="", label="plate run failed")]
+    if np.any(g.get("status", 0) == 2):
+        handles.append(plt.Line2D([], [], color="0.6", marker="o", ms=3, ls="", label="not run yet"))
     if marks:
         handles += [plt.Line2D([], [], marker="*", color="gold", mec="k", ms=13, ls="", label="Case 1 optima"),
                     plt.Line2D([], [], marker="o", color="0.3", mec="k", ms=4, ls="", label="Case 2/3 optima")]
-    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8)
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, bbox_to_anchor=(0.5, 0.0))
     fig.suptitle(f"rom ({model}) vs Exudyn plate {mesh}, f = {frequency:.4g} Hz: relative errors")
     save_figure(fig, path)
     return path
