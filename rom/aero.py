@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from ._jit import njit
+from ._jit import njit, njit_inline
 
 #: the six load parts, in the order of the arrays returned here
 TERM_NAMES = ("trans", "rot", "coupl_I", "coupl_II", "am_I", "am_II")
@@ -131,3 +131,35 @@ def strip_loads(v_e, omega_e, a_e, alpha_e, chord: float, aspect_ratio: float, r
     d = np.empty((n, N_TERMS))
     _strip_loads_loop(*arrs, float(chord), force_coefficient_slope(float(aspect_ratio)), float(rho_f), F, d)
     return F, d
+
+
+@njit_inline
+def qs_strip(vy, vz, vbar, d0, wx, ay, alx, chord, K, rho):
+    """Resultant of the six load parts of one strip and its moment about the leading edge (Eq. A.2-A.7, 27-28),
+    with the derivatives Newton's Jacobian needs; the same numbers as :func:`qs_terms` + :func:`qs_moment_derivatives`.
+
+    vy, vz, wx, ay, alx as in :func:`qs_terms`; vbar = sqrt(vy^2 + vz^2) [m/s] and d0 = alpha / pi [-] (the
+    translational centre of pressure, Eq. A.3) are given by the caller, which knows them without sqrt or atan2
+    (see :func:`rom.model.assemble`). Returns (F [N/m] along y_e, M [N m/m] about the LE, dM/dpsi at fixed
+    omega_xe, a_ye, alpha_xe with dv_ye/dpsi = v_ze and dv_ze/dpsi = -v_ye, dM/domega_xe, dM/da_ye, dM/dalpha_xe).
+    """
+    c = chord
+    a = 0.5 * rho * c * K
+    b = rho * K * c**3 / 6.0
+    pq = math.pi * rho * c * c
+    F0 = -a * vy * vbar  # translation (Eq. A.2-A.3), at d0
+    F1 = -b * wx * abs(wx)  # rotation (Eq. A.4), at 3/4
+    q = pq * wx * vz  # coupling (Eq. A.5-A.6): parts I + II; their force cancels when the flow comes from the TE
+    lead = vz >= 0.0
+    Fc = -q if lead else 0.0
+    cc = -0.375 if lead else 0.125  # (-3/4 * 1/4 - 1/4 * 3/4) or (1/4 * 3/4 - 1/4 * 1/4): moment of I + II / (c q)
+    F4 = -0.25 * pq * ay  # added mass I (Eq. A.7), at 1/2
+    F5 = -0.125 * pq * c * alx  # added mass II, at 9/16
+    F = F0 + F1 + Fc + F4 + F5
+    M = c * (F0 * d0 + 0.75 * F1 + cc * q + 0.5 * F4 + 0.5625 * F5)
+    # d(F0 d0)/dpsi = -a vbar vz d0 + F0 sgn(vy)/pi = -a vbar (vz d0 + |vy|/pi) (vbar does not depend on psi)
+    dM_psi = c * (-a * vbar * (vz * d0 + abs(vy) / math.pi) - cc * pq * wx * vy)
+    dM_wx = c * (-1.5 * b * abs(wx) + cc * pq * vz)
+    dM_ay = -0.125 * c * pq
+    dM_alx = -0.0703125 * c * c * pq  # c * 9/16 * (-1/8) pi rho c^3
+    return F, M, dM_psi, dM_wx, dM_ay, dM_alx

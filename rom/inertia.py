@@ -18,37 +18,38 @@ from __future__ import annotations
 
 import math
 
-from ._jit import njit
+from ._jit import njit, njit_inline
 
 
-@njit
+@njit_inline
 def cross(a, b):
     """a x b of two 3-tuples."""
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-@njit
+@njit_inline
 def dot(a, b):
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@njit
+@njit_inline
 def lin(ca, a, cb, b):
     """ca a + cb b of two 3-tuples."""
     return (ca * a[0] + cb * b[0], ca * a[1] + cb * b[1], ca * a[2] + cb * b[2])
 
 
-@njit
-def station_inertia(Om, Omd, psi, psid, psidd, s, sd, sdd, m0, m1, m2, cv, cq):
+@njit_inline
+def station_inertia(Om, Omd, cos_psi, sin_psi, psid, psidd, s, sd, sdd, m0, m1, m2, cv, cq):
     """Inertial forces of one chord per unit span (Eq. 13-16 in the chord's local variables psi and s).
 
     Om, Omd: angular velocity and acceleration of frame A in its components [rad/s, rad/s^2] (3-tuples); psi
-    [rad] and s [m] with their rates; m0, m1, m2: chordwise mass moments [kg/m, kg, kg m].
+    [rad] (given by its cosine and sine, which the caller shares with other terms) and s [m] with their rates;
+    m0, m1, m2: chordwise mass moments [kg/m, kg, kg m].
     Returns (g_psi [N m/m], g_s [N/m], g_Theta, D): g_Theta is the moment of the inertial forces about the
     origin in A components [N m/m]; D = (D_pp, D_ps, D_sp, D_ss) the Newmark-effective derivatives
     D_ab = d g_a/d b'' + cv d g_a/d b' + cq d g_a/d b for a, b in (psi, s).
     """
-    c, sn = math.cos(psi), math.sin(psi)
+    c, sn = cos_psi, sin_psi
     ex = (1.0, 0.0, 0.0)
     n = (0.0, -sn, c)
     t = (0.0, -c, -sn)
@@ -82,7 +83,7 @@ def station_inertia(Om, Omd, psi, psid, psidd, s, sd, sdd, m0, m1, m2, cv, cq):
     return g_psi, g_s, g_Theta, D
 
 
-@njit
+@njit_inline
 def station_kinetic_energy(Om, psi, psid, s, sd, m0, m1, m2):
     """Kinetic energy of one chord per unit span [J/m] (Eq. 12): v(z) = v0 + z v1 integrated over the chord."""
     c, sn = math.cos(psi), math.sin(psi)

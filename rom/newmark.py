@@ -9,7 +9,8 @@ import math
 import numpy as np
 
 from ._jit import njit
-from .model import OUT_DRAG, OUT_EK, OUT_EP, OUT_LIFT, OUT_QPHI_A, OUT_QPHI_I, OUT_QTH_A, OUT_QTH_I, OUT_SIZE, assemble, workspace
+from .model import (OUT_DRAG, OUT_EK, OUT_EP, OUT_LIFT, OUT_QPHI_A, OUT_QPHI_I, OUT_QTH_A, OUT_QTH_I, OUT_SIZE,
+                    assemble_frame, frame_state, kinetic_energy, workspace)
 
 # columns of the per-step history array filled by the kernel
 H_LIFT, H_DRAG, H_QPHI, H_QTH, H_QETA, H_PTOT, H_PAERO, H_PINER, H_PELA, H_EK, H_EP, H_ITER, H_SIZE = range(13)
@@ -80,6 +81,7 @@ def integrate(M, pres, free0, h, gamma, beta, tol, maxit, z, zd, zdd, hist):
             hh = cq
             for i in range(free0, nz):  # predictor: linear extrapolation of the accelerations
                 zdd[k, i] = 2.0 * zdd[k - 1, i] - zdd[k - 2, i] if k > 1 else zdd[k - 1, i]
+        fr = frame_state(pres[k, 0], pres[k, 1], pres[k, 3], pres[k, 4], pres[k, 6], pres[k, 7])  # fixed in the step
         it = 0
         while True:
             if k > 0:
@@ -87,8 +89,7 @@ def integrate(M, pres, free0, h, gamma, beta, tol, maxit, z, zd, zdd, hist):
                     z[k, i] = z[k - 1, i] + h * zd[k - 1, i] + h * h * ((0.5 - beta) * zdd[k - 1, i] + beta * zdd[k, i])
                     zd[k, i] = zd[k - 1, i] + h * ((1.0 - gamma) * zdd[k - 1, i] + gamma * zdd[k, i])
             fresh = nf > 0 and it != 1  # Jacobian: fresh, reused once, then fresh again
-            assemble(M, pres[k, 0], pres[k, 1], pres[k, 3], pres[k, 4], pres[k, 6], pres[k, 7],
-                     z[k], zd[k], zdd[k], cv, cq, fresh, G, Kf, A, J, out, work)
+            assemble_frame(M, fr, z[k], zd[k], zdd[k], cv, cq, fresh, G, Kf, A, J, out, work)
             res = 0.0
             for i in range(nf):
                 Rf[i] = -(G[free0 + i] + Kf[free0 + i] - A[free0 + i])
@@ -101,6 +102,7 @@ def integrate(M, pres, free0, h, gamma, beta, tol, maxit, z, zd, zdd, hist):
             if not math.isfinite(res):
                 return 1, k, res
             if nf == 0:
+                out[OUT_EK] = kinetic_energy(M, fr[1], z[k], zd[k])
                 break
             if it >= maxit:
                 return 1, k, res
@@ -113,6 +115,8 @@ def integrate(M, pres, free0, h, gamma, beta, tol, maxit, z, zd, zdd, hist):
             if not math.isfinite(step):
                 return 1, k, res
             if step < tol:
+                # E_k of the state the recorded forces were evaluated at (the accepted step, before its last update)
+                out[OUT_EK] = kinetic_energy(M, fr[1], z[k], zd[k])
                 if k > 0:
                     for i in range(free0, nz):
                         z[k, i] = (z[k - 1, i] + h * zd[k - 1, i]
@@ -150,3 +154,52 @@ def _record(M, pres, k, free0, z, zd, G, Kf, A, out, it, hist):
     hist[k, H_EK] = out[OUT_EK]
     hist[k, H_EP] = out[OUT_EP]
     hist[k, H_ITER] = it
+
+
+@njit
+def relaxed_state(M, pres0, free0, tol, maxit, z, zd):
+    """Elastic coordinates in quasi-static equilibrium with the loads at t = 0 (SolverSettings.start = 'relaxed').
+
+    Newton on the body equations (Eq. 33) at the initial state for (eta'', q_1..q_n, u_tip) with zero elastic
+    accelerations (eta'' is the pitch's unknown unless the pitch is prescribed, free0 == 1; it is left to the
+    integrator). Updates z[1:] in place (eta and the velocities unchanged); returns True if the largest update
+    (u_tip against the span) fell below ``tol`` within ``maxit`` iterations.
+    """
+    nz = z.shape[0]
+    if nz == 1:
+        return True
+    G, Kf, A = np.empty(nz), np.empty(nz), np.empty(nz)
+    J0 = np.empty((nz, nz))
+    J1 = np.empty((nz, nz))
+    out = np.empty(OUT_SIZE)
+    work = workspace(M)
+    nf = nz - free0
+    Jm = np.empty((nf, nf))
+    r = np.empty(nf)
+    zdd = np.zeros(nz)
+    if free0 == 1:
+        zdd[0] = pres0[8]
+    fr = frame_state(pres0[0], pres0[1], pres0[3], pres0[4], pres0[6], pres0[7])
+    for _ in range(maxit):
+        assemble_frame(M, fr, z, zd, zdd, 0.0, 0.0, True, G, Kf, A, J0, out, work)  # J0 = d/dz''
+        for i in range(nf):
+            r[i] = -(G[free0 + i] + Kf[free0 + i] - A[free0 + i])
+        assemble_frame(M, fr, z, zd, zdd, 0.0, 1.0, True, G, Kf, A, J1, out, work)  # J1 = d/dz'' + d/dz
+        for i in range(nf):
+            for j in range(nf):
+                a, b = free0 + i, free0 + j
+                Jm[i, j] = J0[a, 0] if b == 0 else J1[a, b] - J0[a, b]  # d/dz, but d/d eta'' for the pitch
+        dx = solve_small(Jm, r)
+        if free0 == 0:
+            zdd[0] += dx[0]
+        step = 0.0
+        for i in range(1, nz):
+            d = dx[nf - nz + i]
+            z[i] += d
+            step = max(step, abs(d) / (M.span if i == nz - 1 else 1.0))
+        for i in range(nz):
+            if not math.isfinite(z[i]):
+                return False
+        if step < tol:
+            return True
+    return False

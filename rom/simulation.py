@@ -93,36 +93,18 @@ def relaxed_start(case: Case, M: ModelArrays, pres0: np.ndarray, z: np.ndarray, 
     """Elastic coordinates in quasi-static equilibrium with the loads at t = 0 (SolverSettings.start = 'relaxed').
 
     Solves the body equations (Eq. 33) at the initial state for (eta'', q_1..q_n, u_tip) with zero elastic
-    accelerations; eta'' is left to the integrator. Returns the new z (eta and the velocities unchanged).
+    accelerations (:func:`rom.newmark.relaxed_state`); eta'' is left to the integrator. Returns the new z (eta
+    and the velocities unchanged).
     """
-    from .model import evaluate
-
-    nz = M.nz
-    if nz == 1:
+    if M.nz == 1:
         return z
     free0 = 1 if case.model.prescribed_pitch is not None else 0
-    frame = (pres0[0], pres0[1], pres0[3], pres0[4], pres0[6], pres0[7])
-    z, zdd = z.copy(), np.zeros(nz)
-    if free0:
-        zdd[0] = pres0[8]
-    scale = np.ones(nz)
-    scale[-1] = M.span
-    for _ in range(50):
-        f0 = evaluate(M, frame, z, zd, zdd, 0.0, 0.0)  # J = d/dz''
-        f1 = evaluate(M, frame, z, zd, zdd, 0.0, 1.0)  # J = d/dz'' + d/dz
-        r = (f0.G + f0.K - f0.A)[free0:]
-        Jm = f1.J - f0.J  # d/dz
-        Jm[:, 0] = f0.J[:, 0]  # the pitch's unknown is its acceleration
-        dx = np.linalg.solve(Jm[free0:, free0:], -r)
-        if free0 == 0:
-            zdd[0] += dx[0]
-        z[1:] += dx[-(nz - 1):]
-        if not np.all(np.isfinite(z)):
-            break
-        if np.max(np.abs(dx[-(nz - 1):]) / scale[1:]) < case.solver.newton_tol:
-            return z
-    raise nm.NewtonError("the relaxed start (quasi-static elastic state at t = 0) did not converge; "
-                         "try SolverSettings(start='undeformed')")
+    z = np.array(z, dtype=float)
+    if not nm.relaxed_state(M, np.ascontiguousarray(pres0, dtype=float), free0, case.solver.newton_tol, 50, z,
+                            np.ascontiguousarray(zd, dtype=float)):
+        raise nm.NewtonError("the relaxed start (quasi-static elastic state at t = 0) did not converge; "
+                             "try SolverSettings(start='undeformed')")
+    return z
 
 
 def simulate(case: Case | None = None, z0=None, zd0=None, model: ModelArrays | None = None) -> SimulationResult:
