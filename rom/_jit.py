@@ -16,6 +16,10 @@ import os
 import numba
 
 FASTMATH = {"reassoc", "contract", "nsz", "arcp"}
+
+# numba's own thread pool for the prange kernels: fork-safe (the batch's process pools fork after threaded runs;
+# GNU OpenMP aborts a forked child), not thread-safe, so rom.threaded lets one kernel run at a time per process
+numba.config.THREADING_LAYER = "workqueue"
 _CACHE = not os.environ.get("TWISTWING_NO_CACHE")
 
 njit = numba.njit(cache=_CACHE, fastmath=FASTMATH, error_model="numpy")
@@ -26,3 +30,7 @@ njit_inline = numba.njit(cache=_CACHE, fastmath=FASTMATH, error_model="numpy", i
 
 #: for kernels that run a ``numba.prange`` loop over independent designs on threads
 njit_parallel = numba.njit(cache=_CACHE, fastmath=FASTMATH, error_model="numpy", parallel=True)
+
+#: without fastmath: for sums whose order must not depend on how the compiler vectorises (the cycle metrics are
+#: computed by one such kernel for rom.simulate and rom.simulate_many, so that both agree bitwise)
+njit_strict = numba.njit(cache=_CACHE, error_model="numpy")

@@ -1,12 +1,15 @@
 """Batched evaluation of many designs: chunks of cases over any ``concurrent.futures.Executor``.
 
-No physics here: each case goes through :func:`rom.simulation.simulate` and :class:`rom.metrics.CycleMetrics`
-(or any picklable ``evaluate(case) -> CycleMetrics``, e.g. an analytic surrogate in the tests). Work is split
-into chunks (one task per chunk, so that per-task overhead stays small), the chunks run on
+No physics here: with the default evaluation each chunk of cases goes through :func:`rom.threaded.simulate_many`
+(the reduced model on a numba-threaded kernel, one design per thread; the metrics equal
+``rom.simulate(case).metrics()`` to round-off); any other picklable ``evaluate(case) -> CycleMetrics`` (e.g. an
+analytic surrogate in the tests) is called case by case. Work is split into chunks (one task per chunk, so that
+per-task overhead stays small), the chunks run on
 
+- ``executor=None``: in this process, one chunk after the other (the fastest on one machine: the threaded
+  kernel uses every core);
 - ``executor="local"`` (default): a temporary :class:`~concurrent.futures.ProcessPoolExecutor` with
-  ``workers`` processes (2), shut down at the end of the call;
-- ``executor=None``: in this process, one chunk after the other;
+  ``workers`` processes (2), each running its chunks on one thread, shut down at the end of the call;
 - any ``concurrent.futures.Executor`` you pass (kept open: create it once for many calls, see
   :func:`local_executor`);
 - a Dask ``distributed.Client`` (its ``get_executor()`` is used) or the executor it returns: a cluster.
@@ -30,6 +33,8 @@ from .params import Case, ParameterError
 
 #: default number of local worker processes
 DEFAULT_WORKERS = 2
+#: largest chunk run in this process by default (about 0.3 s on 2 cores with the threaded kernel)
+IN_PROCESS_CHUNK = 128
 
 
 def nan_metrics() -> CycleMetrics:
@@ -45,7 +50,15 @@ def simulate_metrics(case: Case) -> CycleMetrics:
 
 
 def _eval_chunk(evaluate: Callable[[Case], CycleMetrics], cases: Sequence[Case]) -> list[CycleMetrics]:
-    """One task: evaluate the cases of a chunk in order; a failing case gives NaN metrics."""
+    """One task: evaluate the cases of a chunk in order; a failing case gives NaN metrics.
+
+    The default evaluation runs the whole chunk through the threaded kernel (as many threads as the process
+    allows: all cores in this process, one in a local worker process, the machine's cores on a Dask worker).
+    """
+    if evaluate is simulate_metrics:
+        from .threaded import simulate_many
+
+        return simulate_many(cases)
     out = []
     for case in cases:
         try:
@@ -75,13 +88,20 @@ def _workers_of(executor) -> int:
     return DEFAULT_WORKERS
 
 
+def _one_thread() -> None:
+    """Initialiser of local worker processes: one numba thread each (the processes share the cores)."""
+    import numba
+
+    numba.set_num_threads(1)
+
+
 @contextlib.contextmanager
 def local_executor(workers: int = DEFAULT_WORKERS):
     """A process pool for many batched calls (``workers`` <= 1 gives None: run in this process)."""
     if workers is None or workers <= 1:
         yield None
         return
-    pool = ProcessPoolExecutor(max_workers=int(workers))
+    pool = ProcessPoolExecutor(max_workers=int(workers), initializer=_one_thread)
     try:
         yield pool
     finally:
@@ -132,6 +152,8 @@ def evaluate_cases(cases: Iterable[Case], executor="local", *, workers: int = DE
     ex = _as_executor(executor)
     n_workers = 1 if ex is None else _workers_of(ex)
     size = chunk_size or max(1, math.ceil(len(cases) / (4 * n_workers)))
+    if ex is None and chunk_size is None:
+        size = min(size, IN_PROCESS_CHUNK)  # Ctrl-C and progress act between chunks
     chunks = _chunks(cases, size)
     t0 = time.perf_counter()
     out: list[CycleMetrics] = []

@@ -7,10 +7,11 @@ mean power / (mean lift / g0).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
+from ._jit import njit_strict
 from .params import G0
 
 
@@ -65,23 +66,50 @@ def cycle_mean(x: np.ndarray) -> float:
     return float(0.5 * (x[0] + x[-1]) + x[1:-1].sum()) / (x.size - 1)
 
 
+@njit_strict
+def _mean(x, a, b):
+    """Periodic trapezoidal mean of x[a..b], both ends included (as :func:`cycle_mean`), summed in order."""
+    s = 0.0
+    for k in range(a + 1, b):
+        s += x[k]
+    return (0.5 * (x[a] + x[b]) + s) / (b - a)
+
+
+@njit_strict
+def metrics_kernel(lift, drag, p_total, p_aero, p_inertial, p_elastic, pitch, tip_twist, k0, N, out):
+    """The CycleMetrics of samples k0..k0 + N of the histories, in field order, into out (Eq. 35-37).
+
+    Shared by :func:`cycle_metrics` and the threaded batch (rom.threaded), which therefore agree bitwise.
+    """
+    b = k0 + N
+    half = k0 + N // 2
+    s_pos = 0.0
+    for k in range(k0 + 1, b):
+        s_pos += max(p_total[k], 0.0)
+    out[0] = _mean(lift, k0, b)
+    out[1] = _mean(drag, k0, b)
+    out[2] = _mean(p_total, k0, b)
+    out[3] = (0.5 * (max(p_total[k0], 0.0) + max(p_total[b], 0.0)) + s_pos) / N
+    out[4] = _mean(p_aero, k0, b)
+    out[5] = _mean(p_inertial, k0, b)
+    out[6] = _mean(p_elastic, k0, b)
+    a_pitch = a_twist = a_tip = 0.0
+    for k in range(k0, b + 1):
+        a_pitch = max(a_pitch, abs(pitch[k]))
+        a_twist = max(a_twist, abs(tip_twist[k]))
+        a_tip = max(a_tip, abs(pitch[k] + tip_twist[k]))
+    out[7] = a_pitch
+    out[8] = a_twist
+    out[9] = a_tip
+    out[10] = _mean(lift, k0, half)
+    out[11] = _mean(lift, half, b)
+
+
 def cycle_metrics(res) -> CycleMetrics:
     """Metrics of the analysed cycle of a :class:`rom.simulation.SimulationResult` (Eq. 35-37)."""
     sl = res.analysed
-    N = sl.stop - sl.start - 1
-    half = sl.start + N // 2
-    lift = res.lift
-    return CycleMetrics(
-        lift_mean_N=cycle_mean(lift[sl]),
-        drag_mean_N=cycle_mean(res.drag[sl]),
-        power_kers_W=cycle_mean(res.power_total[sl]),
-        power_nonkers_W=cycle_mean(np.maximum(res.power_total[sl], 0.0)),
-        power_aero_W=cycle_mean(res.power_aero[sl]),
-        power_inertial_W=cycle_mean(res.power_inertial[sl]),
-        power_elastic_W=cycle_mean(res.power_elastic[sl]),
-        pitch_amplitude=float(np.max(np.abs(res.pitch[sl]))),
-        twist_amplitude=float(np.max(np.abs(res.tip_twist[sl]))),
-        tip_pitch_amplitude=float(np.max(np.abs(res.tip_pitch[sl]))),
-        lift_first_half_N=cycle_mean(lift[sl.start:half + 1]),
-        lift_second_half_N=cycle_mean(lift[half:sl.stop]),
-    )
+    out = np.empty(len(fields(CycleMetrics)))
+    arrs = (np.ascontiguousarray(a, dtype=float) for a in (res.lift, res.drag, res.power_total, res.power_aero,
+            res.power_inertial, res.power_elastic, res.pitch, res.tip_twist))
+    metrics_kernel(*arrs, sl.start, sl.stop - sl.start - 1, out)
+    return CycleMetrics(*map(float, out))

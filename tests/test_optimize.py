@@ -175,15 +175,22 @@ def _designs():
     return [prob.case(x) for x in xs] + [rigid.case(x[::2]) for x in xs[:2]]
 
 
-def test_batched_and_one_by_one_evaluation_agree_exactly():
+def test_batched_and_one_by_one_evaluation_agree():
     cases = _designs()
     one_by_one = [simulate(c).metrics() for c in cases]
-    # the same deterministic code on the same inputs: bitwise equal, in the input order, whatever the chunking
-    assert evaluate_cases(cases, None) == one_by_one
+    batched = evaluate_cases(cases, None)
+    # the batch runs the same code compiled into the threaded kernel (rom.threaded), where the compiler orders
+    # some sums differently: equal to round-off (1e-12 relative; means that cancel to ~1e-6 of their signal,
+    # such as the drag and the inertial power, to 1e-15 absolute)
+    for b, o in zip(batched, one_by_one):
+        for x, y in zip(dataclasses.astuple(b), dataclasses.astuple(o)):
+            assert x == pytest.approx(y, rel=1e-12, abs=1e-15)
+    # and the batch itself is deterministic: bitwise equal in the input order, whatever the chunking, the
+    # number of threads or processes
     with ProcessPoolExecutor(max_workers=2) as pool:
-        assert evaluate_cases(cases, pool, chunk_size=2) == one_by_one
+        assert evaluate_cases(cases, pool, chunk_size=2) == batched
     lines = []
-    assert evaluate_cases(cases, "local", workers=2, chunk_size=3, progress=lines.append) == one_by_one
+    assert evaluate_cases(cases, "local", workers=2, chunk_size=3, progress=lines.append) == batched
     assert len(lines) == 3  # a progress line per chunk
 
 
