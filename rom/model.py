@@ -19,7 +19,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._jit import njit, njit_inline
+from .jit import njit, njit_inline
 from .aero import force_coefficient_slope, qs_strip
 from .inertia import station_inertia, station_kinetic_energy
 from .kinematics import frame_rates

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 
-from ._jit import njit, njit_inline
+from .jit import njit, njit_inline
 
 
 @njit_inline

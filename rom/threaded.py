@@ -21,7 +21,7 @@ from numba import prange
 from numba.typed import List
 
 from . import newmark as nm
-from ._jit import njit_parallel
+from .jit import njit_parallel
 from .metrics import CycleMetrics, metrics_kernel
 from .model import build_model
 from .params import Case, ParameterError
