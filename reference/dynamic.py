@@ -257,6 +257,7 @@ class DynamicModel:
         self.ltg_frame = np.array(mbs.systemData.GetNodeLTGODE2(self.nFrame))
         self.q_ref = np.array([mbs.GetNodeParameter(n, "referenceCoordinates") for n in self.plate_nodes])
         self.M_plate = None
+        self._trip_index = None
         #: optional callable(exudyn.SimulationSettings), applied last before the solve (diagnostics)
         self.settings_hook = None
 
@@ -301,10 +302,11 @@ class DynamicModel:
         if Mb is None:
             trip = np.zeros((0, 3))
         else:
-            fr = (3 * rows[:, None] + np.arange(3)).ravel()
-            fc = (3 * cols[:, None] + np.arange(3)).ravel()
-            i, j = np.nonzero(Mb)
-            trip = np.column_stack([fr[i], fc[j], Mb[i, j]])
+            if self._trip_index is None:  # flat plate indices of the block's entries (rows, cols are fixed)
+                fr = (3 * rows[:, None] + np.arange(3)).ravel()
+                fc = (3 * cols[:, None] + np.arange(3)).ravel()
+                self._trip_index = np.repeat(fr, fc.size).astype(float), np.tile(fc, fr.size).astype(float)
+            trip = np.column_stack([*self._trip_index, Mb.ravel()])  # zero entries included: harmless
         mc.SetWithSparseMatrixCSR(self.nq, self.nq, trip, useDenseMatrix=False)
         self._M_add = mc
         self.mbs.SetObjectParameter(self.oLoads, "massMatrix", mc)
@@ -324,36 +326,21 @@ class DynamicModel:
         pm = self.pmap
         W_tip_le = pm.dense([case.wing.span], [0.0])
         W_tip_te = pm.dense([case.wing.span], [-case.wing.chord])
-        rec = {k: np.zeros(nsteps + 1) for k in ("t", "phi", "theta", "eta", "twist", "lift", "drag", "tq_phi",
-                                                  "tq_th", "p_aero", "p_iner", "ek", "u_tip", "phid", "thd")}
+        rec = {k: np.zeros(nsteps + 1) for k in ("t", "phi", "theta", "eta", "phid", "thd", "etad", "phidd",
+                                                  "thdd", "etadd", "lam_phi", "lam_th")}
+        states = np.zeros((3, nsteps + 1) + (3 * pm.n_nodes, 3))  # plate Q, Q', Q'' of every recorded step
         k_step = [0]
 
         def record(k, t):
-            Q, Qd, Qdd = self.plate_state()
+            """Store the state of step k; the loads, energies and powers follow after the run (:func:`_derived`)."""
+            states[0, k], states[1, k], states[2, k] = self.plate_state()
             fq, fqd, fqdd = self.frame_state()
-            if self.strips.active:
-                Qg, Ftot, _ = self.strips.generalised(Q, Qd, Qdd)
-            else:
-                Qg, Ftot = np.zeros_like(Q), np.zeros(3)
-            phi, th, eta = fq
-            RA = frame_A(phi, th)[0]
-            d = RA.T @ (W_tip_le @ Q - W_tip_te @ Q).ravel()  # tip chord TE -> LE in A components
-            psi = math.atan2(-d[1], d[2])
-            twist = (psi - eta + math.pi) % (2.0 * math.pi) - math.pi
-            vdot = Qd.ravel()
-            lam_phi = float(mbs.GetObjectOutput(self.oSweep, exu.OutputVariableType.Force))
-            lam_th = float(mbs.GetObjectOutput(self.oHeave, exu.OutputVariableType.Force))
             rec["t"][k] = t
-            rec["phi"][k], rec["theta"][k], rec["eta"][k] = phi, th, eta
-            rec["phid"][k], rec["thd"][k] = fqd[0], fqd[1]
-            rec["twist"][k] = twist
-            rec["lift"][k], rec["drag"][k] = Ftot[2], Ftot[1]
-            rec["tq_phi"][k] = self._torque_sign * lam_phi - self.J_frame * fqdd[0]
-            rec["tq_th"][k] = self._torque_sign * lam_th - self.J_frame * fqdd[1]
-            rec["p_aero"][k] = -float(Qg.ravel() @ vdot)
-            rec["p_iner"][k] = float(vdot @ (Mp @ Qdd.ravel())) + self.J_frame * float(fqd[2] * fqdd[2])
-            rec["ek"][k] = 0.5 * float(vdot @ (Mp @ vdot)) + 0.5 * self.J_frame * float(fqd[2] ** 2)
-            rec["u_tip"][k] = float((RA.T @ (W_tip_le @ Q).ravel())[0] - case.wing.span)
+            rec["phi"][k], rec["theta"][k], rec["eta"][k] = fq
+            rec["phid"][k], rec["thd"][k], rec["etad"][k] = fqd
+            rec["phidd"][k], rec["thdd"][k], rec["etadd"][k] = fqdd
+            rec["lam_phi"][k] = float(mbs.GetObjectOutput(self.oSweep, exu.OutputVariableType.Force))
+            rec["lam_th"][k] = float(mbs.GetObjectOutput(self.oHeave, exu.OutputVariableType.Force))
 
         def apply_loads():
             Q, Qd, Qdd = self.plate_state()
@@ -408,14 +395,40 @@ class DynamicModel:
         record(nsteps, nsteps * h)
         if progress is not None:
             progress(f"  cycle {sol.cycles}/{sol.cycles} done, wall {time.perf_counter() - t_start:.1f} s")
+        d = self._derived(rec, states, W_tip_le, W_tip_te, Mp)
         eta = np.unwrap(rec["eta"])
-        ptot = rec["tq_phi"] * rec["phid"] + rec["tq_th"] * rec["thd"]
+        ptot = d["tq_phi"] * rec["phid"] + d["tq_th"] * rec["thd"]
         return ReferenceResult(
             case=case, settings=s, t=rec["t"], phi=rec["phi"], theta=rec["theta"], pitch=eta,
-            tip_twist=rec["twist"], lift=rec["lift"], drag=rec["drag"], torque_sweep=rec["tq_phi"],
-            torque_heave=rec["tq_th"], power_total=ptot, power_aero=rec["p_aero"], power_inertial=rec["p_iner"],
-            power_elastic=ptot - rec["p_aero"] - rec["p_iner"], kinetic_energy=rec["ek"],
-            tip_shortening=rec["u_tip"], wall_time_s=time.perf_counter() - t_start)
+            tip_twist=d["twist"], lift=d["lift"], drag=d["drag"], torque_sweep=d["tq_phi"],
+            torque_heave=d["tq_th"], power_total=ptot, power_aero=d["p_aero"], power_inertial=d["p_iner"],
+            power_elastic=ptot - d["p_aero"] - d["p_iner"], kinetic_energy=d["ek"],
+            tip_shortening=d["u_tip"], wall_time_s=time.perf_counter() - t_start)
+
+    def _derived(self, rec, states, W_tip_le, W_tip_te, Mp, chunk: int = 100) -> dict:
+        """Loads, drive torques, tip twist and shortening, energies and powers of the recorded steps, from their
+        stored states, vectorised over the steps (the exact quasi-steady loads of each recorded state)."""
+        Q, Qd, Qdd = states
+        n = Q.shape[0]
+        lift, drag, p_aero = np.zeros(n), np.zeros(n), np.zeros(n)
+        if self.strips.active:
+            for a in range(0, n, chunk):
+                F, P = self.strips.forces_many(Q[a:a + chunk], Qd[a:a + chunk], Qdd[a:a + chunk])
+                lift[a:a + chunk], drag[a:a + chunk], p_aero[a:a + chunk] = F[:, 2], F[:, 1], P
+        RA = np.array([frame_A(ph, th)[0] for ph, th in zip(rec["phi"], rec["theta"])])  # (n, 3, 3)
+        le, te = (W_tip_le @ Q)[:, 0], (W_tip_te @ Q)[:, 0]  # tip chord's LE and TE points (n, 3)
+        dA = np.einsum("nji,nj->ni", RA, le - te)  # tip chord TE -> LE in A components
+        psi = np.arctan2(-dA[:, 1], dA[:, 2])
+        twist = (psi - rec["eta"] + math.pi) % (2.0 * math.pi) - math.pi
+        v, acc = Qd.reshape(n, -1), Qdd.reshape(n, -1)
+        J = self.J_frame
+        return {
+            "lift": lift, "drag": drag, "p_aero": p_aero, "twist": twist,
+            "tq_phi": self._torque_sign * rec["lam_phi"] - J * rec["phidd"],
+            "tq_th": self._torque_sign * rec["lam_th"] - J * rec["thdd"],
+            "p_iner": np.einsum("ni,ni->n", v, (Mp @ acc.T).T) + J * rec["etad"] * rec["etadd"],
+            "ek": 0.5 * np.einsum("ni,ni->n", v, (Mp @ v.T).T) + 0.5 * J * rec["etad"] ** 2,
+            "u_tip": np.einsum("ni,ni->n", RA[:, :, 0], le) - self.case.wing.span}
 
     #: sign between the sweep constraint's output force and the drive torque on phi (checked in the tests)
     _torque_sign = -1.0

@@ -135,10 +135,41 @@ class PlateMap:
 
     def scatter_forces(self, x, z0, forces) -> np.ndarray:
         """Work-consistent generalised forces (3 n_nodes, 3) of point forces (n, 3) [N] at undeformed (x, z0)."""
-        rows, S = self.weights(x, z0)
         Q = np.zeros((3 * self.n_nodes, 3))
-        np.add.at(Q, rows.ravel(), (S[..., None] * np.asarray(forces)[:, None, :]).reshape(-1, 3))
+        x, z0 = (np.ascontiguousarray(np.ravel(v), dtype=float) for v in (x, z0))
+        _scatter_kernel(self.elem_nodes, self.dx, self.ds, self.R, self.c, x, z0,
+                        np.ascontiguousarray(forces, dtype=float).reshape(-1, 3), Q)
         return Q
+
+
+@njit
+def _scatter_kernel(elem_nodes, dx, ds, R, c, x, z0, forces, Q):
+    """Q += S^T f for point forces f at undeformed (x, z0): :meth:`PlateMap.locate` and :func:`_shape12` per point,
+    compiled (the reference's pre-step scatters ~300 load points every step)."""
+    nx, ny = elem_nodes.shape[0], elem_nodes.shape[1]
+    S = np.empty(12)
+    for p in range(x.shape[0]):
+        xp = min(max(x[p], 0.0), R)
+        sc = min(max(-z0[p], 0.0), c)
+        i = min(int(xp / dx), nx - 1)
+        j = min(int(sc / ds), ny - 1)
+        xi = 2.0 * (xp - i * dx) / dx - 1.0
+        eta = 2.0 * (sc - j * ds) / ds - 1.0
+        Lx1, Lx2, Ly1, Ly2 = 0.5 * (1 - xi), 0.5 * (1 + xi), 0.5 * (1 - eta), 0.5 * (1 + eta)
+        hx1, hx2 = 0.25 * (2 - 3 * xi + xi**3), 0.25 * (2 + 3 * xi - xi**3)
+        hy1, hy2 = 0.25 * (2 - 3 * eta + eta**3), 0.25 * (2 + 3 * eta - eta**3)
+        gx1, gx2 = 0.125 * (1 - xi - xi**2 + xi**3), 0.125 * (-1 - xi + xi**2 + xi**3)
+        gy1, gy2 = 0.125 * (1 - eta - eta**2 + eta**3), 0.125 * (-1 - eta + eta**2 + eta**3)
+        S[0], S[1], S[2] = hx1 * Ly1 + hy1 * Lx1 - Lx1 * Ly1, gx1 * Ly1 * dx, gy1 * Lx1 * ds
+        S[3], S[4], S[5] = hx2 * Ly1 + hy1 * Lx2 - Lx2 * Ly1, gx2 * Ly1 * dx, gy1 * Lx2 * ds
+        S[6], S[7], S[8] = hx2 * Ly2 + hy2 * Lx2 - Lx2 * Ly2, gx2 * Ly2 * dx, gy2 * Lx2 * ds
+        S[9], S[10], S[11] = hx1 * Ly2 + hy2 * Lx1 - Lx1 * Ly2, gx1 * Ly2 * dx, gy2 * Lx1 * ds
+        for a in range(4):
+            r = 3 * elem_nodes[i, j, a]
+            for slot in range(3):
+                w = S[3 * a + slot]
+                for col in range(3):
+                    Q[r + slot, col] += w * forces[p, col]
 
 
 # --------------------------------------------------------------------------------------------------
@@ -262,9 +293,33 @@ class StripLoads:
         from scipy.sparse import csr_matrix
 
         self.W_le, self.W_tan = csr_matrix(self.W_le), csr_matrix(self.W_tan)
+        self.W_B = csr_matrix(np.vstack(self.W_b))  # all lines' secant weights, line-major
         self.W_b = [csr_matrix(W) for W in self.W_b]
 
     # ---- kinematics ---------------------------------------------------------------------------
+    def _lines(self, Q, Qd, Qdd):
+        """Frames (L, n_s, 3, 3), omega and alpha (L, n_s, 3) of all L chord lines at once (alpha's velocity
+        part only if Qdd is None), and the tangent and secants (t (n_s, 3), b (L, n_s, 3)).
+
+        One call of the frame kernel for every line and both directional-difference states (the lines share
+        the LE tangent; their secants are one stacked sparse product).
+        """
+        L, ns = len(self.fractions), self.ns
+        t, td = self.W_tan @ Q, self.W_tan @ Qd
+        b, bd = self.W_B @ Q, self.W_B @ Qd
+        tdd, bdd = (np.zeros_like(t), np.zeros_like(b)) if Qdd is None else (self.W_tan @ Qdd, self.W_B @ Qdd)
+        e = self.eps
+        T = np.tile(t, (L, 1))
+        Td, Tdd = np.tile(td, (L, 1)), np.tile(tdd, (L, 1))
+        E, om = strip_frame(np.concatenate([T, T + e * Td, T - e * Td]),
+                            np.concatenate([Td, Td + e * Tdd, Td - e * Tdd]),
+                            np.concatenate([b, b + e * bd, b - e * bd]),
+                            np.concatenate([bd, bd + e * bdd, bd - e * bdd]))
+        n = L * ns
+        al = (om[n:2 * n] - om[2 * n:]) / (2.0 * e)
+        return (E[:n].reshape(L, ns, 3, 3), om[:n].reshape(L, ns, 3), al.reshape(L, ns, 3), t,
+                b.reshape(L, ns, 3))
+
     def _line(self, i, Q, Qd, Qdd):
         """Frames, omega and alpha (alpha's velocity part only if Qdd is None) of chord line i."""
         W = self.W_b[i]
@@ -294,29 +349,42 @@ class StripLoads:
             return np.zeros((self.ns, 6)), np.full((self.ns, 6), 0.5)
         return strip_loads(st.v_e, st.omega_e, st.a_e, st.alpha_e, w.chord, w.aspect_ratio, f.density)
 
+    def _loads_all_lines(self, Q, Qd, Qdd):
+        """:meth:`loads` and, besides, the frames of all lines and the tangent and secants (for :meth:`split`)."""
+        w, f = self.case.wing, self.case.fluid
+        L, ns = len(self.fractions), self.ns
+        p, pd = self.W_le @ Q, self.W_le @ Qd
+        pdd = np.zeros_like(p) if Qdd is None else self.W_le @ Qdd
+        E, om, al, t, b = self._lines(Q, Qd, Qdd)
+        # every line's kinematics in its own frame (rows: line-major), then the loads of all lines in one call
+        loc = lambda v: np.einsum("lnji,lnj->lni", E, v).reshape(L * ns, 3)  # noqa: E731
+        rep = lambda v: np.broadcast_to(v, (L, ns, 3))  # noqa: E731
+        v_e, om_e, a_e, al_e = loc(rep(pd)), loc(om), loc(rep(pdd)), loc(al)
+        if self.active:
+            F_all, d_all = strip_loads(v_e, om_e, a_e, al_e, w.chord, w.aspect_ratio, f.density)
+        else:
+            F_all, d_all = np.zeros((L * ns, 6)), np.full((L * ns, 6), 0.5)
+        F_all, d_all = F_all.reshape(L, ns, 6), d_all.reshape(L, ns, 6)
+        d = d_all[0]
+        F = np.empty((ns, 6))
+        ey = np.empty((ns, 6, 3))
+        j = np.arange(ns)
+        for k in range(6):
+            if k in self._fixed_line:
+                li = np.full(ns, self._fixed_line[k])
+            else:  # coupling parts: the line through their own centre of pressure (1/4 or 3/4)
+                li = np.where(d[:, k] < 0.5, self._line_of[0.25], self._line_of[0.75])
+            F[:, k] = F_all[li, j, k]
+            ey[:, k] = E[li, j, :, 1]
+        st = StripState(E=E[0], p=p, v_e=v_e[:ns], omega_e=om_e[:ns], a_e=a_e[:ns], alpha_e=al_e[:ns])
+        return F, d, ey, st, E, t, b
+
     def loads(self, Q, Qd, Qdd):
         """Loads of a state: F (n_s, 6) [N/m], d (n_s, 6) [chords], force directions e_y (n_s, 6, 3), strip state.
 
         Qdd None: accelerations zero and alpha's velocity part only (the rest of :meth:`split`).
         """
-        p, pd = self.W_le @ Q, self.W_le @ Qd
-        pdd = np.zeros_like(p) if Qdd is None else self.W_le @ Qdd
-        lines = [self._line(i, Q, Qd, Qdd) for i in range(len(self.fractions))]
-        states = [self._state(E, p, pd, pdd, om, al) for E, om, al, _ in lines]
-        res = [self._strip_loads(st) for st in states]
-        F0, d = res[0]
-        F = np.empty_like(F0)
-        ey = np.empty((self.ns, 6, 3))
-        for k in range(6):
-            if k in self._fixed_line:
-                li = np.full(self.ns, self._fixed_line[k])
-            else:  # coupling parts: the line through their own centre of pressure (1/4 or 3/4)
-                li = np.where(d[:, k] < 0.5, self._line_of[0.25], self._line_of[0.75])
-            for i in np.unique(li):
-                m = li == i
-                F[m, k] = res[i][0][m, k]
-                ey[m, k] = states[i].E[m, :, 1]
-        return F, d, ey, states[0]
+        return self._loads_all_lines(Q, Qd, Qdd)[:4]
 
     def point_forces(self, F, d, ey):
         """Each strip part's force (n_s * 6, 3) [N] along its e_y and its undeformed application point (x, z0)."""
@@ -331,6 +399,61 @@ class StripLoads:
         forces, xs, zs = self.point_forces(F, d, ey)
         return self.pmap.scatter_forces(xs, zs, forces), forces.sum(axis=0), st
 
+    def forces_many(self, Q, Qd, Qdd):
+        """Total aerodynamic force (S, 3) [N] and aerodynamic power -Q_aero . q' (S,) [W] of S states at once
+        (Q, Qd, Qdd: (S, 3 n_nodes, 3)): what :meth:`generalised` gives state by state, vectorised over the
+        states (the reference records its loads after the run from the stored states with it).
+
+        The power of the generalised forces is that of the point forces on their points' velocities,
+        Q_aero . q' = sum_k f_k . v(x_k, z_k), so the generalised force vectors are never formed.
+        """
+        w, f = self.case.wing, self.case.fluid
+        S, L, ns = Q.shape[0], len(self.fractions), self.ns
+        if not self.active:
+            return np.zeros((S, 3)), np.zeros(S)
+        dense = self._dense_maps()
+        Wle, Wtan, WB = dense
+        p, pd, pdd = Wle @ Q, Wle @ Qd, Wle @ Qdd  # (S, ns, 3)
+        t, td, tdd = (np.repeat((Wtan @ X)[:, None], L, axis=1) for X in (Q, Qd, Qdd))  # (S, L, ns, 3)
+        b, bd, bdd = ((WB @ X).reshape(S, L, ns, 3) for X in (Q, Qd, Qdd))
+        e = self.eps
+        flat = lambda *v: np.concatenate([x.reshape(-1, 3) for x in v])  # noqa: E731
+        E, om = strip_frame(flat(t, t + e * td, t - e * td), flat(td, td + e * tdd, td - e * tdd),
+                            flat(b, b + e * bd, b - e * bd), flat(bd, bd + e * bdd, bd - e * bdd))
+        n = S * L * ns
+        al = ((om[n:2 * n] - om[2 * n:]) / (2.0 * e)).reshape(S, L, ns, 3)
+        E, om = E[:n].reshape(S, L, ns, 3, 3), om[:n].reshape(S, L, ns, 3)
+        loc = lambda v: np.einsum("slnji,slnj->slni", E, v).reshape(-1, 3)  # noqa: E731
+        rep = lambda v: np.broadcast_to(v[:, None], (S, L, ns, 3))  # noqa: E731
+        F_all, d_all = strip_loads(loc(rep(pd)), loc(om), loc(rep(pdd)), loc(al), w.chord, w.aspect_ratio,
+                                   f.density)
+        F_all, d_all = F_all.reshape(S, L, ns, 6), d_all.reshape(S, L, ns, 6)
+        d = d_all[:, 0]  # (S, ns, 6)
+        F = np.empty((S, ns, 6))
+        ey = np.empty((S, ns, 6, 3))
+        si, j = np.arange(S)[:, None], np.arange(ns)[None, :]
+        for k in range(6):
+            if k in self._fixed_line:
+                li = np.full((S, ns), self._fixed_line[k])
+            else:  # coupling parts: the line through their own centre of pressure (1/4 or 3/4)
+                li = np.where(d[:, :, k] < 0.5, self._line_of[0.25], self._line_of[0.75])
+            F[:, :, k] = F_all[si, li, j, k]
+            ey[:, :, k] = E[si, li, j, :, 1]
+        forces = (F[..., None] * self.width) * ey  # (S, ns, 6, 3), as point_forces
+        xs = np.broadcast_to(np.repeat(self.x, 6)[None], (S, ns * 6)).ravel()
+        zs = -w.chord * np.clip(d, 0.0, 1.0).ravel()
+        rows, Sh = self.pmap.weights(xs, zs)  # (P, 12)
+        state = np.repeat(np.arange(S), ns * 6)
+        v = np.einsum("pi,pic->pc", Sh, Qd[state[:, None], rows])  # velocities of the load points
+        fr = forces.reshape(-1, 3)
+        power = -np.bincount(state, weights=np.einsum("pc,pc->p", fr, v), minlength=S)
+        return forces.sum(axis=(1, 2)), power
+
+    def _dense_maps(self):
+        if getattr(self, "_dense", None) is None:
+            self._dense = (self.W_le.toarray(), self.W_tan.toarray(), self.W_B.toarray())
+        return self._dense
+
     def split(self, Q, Qd):
         """Loads of a state split into a force vector and an added-mass matrix (reference's own modelling).
 
@@ -339,25 +462,25 @@ class StripLoads:
         block M_block (3 len(rows) x 3 len(cols); flat index 3 node-slot + xyz) of the matrix M_a with
         Q_am = -M_a q'' on the plate coordinates, exact for the frames of the given state.
         """
-        F, d, ey, _ = self.loads(Q, Qd, None)
+        F, d, ey, _, E, t, b_all = self._loads_all_lines(Q, Qd, None)
         forces, xs, zs = self.point_forces(F, d, ey)
         Q_rest = self.pmap.scatter_forces(xs, zs, forces)
         if not self.active:
             return Q_rest, self._rows, self._cols, None
         la, lal = self._fixed_line[4], self._fixed_line[5]
-        Ea = self._line(la, Q, Qd, None)[0]
-        Eal, _, _, (t, b) = self._line(lal, Q, Qd, None)
-        ey_a, ex_al, ey_al = Ea[:, :, 1], Eal[:, :, 0], Eal[:, :, 1]
+        ey_a, ex_al, ey_al = E[la, :, :, 1], E[lal, :, :, 0], E[lal, :, :, 1]
+        b = b_all[lal]
         # omega is linear in the rates (td, bd): omega = A td + B bd, so alpha_x's acceleration part is
-        # e_x . (A tdd + B bdd)
-        z = np.zeros_like(t)
-        A = np.empty((self.ns, 3, 3))
-        B = np.empty((self.ns, 3, 3))
+        # e_x . (A tdd + B bdd); the six unit-rate columns of A and B in one call of the frame kernel
+        ns = self.ns
+        z = np.zeros((3 * ns, 3))
+        U = np.zeros((3 * ns, 3))
         for k in range(3):
-            u = z.copy()
-            u[:, k] = 1.0
-            A[:, :, k] = strip_frame(t, u, b, z)[1]
-            B[:, :, k] = strip_frame(t, z, b, u)[1]
+            U[k * ns:(k + 1) * ns, k] = 1.0
+        T, Bm = np.tile(t, (6, 1)), np.tile(b, (6, 1))
+        om = strip_frame(T, np.concatenate([U, z]), Bm, np.concatenate([z, U]))[1].reshape(2, 3, ns, 3)
+        A = np.transpose(om[0], (1, 2, 0))  # A[n, :, k] = omega for unit td_k
+        B = np.transpose(om[1], (1, 2, 0))
         gA = np.einsum("ni,nij->nj", ex_al, A)
         gB = np.einsum("ni,nij->nj", ex_al, B)
         r, c, w = self._rows, self._cols, self.width
@@ -366,6 +489,5 @@ class StripLoads:
         G = (Wtan[:, :, None] * gA[:, None, :] + Wb[:, :, None] * gB[:, None, :]).reshape(self.ns, -1)
         Ua = (Sa[:, :, None] * ey_a[:, None, :]).reshape(self.ns, -1)
         Ual = (Sal[:, :, None] * ey_al[:, None, :]).reshape(self.ns, -1)
-        M_block = -(np.einsum("ni,nj->ij", Ua, (w * self.c_a)[:, None] * H)
-                    + np.einsum("ni,nj->ij", Ual, (w * self.c_al)[:, None] * G))
+        M_block = -(Ua.T @ ((w * self.c_a)[:, None] * H) + Ual.T @ ((w * self.c_al)[:, None] * G))
         return Q_rest, r, c, M_block
