@@ -1,9 +1,12 @@
-"""Benchmark of the optimisation (issue 5 targets on a 2-core machine): Case 1 (twistable, KERS) wall time
-(target <= 30 s) and a 50 x 50 (k_eta, E) map (target <= 15 s, >= 200 designs/s).
+"""Benchmark of the batched evaluations on a 2-core machine: one simulation, the 50 x 50 (k_eta, E) map (issue 11
+target <= 6.5 s, >= 400 designs/s) and Case 1 (twistable, KERS), each on the threaded kernel in this process
+(rom.simulate_many, the default) and on the process pool of one-thread workers (the multi-machine path), side by
+side in the same run.
 
-    python bench/bench_optimize.py [--workers 2] [--grid 50] [--skip-case1]
+    python bench/bench_optimize.py [--workers 2] [--grid 50] [--frequency 20.24] [--skip-case1] [--skip-pool]
 
-Prints the figures; the paper's resolution (500 steps per cycle, 50 strips, 3 cycles) throughout.
+Prints wall and, for the threaded path, CPU time (on a shared machine the wall time also counts the other
+processes' load; the CPU time of the pool's workers is not counted while they live). The paper's resolution (500 steps per cycle, 50 strips, 3 cycles).
 """
 from __future__ import annotations
 
@@ -16,39 +19,55 @@ from rom.optimize import OptimizationProblem, optimize, stiffness_map
 from rom.simulation import simulate
 
 
+def cpu() -> float:
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
+def timed(f):
+    w0, c0 = time.perf_counter(), cpu()
+    out = f()
+    return out, time.perf_counter() - w0, cpu() - c0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--workers", type=int, default=2, help="cores: threads of the kernel, processes of the pool")
     ap.add_argument("--grid", type=int, default=50)
-    ap.add_argument("--frequency", type=float, default=20.56, help="map frequency [Hz] (the Case 1 optimum's)")
+    ap.add_argument("--frequency", type=float, default=20.24, help="map frequency [Hz]")
     ap.add_argument("--skip-case1", action="store_true")
+    ap.add_argument("--skip-pool", action="store_true", help="only the threaded kernel")
     a = ap.parse_args(argv)
     print(f"cores: {os.cpu_count()}, workers: {a.workers}, load average: {os.getloadavg()[0]:.2f}")
     prob = OptimizationProblem()
     c = prob.case([0.5, 0.5, 0.5])
     simulate(c)  # compile / load the numba cache
-    t0 = time.perf_counter()
+    evaluate_cases([c] * 4, None)
     n = 20
-    evaluate_cases([c] * n, None)
-    one = (time.perf_counter() - t0) / n
-    print(f"one simulation in-process (twistable, 500 steps x 3 cycles, 50 strips): {one * 1e3:.1f} ms "
-          f"({1 / one:.0f} designs/s per core)")
-    with local_executor(a.workers) as ex:
-        evaluate_cases([c] * (2 * a.workers), ex)  # start the workers (imports, numba cache) before timing
-        if not a.skip_case1:
-            t0 = time.perf_counter()
-            r = optimize(prob, executor=ex)
-            wall = time.perf_counter() - t0
-            print(f"Case 1 twistable KERS: {wall:.1f} s (target <= 30 s), {r.n_evaluations} simulations, "
-                  f"{r.best.power_W_per_kg:.4f} W/kg at f = {r.best.values['frequency']:.3f} Hz, "
-                  f"k_eta = {r.best.values['root_stiffness']:.4g} N m/rad, E = {r.best.values['young_modulus']:.4g} Pa; "
-                  f"check {'passed' if r.check and r.check.passed else 'FAILED'}")
-        t0 = time.perf_counter()
-        stiffness_map(prob, a.grid, a.frequency, ex)
-        wall = time.perf_counter() - t0
-        nd = a.grid * a.grid
-        print(f"map {a.grid} x {a.grid}: {wall:.1f} s (target <= 15 s for 50 x 50), {nd / wall:.0f} designs/s "
-              f"(target >= 200/s)")
+    _, w, _ = timed(lambda: [simulate(c) for _ in range(n)])
+    print(f"one simulation, rom.simulate (twistable, 500 steps x 3 cycles, 50 strips): {w / n * 1e3:.1f} ms")
+    nd = a.grid * a.grid
+    paths = [("threads", None)] + ([] if a.skip_pool else [("processes", "pool")])
+    print(f"{'path':10s} {'map wall [s]':>12s} {'designs/s':>9s} {'map CPU [s]':>11s} {'Case 1 wall [s]':>15s}")
+    for name, kind in paths:
+        if kind is None:
+            ex_cm = local_executor(1)  # None: this process, the threaded kernel
+        else:
+            ex_cm = local_executor(a.workers)
+        with ex_cm as ex:
+            if ex is not None:
+                evaluate_cases([c] * (2 * a.workers), ex)  # start the workers (imports, numba cache) first
+            _, w_map, c_map = timed(lambda: stiffness_map(prob, a.grid, a.frequency, ex))
+            w_c1 = float("nan")
+            if not a.skip_case1:
+                r, w_c1, _ = timed(lambda: optimize(prob, executor=ex))
+        if kind is not None:
+            c_map = float("nan")  # the workers' CPU time is not counted until they exit
+        print(f"{name:10s} {w_map:12.2f} {nd / w_map:9.0f} {c_map:11.2f} {w_c1:15.1f}", flush=True)
+    if not a.skip_case1:
+        print(f"Case 1 twistable KERS (last path): {r.n_evaluations} simulations, {r.best.power_W_per_kg:.4f} W/kg "
+              f"at f = {r.best.values['frequency']:.3f} Hz; check {'passed' if r.check and r.check.passed else 'FAILED'}")
+    print("targets: map 50 x 50 <= 6.5 s wall on 2 cores (>= 400 designs/s)")
     return 0
 
 

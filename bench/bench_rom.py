@@ -4,7 +4,8 @@
     python bench/bench_rom.py [--repeat N] [--interpreted]
 
 Prints the best and median of N runs (after one warm-up run that loads the compiled kernels), Newton iterations
-per step, and the ratio to the paper's MATLAB time (about 4 minutes per simulation). ``--interpreted`` also
+per step, the ratio to the paper's MATLAB time (about 4 minutes per simulation), and the throughput of the threaded
+batch kernel (rom.simulate_many) on 1 and 2 threads. ``--interpreted`` also
 times one run of the very same code with numba disabled (plain Python), for the ratio compiled/interpreted.
 """
 from __future__ import annotations
@@ -43,6 +44,19 @@ def main(argv=None):
     for name, case in rows:
         best, med, it = timed(case, a.repeat)
         print(f"{name:22s} {best:9.4f} {med:10.4f} {it:14.2f} {PAPER_MATLAB_S / best:10.0f}")
+    from rom import simulate_many
+
+    case = rows[0][1]
+    simulate_many([case] * 4)  # load the threaded kernel
+    n = 40
+    for threads in (1, 2):
+        times = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            simulate_many([case] * n, threads=threads)
+            times.append(time.perf_counter() - t0)
+        print(f"simulate_many, {n} x twistable, {threads} thread(s): {min(times) / n * 1e3:.2f} ms per design "
+              f"({n / min(times):.0f} designs/s)")
     if a.interpreted:
         code = ("import time; from rom import simulate; from rom.params import Case, SolverSettings;"
                 "c = Case(solver=SolverSettings(cycles=1)); t = time.perf_counter(); simulate(c);"

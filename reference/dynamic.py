@@ -43,7 +43,7 @@ predicted velocities and is unstable on 4x2 and finer meshes; off by default.)
 The recorded lift, drag and aerodynamic power are the exact quasi-steady loads of each recorded state.
 
 Solver: generalised-alpha (spectral radius 0.8), index-3 constraints, EigenSparse, modified Newton (relative
-tolerance 1e-6). The Jacobian (about 30 ms on 8x4, most of a step's cost) of a stiff, fast-turning plate is stale
+tolerance 1e-4; 1e-6 before issue 11, every cycle metric within 1e-4 of it). The Jacobian (about 30 ms on 8x4, most of a step's cost) of a stiff, fast-turning plate is stale
 after one step; measured on 8x4, one cycle of 500 steps: E = 1e10 Pa 14.5 s with a Jacobian every step against
 16.6 s with Exudyn's update rule, E = 1e8 the same, E = 1e7 14.1 s against 8.5 s, E = 1e5 14.6 s against 7.3 s;
 so ``jacobian_every_step`` defaults to E > 3e8 Pa.
@@ -95,8 +95,10 @@ class DynamicSettings:
     load_predictor: bool = False  # True: loads from the Taylor-predicted state at t_{n+1} (else from t_n);
     #                               unstable on 4x2 and finer meshes (see the module docstring)
     frame_inertia_ratio: float = 1e-6  # inertia of each root angle / the wing's pitch inertia mu c^3 R/3 [-]
-    newton_relative_tolerance: float = 1e-6  # Exudyn Newton relative tolerance [-] (1e-8 changed no metric
-    #                                          beyond the 6th digit, at twice the time)
+    newton_relative_tolerance: float = 1e-4  # Exudyn Newton relative tolerance [-]: against 1e-6, no cycle
+    #                                          metric of the Fig. 4 wings moves by 1e-4 (bench/bench_reference_
+    #                                          tolerance.py, tests/test_reference_dynamic.py); 1e-3 moved the
+    #                                          power history by 1.9 % (issue 11)
     newton_max_iterations: int = 25  # [-]
     jacobian_every_step: bool | None = None  # None: only for E > 3e8 Pa (see the module docstring)
 
