@@ -50,13 +50,14 @@ def main(argv=None):
     simulate_many([case] * 4)  # load the threaded kernel
     n = 40
     for threads in (1, 2):
-        times = []
+        times, cpus = [], []
         for _ in range(3):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             simulate_many([case] * n, threads=threads)
             times.append(time.perf_counter() - t0)
-        print(f"simulate_many, {n} x twistable, {threads} thread(s): {min(times) / n * 1e3:.2f} ms per design "
-              f"({n / min(times):.0f} designs/s)")
+            cpus.append(time.process_time() - c0)
+        print(f"simulate_many, {n} x twistable, {threads} thread(s): {min(times) / n * 1e3:.2f} ms wall per design "
+              f"({n / min(times):.0f} designs/s), {min(cpus) / n * 1e3:.2f} ms CPU per design")
     if a.interpreted:
         code = ("import time; from rom import simulate; from rom.params import Case, SolverSettings;"
                 "c = Case(solver=SolverSettings(cycles=1)); t = time.perf_counter(); simulate(c);"

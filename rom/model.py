@@ -61,17 +61,25 @@ class ModelArrays(NamedTuple):
 def build_model(case: Case) -> ModelArrays:
     """Precompute quadrature, shape functions and constants of a case.
 
-    Cached: cases that differ only in what the arrays do not depend on (kinematics, Newmark and Newton settings,
-    ...) share one ModelArrays, whose arrays are read-only for that reason.
+    The quadrature and shape-function arrays depend only on the span, the twist order and the strip and Gauss
+    point counts: they are cached and shared (read-only) by all cases with the same ones (a map over k_eta and
+    E builds them once).
     """
     w, m, s = case.wing, case.model, case.solver
-    return _build_model(w, case.fluid.density, bool(m.rigid), m.order, s.strips, s.gauss_points)
+    R, c, mu = float(w.span), float(w.chord), float(w.areal_density)
+    n = 0 if m.rigid else int(m.order)
+    xg, wg, Ng, dNg, ddNg, xs, ws, Ns, NgT, dNgT, ddNgT, NsT = _geometry(R, n, int(s.strips), s.gauss_points)
+    return ModelArrays(
+        n=n, nz=1 if m.rigid else n + 2, span=R, chord=c,
+        m0=mu * c, m1=-mu * c * c / 2.0, m2=mu * c**3 / 3.0,
+        Dm=float(w.membrane_stiffness), Db=float(w.bending_stiffness), nu=float(w.poisson_ratio),
+        k_eta=float(w.root_stiffness), rho_f=float(case.fluid.density), K=force_coefficient_slope(w.aspect_ratio),
+        xg=xg, wg=wg, Ng=Ng, dNg=dNg, ddNg=ddNg, xs=xs, ws=ws, Ns=Ns, NgT=NgT, dNgT=dNgT, ddNgT=ddNgT, NsT=NsT)
 
 
-@functools.lru_cache(maxsize=256)
-def _build_model(w, rho_f, rigid, order, strips, gauss_points) -> ModelArrays:
-    R, c, mu = w.span, w.chord, w.areal_density
-    n = 0 if rigid else order
+@functools.lru_cache(maxsize=64)
+def _geometry(R: float, n: int, strips: int, gauss_points):
+    """Spanwise Gauss rule, strips and twist shape functions of a span R [m] and twist order n (0: rigid)."""
     ng = gauss_points or 2 * n + 4
     xi, wi = np.polynomial.legendre.leggauss(ng)
     xg = 0.5 * R * (xi + 1.0)
@@ -90,14 +98,7 @@ def _build_model(w, rho_f, rigid, order, strips, gauss_points) -> ModelArrays:
         a.setflags(write=False)
         return a
 
-    return ModelArrays(
-        n=n, nz=1 if rigid else n + 2, span=R, chord=c,
-        m0=mu * c, m1=-mu * c * c / 2.0, m2=mu * c**3 / 3.0,
-        Dm=w.membrane_stiffness, Db=w.bending_stiffness, nu=w.poisson_ratio, k_eta=w.root_stiffness,
-        rho_f=rho_f, K=force_coefficient_slope(w.aspect_ratio),
-        xg=frozen(xg), wg=frozen(wg), Ng=frozen(Ng), dNg=frozen(dNg), ddNg=frozen(ddNg), xs=frozen(xs),
-        ws=frozen(ws), Ns=frozen(Ns), NgT=frozen(Ng.T), dNgT=frozen(dNg.T), ddNgT=frozen(ddNg.T),
-        NsT=frozen(Ns.T))
+    return tuple(frozen(a) for a in (xg, wg, Ng, dNg, ddNg, xs, ws, Ns, Ng.T, dNg.T, ddNg.T, Ns.T))
 
 
 # indices into the ``out`` vector of :func:`assemble`

@@ -1,6 +1,7 @@
 """Run the reduced model: time histories and cycle metrics of one case."""
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass
 
@@ -9,7 +10,7 @@ import numpy as np
 from . import newmark as nm
 from .metrics import CycleMetrics, analysed_cycle, cycle_metrics
 from .model import ModelArrays, build_model
-from .params import Case, ParameterError
+from .params import Case, ModelParams, ParameterError, SolverSettings
 
 
 @dataclass(frozen=True)
@@ -87,6 +88,27 @@ def prescribed_motion(case: Case, t: np.ndarray) -> np.ndarray:
         pres[:, 3 * j + 1] = theta[j]
         pres[:, 3 * j + 2] = eta[j]
     return pres
+
+
+@functools.lru_cache(maxsize=32)
+def _cached_motion(kinematics, prescribed_pitch, steps_per_cycle: int, cycles: int) -> np.ndarray:
+    case = Case(kinematics=kinematics, model=ModelParams(prescribed_pitch=prescribed_pitch),
+                solver=SolverSettings(steps_per_cycle=steps_per_cycle, cycles=cycles))
+    pres = prescribed_motion(case, time_grid(case))
+    pres.setflags(write=False)
+    return pres
+
+
+def motion_of(case: Case) -> np.ndarray:
+    """:func:`prescribed_motion` on :func:`time_grid`, cached (read-only) for cases that share the kinematics,
+    the pitch law and the time grid (a map or a sweep over the wing)."""
+    s = case.solver
+    try:
+        return _cached_motion(case.kinematics, case.model.prescribed_pitch, s.steps_per_cycle, s.cycles)
+    except TypeError:  # a law that cannot be hashed
+        pres = prescribed_motion(case, time_grid(case))
+        pres.setflags(write=False)
+        return pres
 
 
 def relaxed_start(case: Case, M: ModelArrays, pres0: np.ndarray, z: np.ndarray, zd: np.ndarray) -> np.ndarray:

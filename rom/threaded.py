@@ -25,7 +25,7 @@ from .jit import njit_parallel
 from .metrics import CycleMetrics, metrics_kernel
 from .model import build_model
 from .params import Case, ParameterError
-from .simulation import prescribed_motion, time_grid
+from .simulation import motion_of
 
 #: columns of the metrics array, in the order of the CycleMetrics fields
 METRIC_NAMES = tuple(f.name for f in fields(CycleMetrics))
@@ -85,12 +85,12 @@ def simulate_many(cases: Iterable[Case], threads: int | None = None) -> list[Cyc
     reals = np.empty((len(cases), 4))
     for i, c in enumerate(cases):
         s = c.solver
-        t = time_grid(c)
+        P = motion_of(c)
         models.append(build_model(c))
-        pres.append(prescribed_motion(c, t))
+        pres.append(P)
         ints[i] = (1 if c.model.prescribed_pitch is not None else 0, 1 if s.start == "relaxed" else 0,
                    s.newton_max_iter, (s.cycles - 1) * s.steps_per_cycle, s.steps_per_cycle)
-        reals[i] = (float(t[1] - t[0]), s.newmark_gamma, s.newmark_beta, s.newton_tol)
+        reals[i] = (c.kinematics.period / s.steps_per_cycle, s.newmark_gamma, s.newmark_beta, s.newton_tol)
     out = np.empty((len(cases), N_METRICS))
     with _KERNEL_LOCK:
         previous = numba.get_num_threads()
