@@ -61,7 +61,7 @@ import numpy as np
 
 from rom.checks import finite, integer, positive
 from rom.metrics import CycleMetrics, analysed_cycle, cycle_metrics
-from rom.params import Case, ParameterError
+from rom.params import Case, Harmonic, ParameterError
 
 from .attachment import NodeConstraint, frame_A
 from .plate import MeshParams, build_plate
@@ -208,14 +208,16 @@ class DynamicModel:
         mGround = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=nGround, coordinate=0))
         mPhi, mTheta, mEta = (mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=self.nFrame, coordinate=i))
                               for i in range(3))
+        sweep, sweep_t = _angle_and_rate(kin.sweep)
+        heave, heave_t = _angle_and_rate(kin.heave)
         self.oSweep = mbs.AddObject(eii.CoordinateConstraint(
             markerNumbers=[mGround, mPhi],
-            offsetUserFunction=lambda mbs_, t, item, off: float(kin.sweep(t)[0]),
-            offsetUserFunction_t=lambda mbs_, t, item, off: float(kin.sweep(t)[1])))
+            offsetUserFunction=lambda mbs_, t, item, off: sweep(t),
+            offsetUserFunction_t=lambda mbs_, t, item, off: sweep_t(t)))
         self.oHeave = mbs.AddObject(eii.CoordinateConstraint(
             markerNumbers=[mGround, mTheta],
-            offsetUserFunction=lambda mbs_, t, item, off: float(kin.heave(t)[0]),
-            offsetUserFunction_t=lambda mbs_, t, item, off: float(kin.heave(t)[1])))
+            offsetUserFunction=lambda mbs_, t, item, off: heave(t),
+            offsetUserFunction_t=lambda mbs_, t, item, off: heave_t(t)))
         self.oPitchSpring = mbs.AddObject(eii.CoordinateSpringDamper(markerNumbers=[mGround, mEta],
                                                                      stiffness=w.root_stiffness))
 
@@ -434,6 +436,26 @@ class DynamicModel:
 
     #: sign between the sweep constraint's output force and the drive torque on phi (checked in the tests)
     _torque_sign = -1.0
+
+
+def _angle_and_rate(law):
+    """Scalar angle(t) and rate(t) of a prescribed law (Kinematics.sweep or .heave), for Exudyn's user functions
+    (called several times per Newton iteration): a Harmonic law in plain math, any other law through its
+    vectorised call."""
+    h = getattr(law, "__self__", None)
+    harmonic = None
+    if h is not None:
+        name = law.__name__
+        own = h.sweep_law if name == "sweep" else h.heave_law
+        if own is None:  # the default harmonic law of Kinematics
+            harmonic = (Harmonic(h.sweep_amplitude, h.frequency) if name == "sweep"
+                        else Harmonic(h.heave_amplitude, h.frequency * h.heave_harmonic, h.heave_phase))
+        elif isinstance(own, Harmonic):
+            harmonic = own
+    if harmonic is None:
+        return (lambda t: float(law(t)[0])), (lambda t: float(law(t)[1]))
+    A, w, ph, off = harmonic.amplitude, 2.0 * math.pi * harmonic.frequency, harmonic.phase, harmonic.offset
+    return (lambda t: off + A * math.sin(w * t + ph)), (lambda t: A * w * math.cos(w * t + ph))
 
 
 def simulate_reference(case: Case, mesh=DEFAULT_MESH, settings: DynamicSettings | None = None,
