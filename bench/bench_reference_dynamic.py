@@ -41,7 +41,8 @@ def main(argv=None):
           f"{case.solver.steps_per_cycle} steps, {case.solver.strips} strips; load average {os.getloadavg()[0]:.2f}")
     print(f"{'model':32s} {'wall [s]':>9s} {'CPU [s]':>8s}")
     runs = {}
-    for tol in (a.old_tolerance, DynamicSettings().newton_relative_tolerance):
+    new_tol = DynamicSettings().tolerance_for(case)
+    for tol in (a.old_tolerance, new_tol):
         t0, c0 = time.perf_counter(), time.process_time()
         model = DynamicModel(case, DynamicSettings.with_mesh(a.mesh, newton_relative_tolerance=tol))
         res = model.run()
@@ -49,7 +50,7 @@ def main(argv=None):
         print(f"{'reference ' + a.mesh + f', Newton tol {tol:g}':32s} {runs[tol][1]:9.2f} {runs[tol][2]:8.2f}",
               flush=True)
     print(f"{'rom (order 2)':32s} {t_rom:9.4f}")
-    res, t_ref, _ = runs[DynamicSettings().newton_relative_tolerance]
+    res, t_ref, _ = runs[new_tol]
     m = res.metrics()
     print(f"reference (default tolerance) / rom time ratio: {t_ref / t_rom:.0f}; target <= 10 s for 3 cycles on 8x4")
     print(f"reference: pitch amplitude {m.pitch_amplitude * 57.29578:.1f} deg, tip twist "

@@ -43,8 +43,8 @@ predicted velocities and is unstable on 4x2 and finer meshes; off by default.)
 The recorded lift, drag and aerodynamic power are the exact quasi-steady loads of each recorded state.
 
 Solver: generalised-alpha (spectral radius 0.8), index-3 constraints, EigenSparse, modified Newton (relative
-tolerance 1e-4; 1e-6 before issue 11, every cycle metric within 1e-4 of it). The Jacobian (about 30 ms on 8x4, most of a step's cost) of a stiff, fast-turning plate is stale
-after one step; measured on 8x4, one cycle of 500 steps: E = 1e10 Pa 14.5 s with a Jacobian every step against
+tolerance 1e-4, every cycle metric within 1e-4 of the former 1e-6; 1e-6 kept for plates stiffer than 3e8 Pa).
+The Jacobian (about 30 ms on 8x4, most of a step's cost) of a stiff, fast-turning plate is stale after one step; measured on 8x4, one cycle of 500 steps: E = 1e10 Pa 14.5 s with a Jacobian every step against
 16.6 s with Exudyn's update rule, E = 1e8 the same, E = 1e7 14.1 s against 8.5 s, E = 1e5 14.6 s against 7.3 s;
 so ``jacobian_every_step`` defaults to E > 3e8 Pa.
 
@@ -72,6 +72,8 @@ __all__ = ["DEFAULT_MESH", "parse_mesh", "DynamicSettings", "ReferenceResult", "
            "PlateMap", "StripLoads", "StripState", "strip_frame", "NodeConstraint", "frame_A"]
 
 DEFAULT_MESH = "8x4"
+#: above this Young's modulus [Pa] the defaults update the Jacobian every step and keep Newton's tolerance at 1e-6
+STIFF_PLATE_E = 3e8
 
 
 # --------------------------------------------------------------------------------------------------
@@ -95,10 +97,10 @@ class DynamicSettings:
     load_predictor: bool = False  # True: loads from the Taylor-predicted state at t_{n+1} (else from t_n);
     #                               unstable on 4x2 and finer meshes (see the module docstring)
     frame_inertia_ratio: float = 1e-6  # inertia of each root angle / the wing's pitch inertia mu c^3 R/3 [-]
-    newton_relative_tolerance: float = 1e-4  # Exudyn Newton relative tolerance [-]: against 1e-6, no cycle
-    #                                          metric of the Fig. 4 wings moves by 1e-4 (bench/bench_reference_
-    #                                          tolerance.py, tests/test_reference_dynamic.py); 1e-3 moved the
-    #                                          power history by 1.9 % (issue 11)
+    newton_relative_tolerance: float | None = None  # Exudyn Newton relative tolerance [-]; None: 1e-4 for
+    #   E <= 3e8 Pa (against 1e-6 no cycle metric of the Fig. 4 wings moves by 1e-4: bench/bench_reference_
+    #   tolerance.py, tests/test_reference_dynamic.py; 1e-3 moved the power history by 1.9 %, issue 11), 1e-6 for
+    #   stiffer plates, whose elastic twist (< 0.1 deg) is of the size of a 1e-4 Newton error
     newton_max_iterations: int = 25  # [-]
     jacobian_every_step: bool | None = None  # None: only for E > 3e8 Pa (see the module docstring)
 
@@ -111,11 +113,18 @@ class DynamicSettings:
         if not isinstance(self.load_predictor, (bool, np.bool_)):
             raise ParameterError(f"DynamicSettings.load_predictor must be True or False, got {self.load_predictor!r}")
         positive("DynamicSettings", "frame_inertia_ratio", self.frame_inertia_ratio)
-        positive("DynamicSettings", "newton_relative_tolerance", self.newton_relative_tolerance)
+        if self.newton_relative_tolerance is not None:
+            positive("DynamicSettings", "newton_relative_tolerance", self.newton_relative_tolerance)
         integer("DynamicSettings", "newton_max_iterations", self.newton_max_iterations, 1)
         if self.jacobian_every_step is not None and not isinstance(self.jacobian_every_step, (bool, np.bool_)):
             raise ParameterError(f"DynamicSettings.jacobian_every_step must be None, True or False, "
                                  f"got {self.jacobian_every_step!r}")
+
+    def tolerance_for(self, case: Case) -> float:
+        """The Newton relative tolerance used for ``case`` (see ``newton_relative_tolerance``)."""
+        if self.newton_relative_tolerance is not None:
+            return float(self.newton_relative_tolerance)
+        return 1e-4 if case.wing.young_modulus <= STIFF_PLATE_E else 1e-6
 
     @classmethod
     def with_mesh(cls, mesh, **kw) -> "DynamicSettings":
@@ -376,8 +385,8 @@ class DynamicModel:
         ti.generalizedAlpha.computeInitialAccelerations = True
         ti.newton.useModifiedNewton = True
         jac = s.jacobian_every_step
-        ti.newton.modifiedNewtonJacUpdatePerStep = bool(case.wing.young_modulus > 3e8 if jac is None else jac)
-        ti.newton.relativeTolerance = s.newton_relative_tolerance
+        ti.newton.modifiedNewtonJacUpdatePerStep = bool(case.wing.young_modulus > STIFF_PLATE_E if jac is None else jac)
+        ti.newton.relativeTolerance = s.tolerance_for(case)
         ti.newton.maxIterations = s.newton_max_iterations
         ti.adaptiveStep = False
         ti.reuseConstantMassMatrix = False  # the added mass changes every step

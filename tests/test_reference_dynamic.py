@@ -261,7 +261,7 @@ def test_cli_writes_roms_json_keys(tmp_path):
 
 @pytest.mark.slow
 def test_newton_tolerance_1e4_moves_no_metric_by_1e4():
-    """The default Newton relative tolerance 1e-4 (issue 11) against the former 1e-6: a soft wing (E = 1e6 Pa,
+    """The default Newton relative tolerance 1e-4 (issue 11; E <= 3e8 Pa) against the former 1e-6: a soft wing (E = 1e6 Pa,
     8x4, 200 steps per cycle, 2 cycles). Every cycle metric within 1e-4 (amplitudes, lift and the KERS, non-KERS
     and aerodynamic powers relative to themselves; the means that nearly vanish over a cycle, drag and inertial /
     elastic power, against the lift or the KERS power). bench/bench_reference_tolerance.py gives the same table
@@ -269,7 +269,7 @@ def test_newton_tolerance_1e4_moves_no_metric_by_1e4():
     case = dataclasses.replace(fig4_case(1e6), solver=SolverSettings(steps_per_cycle=200, cycles=2))
     old, new = (simulate_reference(case, settings=DynamicSettings.with_mesh("8x4", newton_relative_tolerance=tol))
                 .metrics() for tol in (1e-6, 1e-4))
-    assert DynamicSettings().newton_relative_tolerance == 1e-4
+    assert DynamicSettings().tolerance_for(case) == 1e-4
     relative = ("lift_mean_N", "power_kers_W", "power_nonkers_W", "power_aero_W", "pitch_amplitude",
                 "twist_amplitude", "tip_pitch_amplitude", "lift_first_half_N", "lift_second_half_N")
     for f in dataclasses.fields(old):
