@@ -3,7 +3,8 @@ target <= 6.5 s, >= 400 designs/s) and Case 1 (twistable, KERS), each on the thr
 (rom.simulate_many, the default) and on the process pool of one-thread workers (the multi-machine path), side by
 side in the same run.
 
-    python bench/bench_optimize.py [--workers 2] [--grid 50] [--frequency 20.24] [--skip-case1] [--skip-pool]
+    python bench/bench_optimize.py [--workers 2] [--grid 50] [--frequency 20.24] [--skip-case1]
+                                   [--skip-pool]
 
 Prints wall and, for the threaded path, CPU time (on a shared machine the wall time also counts the other
 processes' load; the CPU time of the pool's workers is not counted while they live). The paper's resolution (500 steps per cycle, 50 strips, 3 cycles).
@@ -66,7 +67,8 @@ def main(argv=None) -> int:
         print(f"{name:10s} {w_map:12.2f} {nd / w_map:9.0f} {c_map:11.2f} {w_c1:15.1f}", flush=True)
     if not a.skip_case1:
         print(f"Case 1 twistable KERS (last path): {r.n_evaluations} simulations, {r.best.power_W_per_kg:.4f} W/kg "
-              f"at f = {r.best.values['frequency']:.3f} Hz; check {'passed' if r.check and r.check.passed else 'FAILED'}")
+              f"at f = {r.best.values['frequency']:.3f} Hz; "
+              f"check {'passed' if r.check and r.check.passed else 'FAILED'}")
     print("targets: map 50 x 50 <= 6.5 s wall on 2 cores (>= 400 designs/s)")
     return 0
 

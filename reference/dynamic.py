@@ -44,8 +44,9 @@ The recorded lift, drag and aerodynamic power are the exact quasi-steady loads o
 
 Solver: generalised-alpha (spectral radius 0.8), index-3 constraints, EigenSparse, modified Newton (relative
 tolerance 1e-4, every cycle metric within 1e-4 of the former 1e-6; 1e-6 kept for plates stiffer than 3e8 Pa).
-The Jacobian (about 30 ms on 8x4, most of a step's cost) of a stiff, fast-turning plate is stale after one step; measured on 8x4, one cycle of 500 steps: E = 1e10 Pa 14.5 s with a Jacobian every step against
-16.6 s with Exudyn's update rule, E = 1e8 the same, E = 1e7 14.1 s against 8.5 s, E = 1e5 14.6 s against 7.3 s;
+The Jacobian (about 30 ms on 8x4, most of a step's cost) of a stiff, fast-turning plate is stale after one step;
+measured on 8x4, one cycle of 500 steps: E = 1e10 Pa 14.5 s with a Jacobian every step against 16.6 s with
+Exudyn's update rule, E = 1e8 the same, E = 1e7 14.1 s against 8.5 s, E = 1e5 14.6 s against 7.3 s;
 so ``jacobian_every_step`` defaults to E > 3e8 Pa.
 
 The strip kinematics on the deformed plate and the split of the loads: :mod:`reference.plate_strips`.

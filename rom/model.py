@@ -224,8 +224,8 @@ def assemble_frame(M, fr, z, zd, zdd, cv, cq, want_jac, G, Kf, A, J, out, work):
         ce, se = gw[G_CE, k], gw[G_SE, k]
         cpsi, spsi = ce0 * ce - se0 * se, se0 * ce + ce0 * se  # psi = eta + eta_ela: angle addition
         xs = x / R  # d s / d u_tip
-        g_psi, g_s, gT, D = station_inertia(Om, Omd, cpsi, spsi, zd[0] + gw[G_ED, k], zdd[0] + gw[G_EDD, k], x * (1.0 + eps0),
-                                            xs * ud, xs * udd, M.m0, M.m1, M.m2, cv, cq)
+        g_psi, g_s, gT, D = station_inertia(Om, Omd, cpsi, spsi, zd[0] + gw[G_ED, k], zdd[0] + gw[G_EDD, k],
+                                            x * (1.0 + eps0), xs * ud, xs * udd, M.m0, M.m1, M.m2, cv, cq)
         G_Th0 += w * gT[0]
         G_Th1 += w * gT[1]
         G_Th2 += w * gT[2]
@@ -292,9 +292,11 @@ def assemble_frame(M, fr, z, zd, zdd, cv, cq, want_jac, G, Kf, A, J, out, work):
                 a = h = 0.0
                 for k in range(ng):
                     a += Nt[i, k] * Nt[j, k] * gw[G_D0, k]
-                    h += (Nt[i, k] * (gw[G_H00, k] * Nt[j, k] + gw[G_H01, k] * dNt[j, k] + gw[G_H02, k] * ddNt[j, k])
-                          + dNt[i, k] * (gw[G_H01, k] * Nt[j, k] + gw[G_H11, k] * dNt[j, k] + gw[G_H12, k] * ddNt[j, k])
-                          + ddNt[i, k] * (gw[G_H02, k] * Nt[j, k] + gw[G_H12, k] * dNt[j, k] + gw[G_H22, k] * ddNt[j, k]))
+                    # (B^T H B)_ij with B = [N; N'; N''] (H_03 = H_23 = 0; H_13, H_33 above)
+                    bj0, bj1, bj2 = Nt[j, k], dNt[j, k], ddNt[j, k]
+                    h += (Nt[i, k] * (gw[G_H00, k] * bj0 + gw[G_H01, k] * bj1 + gw[G_H02, k] * bj2)
+                          + dNt[i, k] * (gw[G_H01, k] * bj0 + gw[G_H11, k] * bj1 + gw[G_H12, k] * bj2)
+                          + ddNt[i, k] * (gw[G_H02, k] * bj0 + gw[G_H12, k] * bj1 + gw[G_H22, k] * bj2))
                 J[1 + i, 1 + j] += a + cq * h
 
     # ---- quasi-steady aerodynamics on the strips (Eq. 25-29, Appendix A) ----

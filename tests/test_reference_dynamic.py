@@ -261,11 +261,11 @@ def test_cli_writes_roms_json_keys(tmp_path):
 
 @pytest.mark.slow
 def test_newton_tolerance_1e4_moves_no_metric_by_1e4():
-    """The default Newton relative tolerance 1e-4 (issue 11; E <= 3e8 Pa) against the former 1e-6: a soft wing (E = 1e6 Pa,
-    8x4, 200 steps per cycle, 2 cycles). Every cycle metric within 1e-4 (amplitudes, lift and the KERS, non-KERS
-    and aerodynamic powers relative to themselves; the means that nearly vanish over a cycle, drag and inertial /
-    elastic power, against the lift or the KERS power). bench/bench_reference_tolerance.py gives the same table
-    at the paper's resolution for the Fig. 4 wings (largest change 3.3e-5 at E = 1e6)."""
+    """The default Newton relative tolerance 1e-4 (issue 11; E <= 3e8 Pa) against the former 1e-6: a soft wing
+    (E = 1e6 Pa, 8x4, 200 steps per cycle, 2 cycles). Every cycle metric within 1e-4 (amplitudes, lift and the
+    KERS, non-KERS and aerodynamic powers relative to themselves; the means that nearly vanish over a cycle, drag
+    and inertial / elastic power, against the lift or the KERS power). bench/bench_reference_tolerance.py gives
+    the same table at the paper's resolution for the Fig. 4 wings (largest change 4.6e-5)."""
     case = dataclasses.replace(fig4_case(1e6), solver=SolverSettings(steps_per_cycle=200, cycles=2))
     old, new = (simulate_reference(case, settings=DynamicSettings.with_mesh("8x4", newton_relative_tolerance=tol))
                 .metrics() for tol in (1e-6, 1e-4))
