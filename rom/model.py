@@ -9,7 +9,9 @@ chord-level force times the rows B_psi(x) = [1, N(x), 0] and B_s(x) = [0, 0, x/R
 Residual. :func:`assemble` evaluates, for one instant, the body residual G + K - A (inertial, elastic and
 aerodynamic generalised forces: Eq. 30 as M q'' + Q_v + Q_ela - Q_aero = Q_drive), the moments of the inertial
 and aerodynamic forces on the frame A (which give the drive torques of Eq. 32), and the Newmark-effective
-Jacobian d(G + K - A)/dz'' = d/dz'' + cv d/dz' + cq d/dz, analytic throughout.
+Jacobian d(G + K - A)/dz'' = d/dz'' + cv d/dz' + cq d/dz, analytic throughout; :func:`assemble_frame` is the
+same with the frame quantities of the instant given (the time loop computes them once per step), and
+:func:`kinetic_energy` gives E_k (Eq. 12), which the time loop needs once per step only.
 """
 from __future__ import annotations
 

@@ -53,10 +53,12 @@ def integrate(M, pres, free0, h, gamma, beta, tol, maxit, z, zd, zdd, hist):
     M: ModelArrays; pres[k] = (phi, theta, eta, phid, thetad, etad, phidd, thetadd, etadd) at step k (eta used
     only if free0 == 1, i.e. the pitch is prescribed); z, zd, zdd (nt, nz) with row 0 holding the initial
     state; hist (nt, H_SIZE). The analytic Jacobian of the predictor is reused for the second iteration (which
-    usually only confirms convergence) and recomputed from the third on. Newton stops when the largest update of a coordinate (angles in rad, u_tip / R)
-    is below ``tol``; the recorded forces are those of the last residual evaluation, which differs from the
-    converged state by less than that. Returns (status, step, residual): status 0 if all steps converged, 1 if
-    Newton failed at ``step`` with free-residual norm ``residual``.
+    usually only confirms convergence) and recomputed from the third on. Newton stops when the largest update of
+    a coordinate (angles in rad, u_tip / R) is below ``tol``; the recorded forces, E_p and E_k are those of the
+    last residual evaluation, which differs from the converged state by less than that (E_k is evaluated there
+    once per step, not in every residual). The frame quantities of a step are computed once per step.
+    Returns (status, step, residual): status 0 if all steps converged, 1 if Newton failed at ``step`` with
+    free-residual norm ``residual``.
     """
     nt, nz = z.shape
     G, Kf, A = np.empty(nz), np.empty(nz), np.empty(nz)
