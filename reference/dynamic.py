@@ -43,9 +43,10 @@ predicted velocities and is unstable on 4x2 and finer meshes; off by default.)
 The recorded lift, drag and aerodynamic power are the exact quasi-steady loads of each recorded state.
 
 Solver: generalised-alpha (spectral radius 0.8), index-3 constraints, EigenSparse, modified Newton (relative
-tolerance 1e-6). The Jacobian (about 30 ms on 8x4, most of a step's cost) of a stiff, fast-turning plate is stale
-after one step; measured on 8x4, one cycle of 500 steps: E = 1e10 Pa 14.5 s with a Jacobian every step against
-16.6 s with Exudyn's update rule, E = 1e8 the same, E = 1e7 14.1 s against 8.5 s, E = 1e5 14.6 s against 7.3 s;
+tolerance 1e-4, every cycle metric within 1e-4 of the former 1e-6; 1e-6 kept for plates stiffer than 3e8 Pa).
+The Jacobian (about 30 ms on 8x4, most of a step's cost) of a stiff, fast-turning plate is stale after one step;
+measured on 8x4, one cycle of 500 steps: E = 1e10 Pa 14.5 s with a Jacobian every step against 16.6 s with
+Exudyn's update rule, E = 1e8 the same, E = 1e7 14.1 s against 8.5 s, E = 1e5 14.6 s against 7.3 s;
 so ``jacobian_every_step`` defaults to E > 3e8 Pa.
 
 The strip kinematics on the deformed plate and the split of the loads: :mod:`reference.plate_strips`.
@@ -61,7 +62,7 @@ import numpy as np
 
 from rom.checks import finite, integer, positive
 from rom.metrics import CycleMetrics, analysed_cycle, cycle_metrics
-from rom.params import Case, ParameterError
+from rom.params import Case, Harmonic, ParameterError
 
 from .attachment import NodeConstraint, frame_A
 from .plate import MeshParams, build_plate
@@ -72,6 +73,8 @@ __all__ = ["DEFAULT_MESH", "parse_mesh", "DynamicSettings", "ReferenceResult", "
            "PlateMap", "StripLoads", "StripState", "strip_frame", "NodeConstraint", "frame_A"]
 
 DEFAULT_MESH = "8x4"
+#: above this Young's modulus [Pa] the defaults update the Jacobian every step and keep Newton's tolerance at 1e-6
+STIFF_PLATE_E = 3e8
 
 
 # --------------------------------------------------------------------------------------------------
@@ -95,8 +98,10 @@ class DynamicSettings:
     load_predictor: bool = False  # True: loads from the Taylor-predicted state at t_{n+1} (else from t_n);
     #                               unstable on 4x2 and finer meshes (see the module docstring)
     frame_inertia_ratio: float = 1e-6  # inertia of each root angle / the wing's pitch inertia mu c^3 R/3 [-]
-    newton_relative_tolerance: float = 1e-6  # Exudyn Newton relative tolerance [-] (1e-8 changed no metric
-    #                                          beyond the 6th digit, at twice the time)
+    newton_relative_tolerance: float | None = None  # Exudyn Newton relative tolerance [-]; None: 1e-4 for
+    #   E <= 3e8 Pa (against 1e-6 no cycle metric of the Fig. 4 wings moves by 1e-4: bench/bench_reference_
+    #   tolerance.py, tests/test_reference_dynamic.py; 1e-3 moved the power history by 1.9 %, issue 11), 1e-6 for
+    #   stiffer plates, whose elastic twist (< 0.1 deg) is of the size of a 1e-4 Newton error
     newton_max_iterations: int = 25  # [-]
     jacobian_every_step: bool | None = None  # None: only for E > 3e8 Pa (see the module docstring)
 
@@ -109,11 +114,18 @@ class DynamicSettings:
         if not isinstance(self.load_predictor, (bool, np.bool_)):
             raise ParameterError(f"DynamicSettings.load_predictor must be True or False, got {self.load_predictor!r}")
         positive("DynamicSettings", "frame_inertia_ratio", self.frame_inertia_ratio)
-        positive("DynamicSettings", "newton_relative_tolerance", self.newton_relative_tolerance)
+        if self.newton_relative_tolerance is not None:
+            positive("DynamicSettings", "newton_relative_tolerance", self.newton_relative_tolerance)
         integer("DynamicSettings", "newton_max_iterations", self.newton_max_iterations, 1)
         if self.jacobian_every_step is not None and not isinstance(self.jacobian_every_step, (bool, np.bool_)):
             raise ParameterError(f"DynamicSettings.jacobian_every_step must be None, True or False, "
                                  f"got {self.jacobian_every_step!r}")
+
+    def tolerance_for(self, case: Case) -> float:
+        """The Newton relative tolerance used for ``case`` (see ``newton_relative_tolerance``)."""
+        if self.newton_relative_tolerance is not None:
+            return float(self.newton_relative_tolerance)
+        return 1e-4 if case.wing.young_modulus <= STIFF_PLATE_E else 1e-6
 
     @classmethod
     def with_mesh(cls, mesh, **kw) -> "DynamicSettings":
@@ -206,14 +218,16 @@ class DynamicModel:
         mGround = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=nGround, coordinate=0))
         mPhi, mTheta, mEta = (mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=self.nFrame, coordinate=i))
                               for i in range(3))
+        sweep, sweep_t = _angle_and_rate(kin.sweep)
+        heave, heave_t = _angle_and_rate(kin.heave)
         self.oSweep = mbs.AddObject(eii.CoordinateConstraint(
             markerNumbers=[mGround, mPhi],
-            offsetUserFunction=lambda mbs_, t, item, off: float(kin.sweep(t)[0]),
-            offsetUserFunction_t=lambda mbs_, t, item, off: float(kin.sweep(t)[1])))
+            offsetUserFunction=lambda mbs_, t, item, off: sweep(t),
+            offsetUserFunction_t=lambda mbs_, t, item, off: sweep_t(t)))
         self.oHeave = mbs.AddObject(eii.CoordinateConstraint(
             markerNumbers=[mGround, mTheta],
-            offsetUserFunction=lambda mbs_, t, item, off: float(kin.heave(t)[0]),
-            offsetUserFunction_t=lambda mbs_, t, item, off: float(kin.heave(t)[1])))
+            offsetUserFunction=lambda mbs_, t, item, off: heave(t),
+            offsetUserFunction_t=lambda mbs_, t, item, off: heave_t(t)))
         self.oPitchSpring = mbs.AddObject(eii.CoordinateSpringDamper(markerNumbers=[mGround, mEta],
                                                                      stiffness=w.root_stiffness))
 
@@ -257,6 +271,7 @@ class DynamicModel:
         self.ltg_frame = np.array(mbs.systemData.GetNodeLTGODE2(self.nFrame))
         self.q_ref = np.array([mbs.GetNodeParameter(n, "referenceCoordinates") for n in self.plate_nodes])
         self.M_plate = None
+        self._trip_index = None
         #: optional callable(exudyn.SimulationSettings), applied last before the solve (diagnostics)
         self.settings_hook = None
 
@@ -301,10 +316,11 @@ class DynamicModel:
         if Mb is None:
             trip = np.zeros((0, 3))
         else:
-            fr = (3 * rows[:, None] + np.arange(3)).ravel()
-            fc = (3 * cols[:, None] + np.arange(3)).ravel()
-            i, j = np.nonzero(Mb)
-            trip = np.column_stack([fr[i], fc[j], Mb[i, j]])
+            if self._trip_index is None:  # flat plate indices of the block's entries (rows, cols are fixed)
+                fr = (3 * rows[:, None] + np.arange(3)).ravel()
+                fc = (3 * cols[:, None] + np.arange(3)).ravel()
+                self._trip_index = np.repeat(fr, fc.size).astype(float), np.tile(fc, fr.size).astype(float)
+            trip = np.column_stack([*self._trip_index, Mb.ravel()])  # zero entries included: harmless
         mc.SetWithSparseMatrixCSR(self.nq, self.nq, trip, useDenseMatrix=False)
         self._M_add = mc
         self.mbs.SetObjectParameter(self.oLoads, "massMatrix", mc)
@@ -324,36 +340,21 @@ class DynamicModel:
         pm = self.pmap
         W_tip_le = pm.dense([case.wing.span], [0.0])
         W_tip_te = pm.dense([case.wing.span], [-case.wing.chord])
-        rec = {k: np.zeros(nsteps + 1) for k in ("t", "phi", "theta", "eta", "twist", "lift", "drag", "tq_phi",
-                                                  "tq_th", "p_aero", "p_iner", "ek", "u_tip", "phid", "thd")}
+        rec = {k: np.zeros(nsteps + 1) for k in ("t", "phi", "theta", "eta", "phid", "thd", "etad", "phidd",
+                                                  "thdd", "etadd", "lam_phi", "lam_th")}
+        states = np.zeros((3, nsteps + 1) + (3 * pm.n_nodes, 3))  # plate Q, Q', Q'' of every recorded step
         k_step = [0]
 
         def record(k, t):
-            Q, Qd, Qdd = self.plate_state()
+            """Store the state of step k; the loads, energies and powers follow after the run (:func:`_derived`)."""
+            states[0, k], states[1, k], states[2, k] = self.plate_state()
             fq, fqd, fqdd = self.frame_state()
-            if self.strips.active:
-                Qg, Ftot, _ = self.strips.generalised(Q, Qd, Qdd)
-            else:
-                Qg, Ftot = np.zeros_like(Q), np.zeros(3)
-            phi, th, eta = fq
-            RA = frame_A(phi, th)[0]
-            d = RA.T @ (W_tip_le @ Q - W_tip_te @ Q).ravel()  # tip chord TE -> LE in A components
-            psi = math.atan2(-d[1], d[2])
-            twist = (psi - eta + math.pi) % (2.0 * math.pi) - math.pi
-            vdot = Qd.ravel()
-            lam_phi = float(mbs.GetObjectOutput(self.oSweep, exu.OutputVariableType.Force))
-            lam_th = float(mbs.GetObjectOutput(self.oHeave, exu.OutputVariableType.Force))
             rec["t"][k] = t
-            rec["phi"][k], rec["theta"][k], rec["eta"][k] = phi, th, eta
-            rec["phid"][k], rec["thd"][k] = fqd[0], fqd[1]
-            rec["twist"][k] = twist
-            rec["lift"][k], rec["drag"][k] = Ftot[2], Ftot[1]
-            rec["tq_phi"][k] = self._torque_sign * lam_phi - self.J_frame * fqdd[0]
-            rec["tq_th"][k] = self._torque_sign * lam_th - self.J_frame * fqdd[1]
-            rec["p_aero"][k] = -float(Qg.ravel() @ vdot)
-            rec["p_iner"][k] = float(vdot @ (Mp @ Qdd.ravel())) + self.J_frame * float(fqd[2] * fqdd[2])
-            rec["ek"][k] = 0.5 * float(vdot @ (Mp @ vdot)) + 0.5 * self.J_frame * float(fqd[2] ** 2)
-            rec["u_tip"][k] = float((RA.T @ (W_tip_le @ Q).ravel())[0] - case.wing.span)
+            rec["phi"][k], rec["theta"][k], rec["eta"][k] = fq
+            rec["phid"][k], rec["thd"][k], rec["etad"][k] = fqd
+            rec["phidd"][k], rec["thdd"][k], rec["etadd"][k] = fqdd
+            rec["lam_phi"][k] = float(mbs.GetObjectOutput(self.oSweep, exu.OutputVariableType.Force))
+            rec["lam_th"][k] = float(mbs.GetObjectOutput(self.oHeave, exu.OutputVariableType.Force))
 
         def apply_loads():
             Q, Qd, Qdd = self.plate_state()
@@ -385,8 +386,8 @@ class DynamicModel:
         ti.generalizedAlpha.computeInitialAccelerations = True
         ti.newton.useModifiedNewton = True
         jac = s.jacobian_every_step
-        ti.newton.modifiedNewtonJacUpdatePerStep = bool(case.wing.young_modulus > 3e8 if jac is None else jac)
-        ti.newton.relativeTolerance = s.newton_relative_tolerance
+        ti.newton.modifiedNewtonJacUpdatePerStep = bool(case.wing.young_modulus > STIFF_PLATE_E if jac is None else jac)
+        ti.newton.relativeTolerance = s.tolerance_for(case)
         ti.newton.maxIterations = s.newton_max_iterations
         ti.adaptiveStep = False
         ti.reuseConstantMassMatrix = False  # the added mass changes every step
@@ -408,17 +409,63 @@ class DynamicModel:
         record(nsteps, nsteps * h)
         if progress is not None:
             progress(f"  cycle {sol.cycles}/{sol.cycles} done, wall {time.perf_counter() - t_start:.1f} s")
+        d = self._derived(rec, states, W_tip_le, W_tip_te, Mp)
         eta = np.unwrap(rec["eta"])
-        ptot = rec["tq_phi"] * rec["phid"] + rec["tq_th"] * rec["thd"]
+        ptot = d["tq_phi"] * rec["phid"] + d["tq_th"] * rec["thd"]
         return ReferenceResult(
             case=case, settings=s, t=rec["t"], phi=rec["phi"], theta=rec["theta"], pitch=eta,
-            tip_twist=rec["twist"], lift=rec["lift"], drag=rec["drag"], torque_sweep=rec["tq_phi"],
-            torque_heave=rec["tq_th"], power_total=ptot, power_aero=rec["p_aero"], power_inertial=rec["p_iner"],
-            power_elastic=ptot - rec["p_aero"] - rec["p_iner"], kinetic_energy=rec["ek"],
-            tip_shortening=rec["u_tip"], wall_time_s=time.perf_counter() - t_start)
+            tip_twist=d["twist"], lift=d["lift"], drag=d["drag"], torque_sweep=d["tq_phi"],
+            torque_heave=d["tq_th"], power_total=ptot, power_aero=d["p_aero"], power_inertial=d["p_iner"],
+            power_elastic=ptot - d["p_aero"] - d["p_iner"], kinetic_energy=d["ek"],
+            tip_shortening=d["u_tip"], wall_time_s=time.perf_counter() - t_start)
+
+    def _derived(self, rec, states, W_tip_le, W_tip_te, Mp, chunk: int = 100) -> dict:
+        """Loads, drive torques, tip twist and shortening, energies and powers of the recorded steps, from their
+        stored states, vectorised over the steps (the exact quasi-steady loads of each recorded state)."""
+        Q, Qd, Qdd = states
+        n = Q.shape[0]
+        lift, drag, p_aero = np.zeros(n), np.zeros(n), np.zeros(n)
+        if self.strips.active:
+            for a in range(0, n, chunk):
+                F, P = self.strips.forces_many(Q[a:a + chunk], Qd[a:a + chunk], Qdd[a:a + chunk])
+                lift[a:a + chunk], drag[a:a + chunk], p_aero[a:a + chunk] = F[:, 2], F[:, 1], P
+        RA = np.array([frame_A(ph, th)[0] for ph, th in zip(rec["phi"], rec["theta"])])  # (n, 3, 3)
+        le, te = (W_tip_le @ Q)[:, 0], (W_tip_te @ Q)[:, 0]  # tip chord's LE and TE points (n, 3)
+        dA = np.einsum("nji,nj->ni", RA, le - te)  # tip chord TE -> LE in A components
+        psi = np.arctan2(-dA[:, 1], dA[:, 2])
+        twist = (psi - rec["eta"] + math.pi) % (2.0 * math.pi) - math.pi
+        v, acc = Qd.reshape(n, -1), Qdd.reshape(n, -1)
+        J = self.J_frame
+        return {
+            "lift": lift, "drag": drag, "p_aero": p_aero, "twist": twist,
+            "tq_phi": self._torque_sign * rec["lam_phi"] - J * rec["phidd"],
+            "tq_th": self._torque_sign * rec["lam_th"] - J * rec["thdd"],
+            "p_iner": np.einsum("ni,ni->n", v, (Mp @ acc.T).T) + J * rec["etad"] * rec["etadd"],
+            "ek": 0.5 * np.einsum("ni,ni->n", v, (Mp @ v.T).T) + 0.5 * J * rec["etad"] ** 2,
+            "u_tip": np.einsum("ni,ni->n", RA[:, :, 0], le) - self.case.wing.span}
 
     #: sign between the sweep constraint's output force and the drive torque on phi (checked in the tests)
     _torque_sign = -1.0
+
+
+def _angle_and_rate(law):
+    """Scalar angle(t) and rate(t) of a prescribed law (Kinematics.sweep or .heave), for Exudyn's user functions
+    (called several times per Newton iteration): a Harmonic law in plain math, any other law through its
+    vectorised call."""
+    h = getattr(law, "__self__", None)
+    harmonic = None
+    if h is not None:
+        name = law.__name__
+        own = h.sweep_law if name == "sweep" else h.heave_law
+        if own is None:  # the default harmonic law of Kinematics
+            harmonic = (Harmonic(h.sweep_amplitude, h.frequency) if name == "sweep"
+                        else Harmonic(h.heave_amplitude, h.frequency * h.heave_harmonic, h.heave_phase))
+        elif isinstance(own, Harmonic):
+            harmonic = own
+    if harmonic is None:
+        return (lambda t: float(law(t)[0])), (lambda t: float(law(t)[1]))
+    A, w, ph, off = harmonic.amplitude, 2.0 * math.pi * harmonic.frequency, harmonic.phase, harmonic.offset
+    return (lambda t: off + A * math.sin(w * t + ph)), (lambda t: A * w * math.cos(w * t + ph))
 
 
 def simulate_reference(case: Case, mesh=DEFAULT_MESH, settings: DynamicSettings | None = None,

@@ -42,7 +42,7 @@ def default_settings(problem: OptimizationProblem) -> OptimizerSettings:
     return OptimizerSettings(grid=(("root_stiffness", 13), ("frequency", 16)))
 
 
-def sweep(case: int, wing: str, drive: str, values: Sequence[float] | None = None, executor="local", *,
+def sweep(case: int, wing: str, drive: str, values: Sequence[float] | None = None, executor=None, *,
           workers: int = 2, settings: OptimizerSettings | None = None, progress=None,
           evaluate: Callable[[Case], CycleMetrics] = simulate_metrics, **problem_kw) -> list[OptimizationResult]:
     """Case 2 (over frequencies) or Case 3 (over root stiffnesses): one optimisation per prescribed value.

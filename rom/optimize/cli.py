@@ -33,7 +33,9 @@ def _add_common(p) -> None:
     g.add_argument("--E-bounds", type=float, nargs=2, default=None, metavar=("LO", "HI"), help="E [Pa]")
     g.add_argument("--f-bounds", type=float, nargs=2, default=None, metavar=("LO", "HI"), help="f [Hz]")
     g = p.add_argument_group("execution")
-    g.add_argument("--workers", type=int, default=2, metavar="N", help="local worker processes (2; 1 = in-process)")
+    g.add_argument("--workers", type=int, default=1, metavar="N",
+                   help="1 (default): this process, the designs on a threaded kernel over every core; "
+                        "N > 1: N local worker processes of one thread each")
     g.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="run the batches on a Dask distributed cluster (e.g. tcp://host:8786); needs dask")
     g.add_argument("--quiet", action="store_true", help="no progress lines")

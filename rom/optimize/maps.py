@@ -13,7 +13,7 @@ from .problem import OptimizationProblem
 from .search import OptimizationResult
 
 
-def stiffness_map(problem: OptimizationProblem, n: int, frequency: float, executor="local", *, workers: int = 2,
+def stiffness_map(problem: OptimizationProblem, n: int, frequency: float, executor=None, *, workers: int = 2,
                   progress=None, evaluate=simulate_metrics) -> dict[str, np.ndarray]:
     """N x N metrics over (k_eta, E) (log-spaced over the problem's bounds) at ``frequency`` [Hz], twistable wing.
 
@@ -40,7 +40,7 @@ def stiffness_map(problem: OptimizationProblem, n: int, frequency: float, execut
             "twist_amplitude_deg": arr(lambda v, m: math.degrees(m.twist_amplitude))}
 
 
-def objective_line(problem: OptimizationProblem, x0, direction, half_width: float, n: int, executor="local", *,
+def objective_line(problem: OptimizationProblem, x0, direction, half_width: float, n: int, executor=None, *,
                    workers: int = 2, dampings: Sequence[float] = (0.0, 0.1),
                    evaluate=simulate_metrics) -> dict[str, np.ndarray]:
     """Objective [W/kg] and lift [g] along x0 + s * direction, s in [-half_width, half_width] (unit box), for each
@@ -63,7 +63,7 @@ def roughness(y: np.ndarray) -> float:
 
 
 def frequency_sensitivity(result: OptimizationResult, rel: Sequence[float] = tuple(np.linspace(0.85, 1.15, 13)),
-                          executor="local", *, workers: int = 2, evaluate=simulate_metrics) -> dict[str, np.ndarray]:
+                          executor=None, *, workers: int = 2, evaluate=simulate_metrics) -> dict[str, np.ndarray]:
     """Power per kg and lift of the optimum's wing (k_eta, E fixed) at f = f_opt * rel."""
     p = result.problem
     v = result.best.values
