@@ -2,12 +2,18 @@
 :mod:`comparison.crosscheck`). Hz, Pa and N m/rad at this edge, as everywhere inside."""
 from __future__ import annotations
 
+import signal
 import sys
+
+
+def _terminate(signum, frame):
+    raise KeyboardInterrupt  # SIGTERM (e.g. a batch system's stop): the same clean stop as Ctrl-C
 
 
 def _run(a) -> int:
     from .crosscheck import run
 
+    signal.signal(signal.SIGTERM, _terminate)
     try:
         run(a.out, optima=a.optima or (), grid=a.grid, frequency=a.frequency, k_bounds=a.k_bounds,
             E_bounds=a.E_bounds, polish=a.polish, model=a.model, mesh=a.mesh, steps_per_cycle=a.steps_per_cycle,
