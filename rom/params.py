@@ -235,6 +235,13 @@ class FluidParams:
         _nonnegative("FluidParams", "density", self.density)
 
 
+#: structural models of :class:`ModelParams` (``structure``)
+STRUCTURES = ("paper", "enriched")
+#: (field, lowest, highest) of the enriched field's orders
+ENRICHED_ORDER_RANGES = (("u_span_order", 1, 5), ("u_chord_order", 0, 5), ("v_span_order", 0, 5),
+                         ("v_chord_order", 1, 5), ("camber_span_order", 0, 5), ("camber_chord_order", 2, 6))
+
+
 @dataclass(frozen=True)
 class ModelParams:
     """Which reduced model: polynomial twist of order 1..5 (Eq. 4) or a rigid wing; passive or prescribed pitch."""
@@ -242,9 +249,25 @@ class ModelParams:
     order: int = 2  # n, degree of the twist polynomial (Eq. 4); ignored when rigid
     rigid: bool = False  # True: no elastic DOFs (no twist, no shortening)
     prescribed_pitch: AngleLaw | None = None  # None: passive pitch on k_eta; else eta(t) is prescribed
+    # Structural model: "paper" (Eq. 3: straight chords, uniform shortening) or "enriched" (rom.enriched, beyond
+    # the paper: in-plane displacements u, v and camber d over the same twist). The orders below are the enriched
+    # field's polynomial powers (xi = x/R, zeta = z/c in [-1, 0]); they are ignored by the paper model.
+    structure: str = "paper"
+    u_span_order: int = 3  # spanwise in-plane displacement u: xi^1..this [-] (xi^1 zeta^0 is the paper's u_tip)
+    u_chord_order: int = 2  # u: zeta^0..this [-]
+    v_span_order: int = 3  # chordwise in-plane displacement v: xi^1..this; 0 = no v [-]
+    v_chord_order: int = 2  # v: zeta^1..this (v = 0 on the LE) [-]
+    camber_span_order: int = 2  # camber d along the chord normal: xi^1..this; 0 = no camber [-]
+    camber_chord_order: int = 3  # d: zeta^2..this (zero with zero slope on the LE) [-]
 
     def __post_init__(self):
         _integer("ModelParams", "order", self.order, 1, 5)
+        if self.structure not in STRUCTURES:
+            raise ParameterError(f"ModelParams.structure must be one of {STRUCTURES}, got {self.structure!r}")
+        for name, lo, hi in ENRICHED_ORDER_RANGES:
+            _integer("ModelParams", name, getattr(self, name), lo, hi)
+        if self.structure == "enriched" and self.rigid:
+            raise ParameterError("ModelParams.structure='enriched' needs an elastic wing, got rigid=True")
         if not isinstance(self.rigid, (bool, np.bool_)):
             raise ParameterError(f"ModelParams.rigid must be True or False, got {self.rigid!r}")
         if self.prescribed_pitch is not None and not callable(self.prescribed_pitch):

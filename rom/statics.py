@@ -120,10 +120,13 @@ def potential_energy(M: ModelArrays, mload: np.ndarray, z: np.ndarray, factor: f
     return U - W, grad, hess
 
 
-def _newton(M, mload, z0, factor, st: StaticSettings, scale):
-    """Newton with backtracking on Pi from z0 at a fixed load factor. Returns (z, iterations, ok, residual)."""
+def _newton(pi_fn, z0, factor, st: StaticSettings, scale):
+    """Newton with backtracking on Pi from z0 at a fixed load factor. Returns (z, iterations, ok, residual).
+
+    pi_fn(z, factor) -> (Pi, grad Pi, Hessian of Pi).
+    """
     z = z0.copy()
-    Pi, g, H = potential_energy(M, mload, z, factor)
+    Pi, g, H = pi_fn(z, factor)
     for it in range(1, st.max_iter + 1):
         try:
             L = np.linalg.cholesky(H)
@@ -146,7 +149,7 @@ def _newton(M, mload, z0, factor, st: StaticSettings, scale):
         alpha = 1.0
         for _ in range(40):
             zt = z + alpha * dz
-            Pit, gt, Ht = potential_energy(M, mload, zt, factor)
+            Pit, gt, Ht = pi_fn(zt, factor)
             if np.isfinite(Pit) and Pit <= Pi + 1e-4 * alpha * float(g @ dz) + 1e-14 * abs(Pi):
                 break
             alpha *= 0.5
@@ -156,6 +159,34 @@ def _newton(M, mload, z0, factor, st: StaticSettings, scale):
         if np.max(np.abs(alpha * dz) / scale) < st.tol:
             return z, it, True, float(np.linalg.norm(g))
     return z, st.max_iter, False, float(np.linalg.norm(g))
+
+
+def load_continuation(pi_fn, z0, st: StaticSettings, scale, what: str):
+    """Adaptive load continuation 0 -> 1 of Newton solutions of grad Pi = 0 (a failed increment is halved).
+
+    Returns (z, accepted load steps, Newton iterations); raises :class:`StaticNewtonError` naming ``what``.
+    """
+    z = np.array(z0, dtype=float)
+    lam, dlam = 0.0, 1.0 / st.initial_steps
+    steps = iters = halvings = 0
+    while lam < 1.0:
+        target = min(1.0, lam + dlam)
+        znew, it, ok, res = _newton(pi_fn, z, target, st, scale)
+        iters += it
+        if ok:
+            z, lam = znew, target
+            steps += 1
+            halvings = 0
+            dlam = min(2.0 * dlam, 1.0)  # grow again after a success
+        else:
+            halvings += 1
+            if halvings > st.max_halvings:
+                raise StaticNewtonError(
+                    f"static Newton diverged: {what}: no convergence from load factor {lam:.4g} to "
+                    f"{target:.4g} (increment halved {st.max_halvings} times), gradient norm {res:.3e} after "
+                    f"{it} iterations")
+            dlam *= 0.5
+    return z, steps, iters
 
 
 def solve_static(load: StaticLoadCase, wing: WingParams, order: int = 2,
@@ -177,27 +208,13 @@ def solve_static(load: StaticLoadCase, wing: WingParams, order: int = 2,
     mload = load_density(load, wing, M.xg)
     scale = np.ones(n + 1)
     scale[n] = wing.span
-    z = np.zeros(n + 1)
-    lam, dlam = 0.0, 1.0 / st.initial_steps
-    steps = iters = halvings = 0
-    while lam < 1.0:
-        target = min(1.0, lam + dlam)
-        znew, it, ok, res = _newton(M, mload, z, target, st, scale)
-        iters += it
-        if ok:
-            z, lam = znew, target
-            steps += 1
-            halvings = 0
-            dlam = min(2.0 * dlam, 1.0)  # grow again after a success
-        else:
-            halvings += 1
-            if halvings > st.max_halvings:
-                raise StaticNewtonError(
-                    f"static Newton diverged: case {load.name!r} (A0={load.A0} N/m, B0={load.B0} N/m^2), "
-                    f"E={wing.young_modulus:.4g} Pa, order {order}: no convergence from load factor {lam:.4g} to "
-                    f"{target:.4g} (increment halved {st.max_halvings} times), gradient norm {res:.3e} after "
-                    f"{it} iterations")
-            dlam *= 0.5
+
+    def pi_fn(z, factor):
+        return potential_energy(M, mload, z, factor)
+
+    what = (f"case {load.name!r} (A0={load.A0} N/m, B0={load.B0} N/m^2), E={wing.young_modulus:.4g} Pa, "
+            f"order {order}")
+    z, steps, iters = load_continuation(pi_fn, np.zeros(n + 1), st, scale, what)
     Pi, g, H = potential_energy(M, mload, z, 1.0)
     from .twist import shape_functions
 
