@@ -251,14 +251,15 @@ class ModelParams:
     prescribed_pitch: AngleLaw | None = None  # None: passive pitch on k_eta; else eta(t) is prescribed
     # Structural model: "paper" (Eq. 3: straight chords, uniform shortening) or "enriched" (rom.enriched, beyond
     # the paper: in-plane displacements u, v and camber d over the same twist). The orders below are the enriched
-    # field's polynomial powers (xi = x/R, zeta = z/c in [-1, 0]); they are ignored by the paper model.
+    # field's polynomial powers (xi = x/R, zeta = z/c in [-1, 0]); they are ignored by the paper model. Defaults
+    # chosen by the convergence study of docs/validation/enriched_static.md (comparison/enriched_static.py).
     structure: str = "paper"
     u_span_order: int = 3  # spanwise in-plane displacement u: xi^1..this [-] (xi^1 zeta^0 is the paper's u_tip)
-    u_chord_order: int = 2  # u: zeta^0..this [-]
+    u_chord_order: int = 4  # u: zeta^0..this [-]
     v_span_order: int = 3  # chordwise in-plane displacement v: xi^1..this; 0 = no v [-]
-    v_chord_order: int = 2  # v: zeta^1..this (v = 0 on the LE) [-]
-    camber_span_order: int = 2  # camber d along the chord normal: xi^1..this; 0 = no camber [-]
-    camber_chord_order: int = 3  # d: zeta^2..this (zero with zero slope on the LE) [-]
+    v_chord_order: int = 4  # v: zeta^1..this (v = 0 on the LE) [-]
+    camber_span_order: int = 3  # camber d along the chord normal: xi^1..this; 0 = no camber [-]
+    camber_chord_order: int = 5  # d: zeta^2..this (zero with zero slope on the LE) [-]
 
     def __post_init__(self):
         _integer("ModelParams", "order", self.order, 1, 5)

@@ -126,7 +126,10 @@ def main(argv=None) -> int:
         print(f"{KERNEL}: {'up to date' if same else 'DIFFERS from the derivation'}")
         return 0 if same else 1
     KERNEL.write_text(text)
-    print(f"wrote {KERNEL} ({len(text.splitlines())} lines)")
+    # numba's disk cache of the kernels that call energy_density does not see a change of this file: drop it
+    for f in KERNEL.parent.glob("__pycache__/*.nb[ic]"):
+        f.unlink()
+    print(f"wrote {KERNEL} ({len(text.splitlines())} lines); numba cache of rom/enriched cleared")
     return 0
 
 

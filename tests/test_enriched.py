@@ -1,0 +1,316 @@
+"""The enriched model (rom.enriched, issue 12): field, generated strain-energy kernel, statics.
+
+Every check has an independent side: the paper model's kernels (rom.structure, rom.statics), finite differences,
+closed-form energies of simple fields typed here, the sympy derivation script, the committed plate results.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rom.cases import static_case
+from rom.enriched import DEFAULT_ENRICHED
+from rom.enriched.field import EnrichedField
+from rom.enriched.statics import StaticLoads, solve_static_enriched
+from rom.enriched.structure import chord_points, energy_quadrature, strain_energy
+from rom.model import build_model
+from rom.params import Case, ModelParams, ParameterError, SolverSettings, WingParams
+from rom.statics import solve_static
+from rom.structure import assemble_strain_energy
+from rom.twist import shape_functions
+
+#: the enriched field reduced to the paper's coordinates (q_1..q_n, u_tip)
+PAPER_FIELD = dict(structure="enriched", u_span_order=1, u_chord_order=0, v_span_order=0, camber_span_order=0)
+PLATE = json.loads((Path(__file__).resolve().parent.parent / "docs" / "validation" /
+                    "static_validation.json").read_text())
+
+
+def _setup(wing=WingParams(young_modulus=1e5), model=DEFAULT_ENRICHED, ng=12):
+    fld = EnrichedField.build(wing, model)
+    return fld, energy_quadrature(fld, ng)
+
+
+def _random_state(fld, rng, twist=0.6, rel=1e-2):
+    """Large twist (about 0.6 rad per coordinate), enrichment coordinates ~1 % of R or c."""
+    q = rng.normal(size=fld.nq) * fld.scale
+    q[:fld.order] *= twist
+    q[fld.order:] *= rel
+    return q
+
+
+# --------------------------------------------------------------------------------------------------
+# the paper's model as a special case
+# --------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("order", [1, 2, 4])
+def test_zero_enrichment_is_the_paper_energy(order):
+    """With u = u_tip x/R and v = d = 0 the enriched energy, gradient and Hessian are rom.structure's (Eq. 19-22),
+    to round-off, at large twist; and so are they in the paper's block of the full field with the enrichment at 0."""
+    wing = WingParams(young_modulus=3e5)
+    rng = np.random.default_rng(order)
+    M = build_model(Case(wing=wing, model=ModelParams(order=order), solver=SolverSettings(gauss_points=12)))
+    for model in (ModelParams(order=order, **PAPER_FIELD), dataclasses.replace(DEFAULT_ENRICHED, order=order)):
+        fld, quad = _setup(wing, model)
+        for _ in range(3):
+            q = np.zeros(fld.nq)
+            q[:order] = rng.normal(size=order) * 0.8
+            q[order] = -1e-3 * rng.random()
+            U, g, H = strain_energy(fld, quad, wing, q)
+            g0, H0 = np.empty(order + 1), np.empty((order + 1, order + 1))
+            U0 = assemble_strain_energy(q[:order].copy(), q[order], M.span, M.chord, M.Dm, M.Db, M.nu, M.wg,
+                                        M.Ng, M.dNg, M.ddNg, g0, H0)
+            assert U == pytest.approx(U0, rel=1e-12)
+            np.testing.assert_allclose(g[:order + 1], g0, rtol=1e-10, atol=1e-12 * np.abs(g0).max())
+            np.testing.assert_allclose(H[:order + 1, :order + 1], H0, rtol=1e-10, atol=1e-12 * np.abs(H0).max())
+
+
+@pytest.mark.parametrize("case", ["a", "b", "c"])
+def test_paper_field_statics_equal_rom_statics(case):
+    """The enriched solver on the paper's field gives rom.statics' solution (same loads, same energy)."""
+    wing = WingParams(young_modulus=1e4)
+    ref = solve_static(static_case(case), wing, 2)
+    s = solve_static_enriched(static_case(case), wing, ModelParams(order=2, **PAPER_FIELD))
+    assert s.u_A_m == pytest.approx(ref.u_A_m, rel=1e-8)
+    assert s.u_B_m == pytest.approx(ref.u_B_m, rel=1e-8)
+    assert s.tip_twist == pytest.approx(ref.tip_twist, rel=1e-8)
+    assert -s.tip_shortening_LE_m == pytest.approx(ref.u_tip, rel=1e-7)
+
+
+# --------------------------------------------------------------------------------------------------
+# derivatives, quadrature, generated code
+# --------------------------------------------------------------------------------------------------
+def test_gradient_and_hessian_against_finite_differences():
+    """Central differences of E_p and of its gradient (step 1e-7 of each coordinate's scale: truncation ~1e-14,
+    round-off ~1e-9 relative, so 1e-6 leaves a wide margin and still catches any wrong term)."""
+    fld, quad = _setup()
+    wing = WingParams(young_modulus=1e5)
+    q = _random_state(fld, np.random.default_rng(1))
+    U, g, H = strain_energy(fld, quad, wing, q)
+    gf, Hf = np.empty(fld.nq), np.empty((fld.nq, fld.nq))
+    for k in range(fld.nq):
+        h = 1e-7 * fld.scale[k]
+        e = np.zeros(fld.nq)
+        e[k] = h
+        Up, gp, _ = strain_energy(fld, quad, wing, q + e)
+        Um, gm, _ = strain_energy(fld, quad, wing, q - e)
+        gf[k] = (Up - Um) / (2 * h)
+        Hf[:, k] = (gp - gm) / (2 * h)
+    np.testing.assert_allclose(g, gf, rtol=1e-6, atol=1e-6 * np.abs(g).max())
+    np.testing.assert_allclose(H, Hf, rtol=1e-6, atol=1e-6 * np.abs(H).max())
+    np.testing.assert_allclose(H, H.T, rtol=0, atol=1e-13 * np.abs(H).max())
+
+
+def test_load_work_derivatives_against_finite_differences():
+    """Work of the fixed-direction loads (case c: line and area load) and its derivatives, by differences."""
+    wing = WingParams(young_modulus=1e5)
+    fld, quad = _setup(wing)
+    loads = StaticLoads(static_case("c"), wing, fld, quad, 12)
+    q = _random_state(fld, np.random.default_rng(2))
+    W, g, H = loads.work(q)
+    for k in range(fld.nq):
+        h = 1e-6 * fld.scale[k]
+        e = np.zeros(fld.nq)
+        e[k] = h
+        Wp, gp, _ = loads.work(q + e)
+        Wm, gm, _ = loads.work(q - e)
+        assert (Wp - Wm) / (2 * h) == pytest.approx(g[k], rel=1e-6, abs=1e-9 * np.abs(g).max())
+        np.testing.assert_allclose((gp - gm) / (2 * h), H[:, k], rtol=1e-5, atol=1e-7 * np.abs(H).max())
+
+
+def test_chordwise_rule_is_exact():
+    """The integrand is a polynomial of degree <= 4p in zeta: 2p+1 Gauss points and 2p+6 give the same energy,
+    gradient and Hessian to round-off (a rule that were not exact would differ at 1e-3..1e-6 here)."""
+    wing = WingParams(young_modulus=1e5)
+    fld = EnrichedField.build(wing, DEFAULT_ENRICHED)
+    q = _random_state(fld, np.random.default_rng(3), rel=3e-2)
+    quad = energy_quadrature(fld, 10)
+    # the same spanwise points with a finer chordwise rule
+    a, wa = np.polynomial.legendre.leggauss(10)
+    b, wb = np.polynomial.legendre.leggauss(chord_points(fld) + 5)
+    X, Z = np.meshgrid(0.5 * wing.span * (a + 1), 0.5 * (b - 1), indexing="ij")
+    W = (0.25 * wing.span * wa[:, None] * wb[None, :] * wing.chord).ravel()
+    fine = quad._replace(B=np.ascontiguousarray(fld.rows(X.ravel(), Z.ravel())), w=W, z=Z.ravel() * wing.chord,
+                         x=X.ravel())
+    U1, g1, H1 = strain_energy(fld, quad, wing, q)
+    U2, g2, H2 = strain_energy(fld, fine, wing, q)
+    assert U1 == pytest.approx(U2, rel=1e-12)
+    np.testing.assert_allclose(g1, g2, rtol=1e-9, atol=1e-11 * np.abs(g2).max())
+    np.testing.assert_allclose(H1, H2, rtol=1e-9, atol=1e-11 * np.abs(H2).max())
+
+
+def test_generated_kernel_matches_the_derivation_script():
+    """rom/enriched/_energy_kernel.py is exactly what rom/derivations/enriched_energy.py generates."""
+    from rom.derivations import enriched_energy
+
+    assert enriched_energy.KERNEL.read_text() == enriched_energy.generate()
+
+
+def test_kernel_matches_sympy_pointwise():
+    """The compiled density, gradient and Hessian equal the sympy expressions evaluated directly (random point)."""
+    import sympy as sp
+
+    from rom.derivations.enriched_energy import energy_density
+    from rom.enriched._energy_kernel import energy_density as kernel
+
+    w, P, z, Dm, Db, nu = energy_density()
+    rng = np.random.default_rng(4)
+    vals = rng.normal(size=len(P)) * 0.3
+    subs = dict(zip(P, vals)) | {z: -0.013, Dm: 7.0, Db: 0.3, nu: 0.3}
+    g, H = np.empty(len(P)), np.empty((len(P), len(P)))
+    wk = kernel(-0.013, vals, 7.0, 0.3, 0.3, g, H)
+    assert wk == pytest.approx(float(w.subs(subs)), rel=1e-12)
+    for i, p in enumerate(P):
+        gi = sp.diff(w, p)
+        assert g[i] == pytest.approx(float(gi.subs(subs)), rel=1e-10, abs=1e-12)
+        for j in (0, 5, 11, i):
+            assert H[i, j] == pytest.approx(float(sp.diff(gi, P[j]).subs(subs)), rel=1e-10, abs=1e-12)
+
+
+# --------------------------------------------------------------------------------------------------
+# closed-form energies
+# --------------------------------------------------------------------------------------------------
+def test_small_twist_limit_is_saint_venant_plus_warping():
+    """At q = 0 the twist block of the Hessian is the Ritz stiffness of GJ e'^2/2 + D c^3/3 e''^2/2 (GJ =
+    E c h^3/(6(1+nu)), typed here), and twist does not couple to the in-plane coordinates (u, v) at first order."""
+    wing = WingParams(young_modulus=2e6)
+    fld, quad = _setup(wing, ng=16)
+    _, _, H = strain_energy(fld, quad, wing, np.zeros(fld.nq))
+    E, h, c, nu, R = wing.young_modulus, wing.thickness, wing.chord, wing.poisson_ratio, wing.span
+    GJ = E * c * h**3 / (6 * (1 + nu))
+    B = E * h**3 / (12 * (1 - nu**2)) * c**3 / 3
+    x, wx = np.polynomial.legendre.leggauss(16)
+    x, wx = 0.5 * R * (x + 1), 0.5 * R * wx
+    _, dN, ddN = shape_functions(x, fld.order, R)
+    K = GJ * (dN * wx[:, None]).T @ dN + B * (ddN * wx[:, None]).T @ ddN
+    n = fld.order
+    np.testing.assert_allclose(H[:n, :n], K, rtol=1e-12)
+    inplane = [k for k, t in enumerate(fld.terms) if t[0] in ("u", "v")]
+    assert np.abs(H[:n][:, inplane]).max() < 1e-12 * np.abs(H).max()
+
+
+def test_pure_spanwise_stretch():
+    """u = eps x: Green-Lagrange eps_x = eps + eps^2/2, the rest zero, so E_p = Dm/2 (eps + eps^2/2)^2 R c exactly
+    (finite stretch, 20 %)."""
+    wing = WingParams(young_modulus=1e5)
+    fld, quad = _setup(wing)
+    q = np.zeros(fld.nq)
+    eps = 0.2
+    q[fld.index("u", 1, 0)] = eps * wing.span
+    U, _, _ = strain_energy(fld, quad, wing, q)
+    assert U == pytest.approx(0.5 * wing.membrane_stiffness * (eps + eps**2 / 2) ** 2 * wing.span * wing.chord,
+                              rel=1e-13)
+
+
+def test_chordwise_stretch_and_shear():
+    """v = a x z/(R c): v_z = a x/(R c), v_x = a z/(R c); eps_z = v_z + v_z^2/2, eps_x = v_x^2/2, gamma = v_x (1 +
+    v_z). The energy integral of these, typed here as polynomials in x and z, is integrated exactly."""
+    wing = WingParams(young_modulus=1e5)
+    fld, quad = _setup(wing)
+    R, c, nu, Dm = wing.span, wing.chord, wing.poisson_ratio, wing.membrane_stiffness
+    a = 0.3 * c
+    q = np.zeros(fld.nq)
+    q[fld.index("v", 1, 1)] = a
+    U, _, _ = strain_energy(fld, quad, wing, q)
+    # 2D polynomials in (x, z): coefficient arrays C[i, j] of x^i z^j
+    vz = np.zeros((2, 2))
+    vz[1, 0] = a / (R * c)
+    vx = np.zeros((2, 2))
+    vx[0, 1] = a / (R * c)
+    one = np.zeros((1, 1))
+    one[0, 0] = 1.0
+    ez = _add(vz, 0.5 * _mul(vz, vz))
+    ex = 0.5 * _mul(vx, vx)
+    g = _mul(vx, _add(one, vz))
+    w = 0.5 * Dm * _add(_add(_mul(ex, ex), _mul(ez, ez)), _add(2 * nu * _mul(ex, ez), 0.5 * (1 - nu) * _mul(g, g)))
+    exact = sum(w[i, j] * R ** (i + 1) / (i + 1) * (0.0 - (-c) ** (j + 1)) / (j + 1)
+                for i in range(w.shape[0]) for j in range(w.shape[1]))
+    assert U == pytest.approx(exact, rel=1e-12)
+
+
+def _pad(A, n):
+    out = np.zeros((n, n))
+    out[:A.shape[0], :A.shape[1]] = A
+    return out
+
+
+def _add(A, B):
+    n = max(A.shape[0], B.shape[0], A.shape[1], B.shape[1])
+    return _pad(A, n) + _pad(B, n)
+
+
+def _mul(A, B):
+    out = np.zeros((A.shape[0] + B.shape[0] - 1, A.shape[1] + B.shape[1] - 1))
+    for i in range(A.shape[0]):
+        for j in range(A.shape[1]):
+            out[i:i + B.shape[0], j:j + B.shape[1]] += A[i, j] * B
+    return out
+
+
+def test_small_cylindrical_bending():
+    """d = D (x/R)(z/c)^2, D = 1e-7 c: curvatures k_z = 2 D x/(R c^2), k_xz = 2 D z/(R c^2), k_x = 0, so
+    E_p = Db/2 (4 D^2 R/(3 c^3) + 2 (1 - nu) 4 D^2/(3 R c)); the membrane part is O(D^4), 1e-14 relative here."""
+    wing = WingParams(young_modulus=1e5)
+    fld, quad = _setup(wing)
+    R, c, nu, Db = wing.span, wing.chord, wing.poisson_ratio, wing.bending_stiffness
+    D = 1e-7 * c
+    q = np.zeros(fld.nq)
+    q[fld.index("d", 1, 2)] = D
+    U, _, _ = strain_energy(fld, quad, wing, q)
+    exact = 0.5 * Db * (4 * D**2 * R / (3 * c**3) + 2 * (1 - nu) * 4 * D**2 / (3 * R * c))
+    assert U == pytest.approx(exact, rel=1e-9)
+
+
+def test_field_positions():
+    """The LE stays on the x axis and the root chord in place; the paper's field is Eq. 3 (rom.twist)."""
+    from rom.twist import displacement_c
+
+    wing = WingParams()
+    fld = EnrichedField.build(wing, DEFAULT_ENRICHED)
+    q = _random_state(fld, np.random.default_rng(5))
+    le = fld.position_c(q, np.linspace(0, wing.span, 7), np.zeros(7))
+    assert np.abs(le[:, 1:]).max() < 1e-15
+    zeta = np.linspace(-1, 0, 5)
+    root = fld.position_c(q, np.zeros(5), zeta)
+    np.testing.assert_allclose(root, np.stack([0 * zeta, 0 * zeta, zeta * wing.chord], -1), atol=1e-15)
+    pf = EnrichedField.build(wing, ModelParams(order=2, **PAPER_FIELD))
+    qp = np.array([0.4, 0.9, -1e-3])
+    x, z = np.array([0.01, 0.03, 0.05]), np.array([-0.02, -0.005, -0.013])
+    ref = displacement_c(x, z, qp[:2], qp[2], 2, wing.span) + np.stack([x, 0 * x, z], -1)
+    np.testing.assert_allclose(pf.position_c(qp, x, z / wing.chord), ref, atol=1e-15)
+
+
+# --------------------------------------------------------------------------------------------------
+# targets against the plate (issue 12: |err| <= 3 % for a/b/c, E = 1e4..1e8)
+# --------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("case", ["a", "b"])
+def test_static_targets_against_the_plate(case):
+    """Default enriched model vs the committed mesh-converged plate values (16x8 within 0.1 % of 32x16) at all
+    nine moduli: |err u_A|, |err u_B| <= 3 % (the issue's target; the paper model misses it by up to 10.8 %)."""
+    for r in (r for r in PLATE["rows"] if r["case"] == case):
+        s = solve_static_enriched(static_case(case), WingParams(young_modulus=r["E_Pa"]))
+        assert abs(s.u_A_m / r["ref_u_A_m"] - 1) <= 0.03, (case, r["E_Pa"], s.u_A_m, r["ref_u_A_m"])
+        assert abs(s.u_B_m / r["ref_u_B_m"] - 1) <= 0.03, (case, r["E_Pa"], s.u_B_m, r["ref_u_B_m"])
+
+
+# --------------------------------------------------------------------------------------------------
+# bad input
+# --------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("kw, match", [
+    (dict(structure="plate"), r"ModelParams.structure must be one of \('paper', 'enriched'\), got 'plate'"),
+    (dict(structure="enriched", u_chord_order=9), r"ModelParams.u_chord_order must be in 0..5, got 9"),
+    (dict(structure="enriched", camber_chord_order=1), r"ModelParams.camber_chord_order must be in 2..6, got 1"),
+    (dict(structure="enriched", v_span_order=2.5), r"ModelParams.v_span_order must be an integer, got 2.5"),
+    (dict(structure="enriched", rigid=True), r"structure='enriched' needs an elastic wing"),
+])
+def test_bad_model_parameters_are_refused_by_name(kw, match):
+    with pytest.raises(ParameterError, match=match):
+        ModelParams(**kw)
+
+
+def test_enriched_static_refuses_a_paper_model():
+    with pytest.raises(ParameterError, match="structure='enriched'"):
+        solve_static_enriched(static_case("a"), WingParams(), ModelParams())
