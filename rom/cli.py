@@ -12,7 +12,7 @@ import sys
 from .params import ParameterError
 
 #: modules that add subcommands (each defines register(subparsers))
-_REGISTRARS = ("rom.cli_simulate", "reference.cli", "comparison.cli", "rom.cli_optimize")
+_REGISTRARS = ("rom.cli_simulate", "reference.cli", "comparison.cli", "rom.cli_optimize", "rom.cli_static")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,67 @@
+"""``twistwing static``: the reduced model (paper or enriched) under a static plate-validation load case (Sec. 3)."""
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+from .cases import STATIC_CASES, static_case
+from .io import write_json
+from .params import ENRICHED_ORDER_RANGES, ModelParams, ParameterError, WingParams, _positive, as_dict
+
+_W = WingParams()
+
+
+def _run(a) -> int:
+    from .enriched import DEFAULT_ENRICHED
+    from .enriched.statics import solve_static_enriched
+    from .statics import solve_static
+
+    wing = WingParams(span=a.span, chord=a.chord, thickness=a.thickness, young_modulus=a.young_modulus,
+                      poisson_ratio=a.poisson_ratio)
+    factor = _positive("static", "load_factor", a.load_factor)
+    load = static_case(a.case).scaled(factor)
+    orders = {name: getattr(a, name) for name, _, _ in ENRICHED_ORDER_RANGES if getattr(a, name) is not None}
+    if a.model == "paper":
+        if orders:
+            raise ParameterError(f"static: {sorted(orders)} apply to --model enriched only")
+        model = ModelParams(order=2 if a.order is None else a.order)
+        t0 = time.perf_counter()
+        r = solve_static(load, wing, model.order)
+        rec = {"u_A_m": r.u_A_m, "u_B_m": r.u_B_m, "tip_twist_deg": math.degrees(r.tip_twist),
+               "wall_time_s": time.perf_counter() - t0, "u_tip_m": r.u_tip}
+    else:
+        model = ModelParams(**{**as_dict(DEFAULT_ENRICHED), "prescribed_pitch": None, **orders,
+                               **({} if a.order is None else {"order": a.order})})
+        r = solve_static_enriched(load, wing, model)
+        rec = r.record()
+    rec = {"model": a.model, "case": a.case, "young_modulus_Pa": wing.young_modulus, "load_factor": factor, **rec,
+           "parameters": {"wing": as_dict(wing), "load_case": as_dict(load), "model": as_dict(model)}}
+    print(f"rom-{a.model} static case {a.case} x {factor:g}, E = {wing.young_modulus:.3g} Pa: "
+          f"u_A = {rec['u_A_m'] * 1e3:.5g} mm, u_B = {rec['u_B_m'] * 1e3:.5g} mm, tip twist "
+          f"{rec['tip_twist_deg']:.4g} deg; wall time {rec['wall_time_s']:.3g} s")
+    if a.json:
+        write_json(a.json, rec)
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("static", help="reduced model (paper or enriched) under a static load case (paper Sec. 3)",
+                       allow_abbrev=False, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("--case", required=True, choices=sorted(STATIC_CASES), help="load case (paper Fig. 6)")
+    p.add_argument("--young-modulus", type=float, required=True, metavar="PA", help="Young's modulus E [Pa]")
+    p.add_argument("--model", choices=("paper", "enriched"), default="paper",
+                   help="structural model: the paper's (Eq. 3) or the enriched one (rom.enriched)")
+    p.add_argument("--load-factor", type=float, default=1.0, metavar="X", help="multiplies both loads of the case")
+    p.add_argument("--order", type=int, default=None, metavar="N",
+                   help="twist order 1..5 (default: 2 for paper, rom.enriched.DEFAULT_ENRICHED's for enriched)")
+    g = p.add_argument_group("enriched field orders (default: rom.params.ModelParams)")
+    for name, lo, hi in ENRICHED_ORDER_RANGES:
+        g.add_argument("--" + name.replace("_", "-"), type=int, default=None, metavar=f"{lo}..{hi}")
+    g = p.add_argument_group("wing")
+    g.add_argument("--span", type=float, default=_W.span, metavar="M", help="span R [m]")
+    g.add_argument("--chord", type=float, default=_W.chord, metavar="M", help="chord c [m]")
+    g.add_argument("--thickness", type=float, default=_W.thickness, metavar="M", help="thickness h [m]")
+    g.add_argument("--poisson-ratio", type=float, default=_W.poisson_ratio, metavar="NU", help="Poisson's ratio")
+    p.add_argument("--json", metavar="PATH", help="write u_A_m, u_B_m, tip_twist_deg, wall_time_s and the parameters")
+    p.set_defaults(func=_run)
