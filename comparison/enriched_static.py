@@ -46,6 +46,13 @@ def plate_rows(path=PLATE_JSON) -> list[dict]:
              "paper_err_u_A": r["err_u_A"], "paper_err_u_B": r["err_u_B"]} for r in d["rows"]]
 
 
+def rows_from_static_validation(sv_rows) -> list[dict]:
+    """The plate columns of :mod:`comparison.static_validation`'s rows (the same run's plate), as :func:`plate_rows`."""
+    return [{"case": r["case"], "E_Pa": r["E_Pa"], "ref_u_A_m": r["ref_u_A_m"], "ref_u_B_m": r["ref_u_B_m"],
+             "ref_tip_twist_deg": r["ref_tip_twist_deg"], "ref_tip_camber": r.get("ref_tip_camber", math.nan),
+             "paper_err_u_A": r["err_u_A"], "paper_err_u_B": r["err_u_B"]} for r in sv_rows]
+
+
 def solve_rows(model: ModelParams, rows) -> list[dict]:
     """The enriched model at every (case, E) of ``rows``, with its errors against the plate."""
     out = []
@@ -71,24 +78,29 @@ def order_variants(base: ModelParams):
 
 
 def _worst(res, key):
-    k = int(np.nanargmax([abs(r[key]) for r in res]))
+    vals = [abs(r[key]) for r in res]
+    if not np.any(np.isfinite(vals)):
+        return math.nan, ""
+    k = int(np.nanargmax(vals))
     return abs(res[k][key]), f"{res[k]['case']} {fmt_e(res[k]['E_Pa'])}"
 
 
-def run(outdir, rows=None, base: ModelParams = DEFAULT_ENRICHED, quiet: bool = False) -> dict:
-    """Default model at every row, the ladder from the paper's field, the order variants; files in ``outdir``."""
+def run(outdir, rows=None, base: ModelParams = DEFAULT_ENRICHED, order_study: bool = True,
+        quiet: bool = False) -> dict:
+    """Default model at every row, the ladder from the paper's field, the order variants (if ``order_study``);
+    files in ``outdir``. ``rows``: plate rows (default: the committed ones, :func:`plate_rows`)."""
     out = outdir_path(outdir)
     rows = plate_rows() if rows is None else rows
     progress(f"enriched static: default model, {len(rows)} rows", quiet)
     default = solve_rows(base, rows)
     ladder = []
-    for label, kw in LADDER:
+    for label, kw in (LADDER if order_study else LADDER[-1:]):
         res = default if not kw else solve_rows(dataclasses.replace(base, **kw), rows)
         (eA, wA), (eB, wB) = _worst(res, "err_u_A"), _worst(res, "err_u_B")
         ladder.append({"model": label, "max_abs_err_u_A": eA, "worst_u_A": wA, "max_abs_err_u_B": eB,
                        "worst_u_B": wB})
     variants = []
-    for label, m in order_variants(base):
+    for label, m in (order_variants(base) if order_study else order_variants(base)[:1]):
         progress(f"enriched static: order study, {label}", quiet)
         res = default if label == "default" else solve_rows(m, rows)
         nq = solve_static_enriched(static_case("a"), WingParams(young_modulus=1e6), m).field.nq
@@ -144,7 +156,7 @@ def tables(s: dict) -> str:
         L.append(f"| {r['model']} | {100 * r['max_abs_err_u_A']:.2f} % | {r['worst_u_A']} | "
                  f"{100 * r['max_abs_err_u_B']:.2f} % | {r['worst_u_B']} |")
     L += ["", "| variant | coordinates | max abs err u_A | where | max abs err u_B | where | "
-          "largest change of u_A, u_B vs default | wall time, 27 solves [s] |", "|---|---|---|---|---|---|---|---|"]
+          "largest change of u_A, u_B vs default | wall time, all rows [s] |", "|---|---|---|---|---|---|---|---|"]
     for v in s["order_variants"]:
         L.append(f"| {v['variant']} | {v['coordinates']} | {100 * v['max_abs_err_u_A']:.2f} % | {v['worst_u_A']} | "
                  f"{100 * v['max_abs_err_u_B']:.2f} % | {v['worst_u_B']} | "

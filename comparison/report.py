@@ -13,13 +13,14 @@ from dataclasses import dataclass
 
 from rom.io import atomic_write_bytes, write_json
 
-from . import dynamic_crosscheck, static_validation, timing, twist_order
+from . import dynamic_crosscheck, enriched_static, static_validation, timing, twist_order
 from .common import fmt_e, fmt_pct, outdir_path, progress, rel_diff
 
 #: agreement targets of issue 4 (fractions)
 TARGETS = {
     "static_err": 0.15,  # |err u_A|, |err u_B| at every E (paper: 5-15 % vs COMSOL, Sec. 3)
     "static_mesh": 0.01,  # the reference mesh-converged: two mesh levels within 1 %
+    "static_enriched_err": 0.03,  # enriched model (issue 12): |err u_A|, |err u_B| at every case and E
     "dyn_twist_amplitude": 0.05,
     "dyn_lift_mean": 0.03,
     "dyn_power_kers": 0.05,
@@ -81,6 +82,8 @@ def run(outdir, quick: bool = False, settings: RunSettings | None = None, refere
     sv = static_validation.run(out, young_moduli=st.static_moduli, mesh=st.static_mesh,
                                fine_mesh=st.static_fine_mesh, mesh_check_moduli=st.mesh_check_moduli,
                                reference=reference, extension=st.static_extension, quiet=quiet)
+    es = enriched_static.run(out, rows=enriched_static.rows_from_static_validation(sv.rows),
+                             order_study=not st.quick, quiet=quiet)
     to = twist_order.run(out, young_moduli=st.twist_moduli, quiet=quiet)
     dy = dynamic_crosscheck.run(out, young_moduli=st.dynamic_moduli, mesh=st.dynamic_mesh,
                                 include_rigid=st.include_rigid, steps_per_cycle=st.dynamic_steps_per_cycle,
@@ -88,9 +91,9 @@ def run(outdir, quick: bool = False, settings: RunSettings | None = None, refere
                                 quiet=quiet)
     tm = timing.run(out, static_results=sv, dynamic_results=dy, quiet=quiet)
     wall = time.perf_counter() - t0
-    summ = summary(sv, to, dy, tm, st, wall)
+    summ = summary(sv, to, dy, tm, st, wall, es)
     write_json(out / "summary.json", summ)
-    atomic_write_bytes(out / "report.md", render(sv, to, dy, tm, st, summ).encode())
+    atomic_write_bytes(out / "report.md", render(sv, to, dy, tm, st, summ, es).encode())
     progress(f"validation done in {wall:.1f} s: {out / 'report.md'}, {out / 'summary.json'}", quiet)
     return summ
 
@@ -100,7 +103,7 @@ def _finite_max_abs(values):
     return max(v) if v else math.nan
 
 
-def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float) -> dict:
+def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float, es: dict | None = None) -> dict:
     """The stable-key summary.
 
     static[case][E label] = {rom_u_A_m, ref_u_A_m, err_u_A, rom_u_B_m, ref_u_B_m, err_u_B, rom_n5_u_A_m, err_n5_u_A,
@@ -109,7 +112,9 @@ def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float) -> dict:
     rel_power_nonkers, rom_/ref_ values, wall times, ref_error ('' if the reference ran)}; wing labels 'E=1e8' ...
     and 'rigid'. maxima / targets_met: the worst figures over all cases and whether issue 4's targets are met
     (None: not evaluated). The static entries also carry the plate diagnostics (ref_tip_camber, ref_u_tip_LE_m,
-    ref_u_tip_TE_m, ref_tip_chord_stretch) next to rom's u_tip (rom_u_tip_m).
+    ref_u_tip_TE_m, ref_tip_chord_stretch) next to rom's u_tip (rom_u_tip_m), and the enriched model's results
+    (issue 12) under enriched_u_A_m, enriched_err_u_A, enriched_u_B_m, enriched_err_u_B, enriched_tip_twist_deg;
+    its maxima are static_enriched_max_abs_err_u_A/_u_B.
     """
     static = {}
     for r in sv.rows:
@@ -125,6 +130,10 @@ def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float) -> dict:
             "ref_tip_chord_stretch": r.get("ref_tip_chord_stretch"),
             "rom_linear_tip_twist_deg": r["rom_linear_tip_twist_deg"],
             "rom_nonlinear_stiffening": r["rom_nonlinear_stiffening"]}
+    for r in (es or {}).get("rows", []):
+        static[r["case"]][fmt_e(r["E_Pa"])].update(
+            enriched_u_A_m=r["u_A_m"], enriched_err_u_A=r["err_u_A"], enriched_u_B_m=r["u_B_m"],
+            enriched_err_u_B=r["err_u_B"], enriched_tip_twist_deg=r["tip_twist_deg"])
     dynamic = {}
     for r in dy.rows:
         dynamic[r["label"]] = {
@@ -147,6 +156,8 @@ def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float) -> dict:
         "static_max_abs_err_u_B": _finite_max_abs([r["err_u_B"] for r in sv.rows]),
         "static_max_abs_mesh_diff": _finite_max_abs([c[k] for c in sv.mesh_check
                                                      for k in ("mesh_diff_u_A", "mesh_diff_u_B")]),
+        "static_enriched_max_abs_err_u_A": _finite_max_abs([r["err_u_A"] for r in (es or {}).get("rows", [])]),
+        "static_enriched_max_abs_err_u_B": _finite_max_abs([r["err_u_B"] for r in (es or {}).get("rows", [])]),
         "dyn_max_abs_rel_twist_amplitude": _finite_max_abs([r["rel_twist_amplitude"] for r in elastic]),
         "dyn_max_abs_rel_pitch_amplitude": _finite_max_abs([r["rel_pitch_amplitude"] for r in elastic]),
         "dyn_max_abs_rel_lift_mean": _finite_max_abs([r["rel_lift_mean_N"] for r in elastic]),
@@ -161,6 +172,8 @@ def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float) -> dict:
         "static_err_u_A": met("static_max_abs_err_u_A", TARGETS["static_err"]),
         "static_err_u_B": met("static_max_abs_err_u_B", TARGETS["static_err"]),
         "static_mesh_converged": met("static_max_abs_mesh_diff", TARGETS["static_mesh"]),
+        "static_enriched_err_u_A": met("static_enriched_max_abs_err_u_A", TARGETS["static_enriched_err"]),
+        "static_enriched_err_u_B": met("static_enriched_max_abs_err_u_B", TARGETS["static_enriched_err"]),
         "dyn_twist_amplitude": met("dyn_max_abs_rel_twist_amplitude", TARGETS["dyn_twist_amplitude"]),
         "dyn_lift_mean": met("dyn_max_abs_rel_lift_mean", TARGETS["dyn_lift_mean"]),
         "dyn_power_kers": met("dyn_max_abs_rel_power_kers", TARGETS["dyn_power_kers"]),
@@ -309,7 +322,19 @@ def _dynamic_findings(dy, sv=None) -> list[str]:
     return lines
 
 
-def render(sv, to, dy, tm, st: RunSettings, summ: dict) -> str:
+def _enriched_section(es: dict | None) -> list[str]:
+    """Section 1b: the enriched model's statics beside the paper model's (same plate)."""
+    if not es:
+        return []
+    return ["## 1b. Static plate validation, enriched model (issue 12) beside the paper model", "",
+            "`rom.enriched` (beyond the paper: in-plane displacements u, v and chordwise camber over the paper's "
+            "twist, exact Green-Lagrange membrane strains; `rom.enriched.DEFAULT_ENRICHED`), same loads and the same "
+            "plate as section 1; the paper model's errors in brackets. Details and the order study: "
+            "`enriched_static.md` in docs/validation.", "",
+            "![enriched static](enriched_static.png)", "", enriched_static.tables(es), ""]
+
+
+def render(sv, to, dy, tm, st: RunSettings, summ: dict, es: dict | None = None) -> str:
     tgt = summ["targets_met"]
     mx = summ["maxima"]
     L = [f"# twistwing validation report ({'quick set' if st.quick else 'full run'})", "",
@@ -324,6 +349,10 @@ def render(sv, to, dy, tm, st: RunSettings, summ: dict) -> str:
          f"{_verdict(tgt['static_err_u_B'])} |",
          f"| static reference mesh convergence | 1 % | {fmt_pct(mx['static_max_abs_mesh_diff'], 2)} | "
          f"{_verdict(tgt['static_mesh_converged'])} |",
+         f"| enriched model (issue 12): static u_A error, every case and E | 3 % | "
+         f"{fmt_pct(mx['static_enriched_max_abs_err_u_A'], 2)} | {_verdict(tgt['static_enriched_err_u_A'])} |",
+         f"| enriched model (issue 12): static u_B error, every case and E | 3 % | "
+         f"{fmt_pct(mx['static_enriched_max_abs_err_u_B'], 2)} | {_verdict(tgt['static_enriched_err_u_B'])} |",
          f"| dynamic tip-twist amplitude | 5 % | {fmt_pct(mx['dyn_max_abs_rel_twist_amplitude'])} | "
          f"{_verdict(tgt['dyn_twist_amplitude'])} |",
          f"| dynamic mean lift | 3 % | {fmt_pct(mx['dyn_max_abs_rel_lift_mean'])} | {_verdict(tgt['dyn_lift_mean'])} |",
@@ -338,6 +367,7 @@ def render(sv, to, dy, tm, st: RunSettings, summ: dict) -> str:
          "Findings:", "", *_static_findings(sv), "",
          "Scaled loads at E = 1e4 Pa, to reach the tip twists of the soft dynamic wings (60-80 deg) statically "
          "(rom order 2, plate mesh as above):", "", static_validation.extension_table(sv), "",
+         *_enriched_section(es),
          "## 2. Twist-order convergence (paper Fig. 4)", "",
          "f = 25 Hz, k_eta = 5e-4 N m/rad; tip twist over the analysed (3rd) cycle for orders 1..5.", "",
          "![twist order](twist_order.png)", "", twist_order.markdown_table(to), "",

@@ -139,3 +139,17 @@ def test_dynamic_soft_wing_known_gap(quick):
     assert abs(d["rel_pitch_amplitude"]) <= 0.04, d["rel_pitch_amplitude"]
     assert abs(d["rel_lift_mean"]) <= 0.05, d["rel_lift_mean"]
     assert abs(d["rel_power_kers"]) <= 0.06, d["rel_power_kers"]
+
+
+@needs_static_ref
+def test_enriched_static_side_by_side(quick):
+    """summary.json carries the enriched model's static errors (issue 12) beside the paper model's; target 3 %
+    (measured on the converged 16x8 plate: at most 1.1 %; the quick set's 8x4 plate moves u_A by 0.3 %)."""
+    out, summ = quick
+    assert (out / "enriched_static.png").is_file() and (out / "enriched_static.csv").is_file()
+    for case, label, d in _static_entries(summ):
+        for pt in ("A", "B"):
+            assert abs(d[f"enriched_err_u_{pt}"]) <= 0.03, (case, label, pt, d[f"enriched_err_u_{pt}"])
+    assert summ["targets_met"]["static_enriched_err_u_A"] is True
+    assert summ["maxima"]["static_enriched_max_abs_err_u_B"] <= 0.03
+    assert "1b. Static plate validation, enriched model" in (out / "report.md").read_text()

@@ -314,3 +314,52 @@ def test_bad_model_parameters_are_refused_by_name(kw, match):
 def test_enriched_static_refuses_a_paper_model():
     with pytest.raises(ParameterError, match="structure='enriched'"):
         solve_static_enriched(static_case("a"), WingParams(), ModelParams())
+
+
+# --------------------------------------------------------------------------------------------------
+# command line
+# --------------------------------------------------------------------------------------------------
+def test_cli_static_writes_the_documented_keys(tmp_path):
+    """`twistwing static` for both models: the JSON keys of issue 12, the enriched u_A within 3 % of the committed
+    plate value (case b, E = 1e5: the paper model is 6 % off there), the load factor applied."""
+    from rom.cli import main
+
+    plate = next(r for r in PLATE["rows"] if r["case"] == "b" and r["E_Pa"] == 1e5)
+    out = {}
+    for model in ("paper", "enriched"):
+        j = tmp_path / f"{model}.json"
+        assert main(["static", "--case", "b", "--young-modulus", "1e5", "--model", model, "--json", str(j)]) == 0
+        out[model] = json.loads(j.read_text())
+        for key in ("u_A_m", "u_B_m", "tip_twist_deg", "wall_time_s"):
+            assert math.isfinite(out[model][key]), (model, key)
+    assert abs(out["enriched"]["u_A_m"] / plate["ref_u_A_m"] - 1) <= 0.03
+    assert abs(out["paper"]["u_A_m"] / plate["ref_u_A_m"] - 1) > 0.05
+    j = tmp_path / "lf.json"
+    assert main(["static", "--case", "b", "--young-modulus", "1e5", "--load-factor", "1e-4", "--json", str(j)]) == 0
+    # 1e-4 of the load: the linear response, 1e-4 of the full load's or more (the full load is stiffened by the
+    # membrane coupling, by well under a factor 10 at 20 deg of twist)
+    u_lf = json.loads(j.read_text())["u_A_m"]
+    assert 1e-4 * out["paper"]["u_A_m"] < u_lf < 1e-3 * out["paper"]["u_A_m"]
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--young-modulus", "-1"], "WingParams.young_modulus must be > 0, got -1.0"),
+    (["--load-factor", "0"], "static.load_factor must be > 0, got 0.0"),
+    (["--model", "enriched", "--camber-chord-order", "9"], "ModelParams.camber_chord_order must be in 2..6, got 9"),
+    (["--u-chord-order", "3"], "apply to --model enriched only"),
+])
+def test_cli_static_refuses_bad_values(argv, needle, capsys):
+    from rom.cli import main
+
+    base = ["static", "--case", "a", "--young-modulus", "1e5"]
+    with pytest.raises(SystemExit) as e:
+        main(base + argv)
+    assert e.value.code == 2
+    assert needle in capsys.readouterr().err
+
+
+def test_simulate_refuses_the_enriched_structure():
+    from rom import simulate
+
+    with pytest.raises(ParameterError, match="structure='enriched' has no dynamics yet"):
+        simulate(Case(model=ModelParams(structure="enriched")))
