@@ -28,6 +28,8 @@ class EnergyQuadrature(NamedTuple):
     w: np.ndarray  # (points,) quadrature weights [m^2]
     z: np.ndarray  # (points,) chord coordinate [m]
     x: np.ndarray  # (points,) span coordinate [m]
+    rows: np.ndarray  # (nq, N_POINT): the rows of B each coordinate enters (first nrows[k] entries)
+    nrows: np.ndarray  # (nq,)
 
 
 def chord_points(field: EnrichedField) -> int:
@@ -45,15 +47,21 @@ def energy_quadrature(field: EnrichedField, gauss_points: int) -> EnergyQuadratu
     X, Z = np.meshgrid(xg, zeta, indexing="ij")
     W = (wx[:, None] * wz[None, :] * c).ravel()
     B = field.rows(X.ravel(), Z.ravel())
-    return EnergyQuadrature(B=np.ascontiguousarray(B), w=W, z=Z.ravel() * c, x=X.ravel())
+    used = np.any(B != 0.0, axis=0)  # (N_POINT, nq)
+    rows = np.zeros((field.nq, N_POINT), dtype=np.int64)
+    nrows = used.sum(axis=0).astype(np.int64)
+    for k in range(field.nq):
+        rows[k, :nrows[k]] = np.flatnonzero(used[:, k])
+    return EnergyQuadrature(B=np.ascontiguousarray(B), w=W, z=Z.ravel() * c, x=X.ravel(), rows=rows, nrows=nrows)
 
 
 @njit
-def assemble_energy(q, B, w, z, Dm, Db, nu, grad, hess):
+def assemble_energy(q, B, w, z, Dm, Db, nu, rows, nrows, grad, hess):
     """E_p^ela [J], its gradient (Eq. 22) and Hessian over the enriched coordinates q, in place.
 
     At each quadrature point P = B q; the density's gradient g and Hessian H (generated kernel) are mapped back
-    as B^T g and B^T H B.
+    as B^T g and B^T H B. rows[k, :nrows[k]] are the pointwise quantities coordinate k enters (B's other rows are
+    zero for it): the products skip the zeros, which is exact.
     """
     nq = q.shape[0]
     for i in range(nq):
@@ -67,25 +75,29 @@ def assemble_energy(q, B, w, z, Dm, Db, nu, grad, hess):
     U = 0.0
     for p in range(w.shape[0]):
         for r in range(N_POINT):
-            s = 0.0
-            for k in range(nq):
-                s += B[p, r, k] * q[k]
-            P[r] = s
+            P[r] = 0.0
+        for k in range(nq):
+            for a in range(nrows[k]):
+                r = rows[k, a]
+                P[r] += B[p, r, k] * q[k]
         U += w[p] * energy_density(z[p], P, Dm, Db, nu, g, H)
-        for r in range(N_POINT):
-            for k in range(nq):
+        for k in range(nq):
+            for r in range(N_POINT):
                 s = 0.0
-                for t in range(N_POINT):
+                for a in range(nrows[k]):
+                    t = rows[k, a]
                     s += H[r, t] * B[p, t, k]
                 HB[r, k] = s
         for k in range(nq):
             s = 0.0
-            for r in range(N_POINT):
+            for a in range(nrows[k]):
+                r = rows[k, a]
                 s += B[p, r, k] * g[r]
             grad[k] += w[p] * s
             for m in range(k, nq):
                 s = 0.0
-                for r in range(N_POINT):
+                for a in range(nrows[k]):
+                    r = rows[k, a]
                     s += B[p, r, k] * HB[r, m]
                 hess[k, m] += w[p] * s
     for k in range(nq):
@@ -100,5 +112,5 @@ def strain_energy(field: EnrichedField, quad: EnergyQuadrature, wing, q):
     grad = np.empty(field.nq)
     hess = np.empty((field.nq, field.nq))
     U = assemble_energy(q, quad.B, quad.w, quad.z, wing.membrane_stiffness, wing.bending_stiffness,
-                        wing.poisson_ratio, grad, hess)
+                        wing.poisson_ratio, quad.rows, quad.nrows, grad, hess)
     return U, grad, hess

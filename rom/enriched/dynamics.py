@@ -1,0 +1,428 @@
+"""Dynamics of the enriched model (beyond the paper): inertia, strip loads and a Newmark loop (Eq. 11-16, 25-29).
+
+Coordinates z = [eta, field coordinates of :class:`rom.enriched.field.EnrichedField`]. The root pitch, the twist
+and the camber are dynamic; the in-plane coordinates (u, v, u_tip among them) are treated as massless and solved
+with the others in each Newton iteration (condensed): their modes lie far above the flapping frequency.
+
+Inertia (Eq. 12-16 on the enriched field). In frame A a material point is at
+r = (x + u) e_x + (z + v) n(psi) + d m(psi), psi = eta + e(x). With the in-plane rates dropped (massless u, v):
+
+    r'_rel  = psi' (d n - (z + v) m) + d' m
+    r''_rel = (-(z + v) psi'' + d'' - d psi'^2) m + (-(z + v) psi'^2 + 2 d' psi' + d psi'') n
+    a       = Omd x r + Om x (Om x r) + 2 Om x r'_rel + r''_rel
+
+and the generalised inertial force on coordinate k is int mu a . dr/dq_k dA (d'Alembert; dr/dq_k = N_k (d n -
+(z + v) m) for eta and the twist, phi_k m for camber, phi_k e_x for u, phi_k n for v): the in-plane coordinates are
+loaded by the centrifugal, Coriolis and frame-acceleration forces. Chordwise Gauss rules exact for the polynomial
+integrands, spanwise Gauss.
+
+Aerodynamics (Appendix A through rom.aero.qs_terms, as the plate reference takes its strips): per strip, the LE
+point at x + u(x, 0); the chord line from the LE to the chord point at fraction f of the chord behind it has the
+angle chi_f = psi + atan2(d_f, f c - v_f); the TE secant (f = 1) gives the angle of attack, the centres of pressure
+and the translational part; the rotational, coupling and added-mass parts read the rotation of the line through
+their own centre of pressure (0.75; 0.25 or 0.75; 0.5; 9/16). Each part's force acts along that line's normal at
+its material centre-of-pressure point, and its generalised force is through that point.
+
+Newton: unknowns are the accelerations of the dynamic coordinates and the positions of the massless ones; the
+Jacobian is the mass matrix (inertia and the added mass of am_II) plus beta h^2 times the strain-energy Hessian and
+the root spring (other load derivatives left out: modified Newton, converged on the coordinate update as rom).
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from .._jit import njit
+from ..aero import N_TERMS, force_coefficient_slope, qs_terms
+from ..inertia import cross, dot, lin
+from ..kinematics import chord_load_rates, frame_rates
+from ..params import Case, ParameterError
+from ..simulation import SimulationResult, prescribed_motion, time_grid
+from ..twist import shape_functions
+from .field import EnrichedField
+from .structure import energy_quadrature, strain_energy
+
+K_ETA, K_TWIST, K_U, K_V, K_D = range(5)
+#: chord lines of the strip loads, fractions of the chord behind the LE: TE secant, then the centres of pressure
+LINES = np.array([1.0, 0.75, 0.25, 0.5, 9.0 / 16.0])
+
+
+class EnrichedModel:
+    """Precomputed arrays of one enriched case (coordinates z = [eta, field coordinates])."""
+
+    def __init__(self, case: Case):
+        w, m, s = case.wing, case.model, case.solver
+        if m.structure != "enriched":
+            raise ParameterError(f"EnrichedModel: case.model.structure must be 'enriched', got {m.structure!r}")
+        self.case = case
+        self.field = fld = EnrichedField.build(w, m)
+        R, c = w.span, w.chord
+        self.R, self.c = R, c
+        self.nz = 1 + fld.nq
+        kinds = {"twist": K_TWIST, "u": K_U, "v": K_V, "d": K_D}
+        self.kind = np.array([K_ETA] + [kinds[k] for k, _, _ in fld.terms], dtype=np.int64)
+        self.pi = np.array([0] + [i for _, i, _ in fld.terms], dtype=np.int64)
+        self.pj = np.array([0] + [j for _, _, j in fld.terms], dtype=np.int64)
+        self.dynamic = np.array([k in (K_ETA, K_TWIST, K_D) for k in self.kind])
+        ng = s.gauss_points or 2 * m.order + 4
+        self.quad = energy_quadrature(fld, max(ng, 8))
+        a, wa = np.polynomial.legendre.leggauss(max(ng, 8))
+        b, wb = np.polynomial.legendre.leggauss(fld.chord_degree + 1)  # integrands of degree 2p
+        xg, wx = 0.5 * R * (a + 1.0), 0.5 * R * wa
+        zeta, wz = 0.5 * (b - 1.0), 0.5 * wb
+        X, Z = np.meshgrid(xg, zeta, indexing="ij")
+        self.xi_in = X.ravel()
+        self.zeta_in = Z.ravel()
+        self.w_in = (wx[:, None] * wz[None, :] * c).ravel() * w.areal_density  # [kg]
+        self.N_in = np.ascontiguousarray(shape_functions(self.xi_in, m.order, R)[0])
+        self.xs = (np.arange(s.strips) + 0.5) * R / s.strips
+        self.ws = np.full(s.strips, R / s.strips)
+        self.N_s = np.ascontiguousarray(shape_functions(self.xs, m.order, R)[0])
+        self.K = force_coefficient_slope(w.aspect_ratio)
+        self.rho = case.fluid.density
+        self.k_eta = w.root_stiffness
+        self.scale = np.concatenate([[1.0], fld.scale])
+
+    def elastic(self, z):
+        """E_p [J] (root spring Eq. 18 + strain energy), its gradient and Hessian over z."""
+        U, g, H = strain_energy(self.field, self.quad, self.case.wing, z[1:])
+        grad = np.empty(self.nz)
+        hess = np.zeros((self.nz, self.nz))
+        grad[0] = self.k_eta * z[0]
+        grad[1:] = g
+        hess[0, 0] = self.k_eta
+        hess[1:, 1:] = H
+        return U + 0.5 * self.k_eta * z[0] ** 2, grad, hess
+
+
+@njit
+def _basis(kind, pi, pj, Nrow, xi, zeta):
+    """Value of coordinate k's field at (xi, zeta): 1 for eta, N_j(x) for a twist angle, xi^i zeta^j otherwise."""
+    if kind == K_ETA:
+        return 1.0
+    if kind == K_TWIST:
+        return Nrow[pi - 1]
+    return xi**pi * zeta**pj
+
+
+@njit
+def _fields(kind, pi, pj, Nrow, xi, zeta, z, zd, zdd, phi):
+    """psi, psi', psi'', u, v, d, d', d'' at a point; phi[k] the basis values there."""
+    psi = psid = psidd = u = v = d = dd = ddd = 0.0
+    for k in range(z.shape[0]):
+        f = _basis(kind[k], pi[k], pj[k], Nrow, xi, zeta)
+        phi[k] = f
+        kk = kind[k]
+        if kk == K_ETA or kk == K_TWIST:
+            psi += f * z[k]
+            psid += f * zd[k]
+            psidd += f * zdd[k]
+        elif kk == K_U:
+            u += f * z[k]
+        elif kk == K_V:
+            v += f * z[k]
+        else:
+            d += f * z[k]
+            dd += f * zd[k]
+            ddd += f * zdd[k]
+    return psi, psid, psidd, u, v, d, dd, ddd
+
+
+@njit
+def _virtual(kind, f, e_psi, m, n):
+    """dr/dq_k at a point with basis value f (module docstring)."""
+    if kind == K_ETA or kind == K_TWIST:
+        return (f * e_psi[0], f * e_psi[1], f * e_psi[2])
+    if kind == K_U:
+        return (f, 0.0, 0.0)
+    if kind == K_V:
+        return (f * n[0], f * n[1], f * n[2])
+    return (f * m[0], f * m[1], f * m[2])
+
+
+@njit
+def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_in, N_in, G, Mm):
+    """Generalised inertial forces G (d'Alembert, module docstring), mass matrix Mm[k, l] = dG_k/dz''_l (l
+    dynamic), moment of the inertial forces about the origin (A components) and E_k (Eq. 12)."""
+    nz = z.shape[0]
+    for i in range(nz):
+        G[i] = 0.0
+        for j in range(nz):
+            Mm[i, j] = 0.0
+    phi = np.empty(nz)
+    vk = np.empty((nz, 3))
+    GTh = np.zeros(3)
+    Ek = 0.0
+    for p in range(w_in.shape[0]):
+        x = xi_in[p]
+        zeta = zeta_in[p]
+        psi, psid, psidd, u, v, d, dd, ddd = _fields(kind, pi, pj, N_in[p], x / R, zeta, z, zd, zdd, phi)
+        Z = zeta * c + v
+        cs, sn = math.cos(psi), math.sin(psi)
+        n = (0.0, -sn, cs)
+        m = (0.0, cs, sn)
+        r = lin(Z, n, d, m)
+        r = (r[0] + x + u, r[1], r[2])
+        e_psi = lin(d, n, -Z, m)
+        rr = lin(psid, e_psi, dd, m)
+        rrr = lin(-Z * psidd + ddd - d * psid * psid, m, -Z * psid * psid + 2.0 * dd * psid + d * psidd, n)
+        a = lin(1.0, cross(Omd, r), 1.0, cross(Om, cross(Om, r)))
+        a = lin(1.0, a, 2.0, cross(Om, rr))
+        a = lin(1.0, a, 1.0, rrr)
+        V = lin(1.0, cross(Om, r), 1.0, rr)
+        wp = w_in[p]
+        Ek += 0.5 * wp * dot(V, V)
+        mo = cross(r, a)
+        for i in range(3):
+            GTh[i] += wp * mo[i]
+        for k in range(nz):
+            dk = _virtual(kind[k], phi[k], e_psi, m, n)
+            vk[k, 0], vk[k, 1], vk[k, 2] = dk
+            G[k] += wp * dot(a, dk)
+        for k in range(nz):
+            for l in range(nz):
+                if dynamic[l]:
+                    Mm[k, l] += wp * (vk[k, 0] * vk[l, 0] + vk[k, 1] * vk[l, 1] + vk[k, 2] * vk[l, 2])
+    return GTh, Ek
+
+
+@njit
+def _line(kind, pi, pj, Nrow, xi, f, c, z, zd, zdd, phi, psi, psid, psidd):
+    """Angle chi and its rates of the chord line to fraction f, and dchi''/dd'' (massless v: v' = 0)."""
+    _, _, _, _, v, d, dd, ddd = _fields(kind, pi, pj, Nrow, xi, -f, z, zd, zdd, phi)
+    L = f * c - v
+    D2 = L * L + d * d
+    chi = psi + math.atan2(d, L)
+    chid = psid + L * dd / D2
+    chidd = psidd + L * ddd / D2 - 2.0 * L * d * dd * dd / (D2 * D2)
+    return chi, chid, chidd, L / D2
+
+
+@njit
+def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, A, AJ):
+    """Generalised strip loads A (module docstring), their am_II acceleration derivative AJ = dA/dz'', the
+    moment of the loads about the origin (A components), lift and drag [N] (Eq. A.8)."""
+    nz = z.shape[0]
+    for i in range(nz):
+        A[i] = 0.0
+        for j in range(nz):
+            AJ[i, j] = 0.0
+    phi = np.empty(nz)
+    phl = np.empty(nz)
+    ATh = np.zeros(3)
+    lift = drag = 0.0
+    nl = LINES.shape[0]
+    Fl = np.empty((nl, N_TERMS))
+    dl = np.empty((nl, N_TERMS))
+    chis = np.empty(nl)
+    dchi = np.empty(nl)
+    F = np.empty(N_TERMS)
+    dcp = np.empty(N_TERMS)
+    dpsi = np.empty(nz)
+    for j in range(xs.shape[0]):
+        x = xs[j]
+        xi = x / R
+        psi, psid, psidd, uLE, _, _, _, _ = _fields(kind, pi, pj, N_s[j], xi, 0.0, z, zd, zdd, phi)
+        for k in range(nz):
+            dpsi[k] = phi[k] if (kind[k] == K_ETA or kind[k] == K_TWIST) else 0.0
+        s = x + uLE
+        for i in range(nl):
+            chi, chid, chidd, gL = _line(kind, pi, pj, N_s[j], xi, LINES[i], c, z, zd, zdd, phl, psi, psid, psidd)
+            chis[i] = chi
+            dchi[i] = gL
+            vy, vz, wx, ay, alx, _, _, _ = chord_load_rates(Om, Omd, math.cos(chi), math.sin(chi), chid, chidd, s)
+            qs_terms(vy, vz, wx, ay, alx, c, K, rho, F, dcp)
+            for t in range(N_TERMS):
+                Fl[i, t] = F[t]
+                dl[i, t] = dcp[t]
+        for t in range(N_TERMS):
+            if t == 0:
+                li = 0
+            elif t == 1:
+                li = 1
+            elif t == 2 or t == 3:
+                li = 2 if dl[0, t] < 0.5 else 1
+            elif t == 4:
+                li = 3
+            else:
+                li = 4
+            Ft = Fl[li, t] * ws[j]
+            ey = (0.0, math.cos(chis[li]), math.sin(chis[li]))
+            fv = (0.0, Ft * ey[1], Ft * ey[2])
+            zc = -min(max(dl[0, t], 0.0), 1.0)
+            _, _, _, u, v, d, _, _ = _fields(kind, pi, pj, N_s[j], xi, zc, z, zd, zdd, phi)
+            Z = zc * c + v
+            cs, sn = math.cos(psi), math.sin(psi)
+            n = (0.0, -sn, cs)
+            m = (0.0, cs, sn)
+            e_psi = lin(d, n, -Z, m)
+            rc = lin(Z, n, d, m)
+            rc = (rc[0] + x + u, rc[1], rc[2])
+            mo = cross(rc, fv)
+            for i in range(3):
+                ATh[i] += mo[i]
+            lift += R_A[2][1] * fv[1] + R_A[2][2] * fv[2]
+            drag += R_A[1][1] * fv[1] + R_A[1][2] * fv[2]
+            for k in range(nz):
+                dk = _virtual(kind[k], phi[k], e_psi, m, n)
+                A[k] += dot(fv, dk)
+            if t == 5 and rho > 0.0:  # am_II = -pi/8 rho c^3 alpha_x, alpha_x linear in chi''
+                _fields(kind, pi, pj, N_s[j], xi, -LINES[li], z, zd, zdd, phl)
+                dF = -0.125 * math.pi * rho * c**3 * ws[j]
+                for k in range(nz):
+                    dk = _virtual(kind[k], phi[k], e_psi, m, n)
+                    proj = dF * dot(ey, dk)
+                    for l in range(nz):
+                        dl_ = dpsi[l] + (dchi[li] * phl[l] if kind[l] == K_D else 0.0)
+                        AJ[k, l] += proj * dl_
+    return ATh, lift, drag
+
+
+def _forces(EM: EnrichedModel, fr, z, zd, zdd):
+    """(R = G + K - A, G, K, A, Mm, AJ, H, out) at one instant; fr = frame_rates(...)."""
+    R_A, Om, Omd, dTh = fr
+    nz = EM.nz
+    G, Mm = np.empty(nz), np.empty((nz, nz))
+    GTh, Ek = inertia(Om, Omd, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.dynamic, EM.R, EM.c, EM.xi_in, EM.zeta_in,
+                      EM.w_in, EM.N_in, G, Mm)
+    A, AJ = np.zeros(nz), np.zeros((nz, nz))
+    ATh, lift, drag = np.zeros(3), 0.0, 0.0
+    if EM.rho > 0.0:
+        ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.R, EM.c, EM.xs, EM.ws, EM.N_s,
+                               EM.K, EM.rho, A, AJ)
+    Ep, Kf, H = EM.elastic(z)
+    out = dict(GTh=GTh, ATh=ATh, lift=lift, drag=drag, Ek=Ek, Ep=Ep, dTh=dTh)
+    return G + Kf - A, G, Kf, A, Mm, AJ, H, out
+
+
+class EnrichedSimulationResult(SimulationResult):
+    """SimulationResult of the enriched model: q columns phi, theta, eta, the field coordinates; the tip twist is
+    the tip chord's LE-TE secant angle minus eta (as the plate reference measures it), the tip shortening u at the
+    tip LE."""
+
+    def __init__(self, *, secant_tip_twist, tip_u, **kw):
+        super().__init__(**kw)
+        object.__setattr__(self, "_tip_twist", secant_tip_twist)
+        object.__setattr__(self, "_tip_u", tip_u)
+
+    @property
+    def n_twist(self) -> int:
+        return self.case.model.order
+
+    @property
+    def tip_twist(self) -> np.ndarray:
+        return self._tip_twist
+
+    @property
+    def tip_shortening(self) -> np.ndarray:
+        return self._tip_u
+
+
+def simulate_enriched(case: Case, zd0=None) -> EnrichedSimulationResult:
+    """Newmark-Newton time integration of the enriched model (module docstring); same outputs as rom.simulate.
+
+    zd0: initial body rates (default: at rest, the sweep at its prescribed velocity). The start is undeformed,
+    or (``solver.start == 'relaxed'``) with the elastic coordinates in equilibrium with the loads at t = 0.
+    """
+    from ..newmark import NewtonError
+
+    t_wall = time.perf_counter()
+    EM = EnrichedModel(case)
+    s = case.solver
+    t = time_grid(case)
+    pres = prescribed_motion(case, t)
+    nt, nz = t.size, EM.nz
+    h = float(t[1] - t[0])
+    gam, beta = s.newmark_gamma, s.newmark_beta
+    free0 = 1 if case.model.prescribed_pitch is not None else 0
+    z, zd, zdd = np.zeros((nt, nz)), np.zeros((nt, nz)), np.zeros((nt, nz))
+    if zd0 is not None:
+        zd[0] = np.asarray(zd0, float).reshape(nz)
+    dyn = EM.dynamic.copy()
+    free = np.arange(free0, nz)
+    hist = np.zeros((nt, 12))
+    iters = np.zeros(nt, dtype=int)
+    for k in range(nt):
+        if free0:
+            z[k, 0], zd[k, 0], zdd[k, 0] = pres[k, 2], pres[k, 5], pres[k, 8]
+        fr = frame_rates(pres[k, 0], pres[k, 1], pres[k, 3], pres[k, 4], pres[k, 6], pres[k, 7])
+        if k == 0:
+            cq = 0.0
+            # unknown: accelerations of dynamic coordinates, positions of massless ones (and of the elastic
+            # dynamic ones for the relaxed start, with their accelerations 0)
+            pos = ~dyn.copy()
+            if s.start == "relaxed":
+                pos |= np.array([kk != K_ETA for kk in EM.kind])
+        else:
+            cq = beta * h * h
+            pos = ~dyn
+            for i in free:
+                if dyn[i]:
+                    zdd[k, i] = 2 * zdd[k - 1, i] - zdd[k - 2, i] if k > 1 else zdd[k - 1, i]
+                else:
+                    z[k, i] = 2 * z[k - 1, i] - z[k - 2, i] if k > 1 else z[k - 1, i]
+        it = 0
+        while True:
+            if k > 0:
+                y = dyn & (np.arange(nz) >= free0)
+                z[k, y] = z[k - 1, y] + h * zd[k - 1, y] + h * h * ((0.5 - beta) * zdd[k - 1, y] + beta * zdd[k, y])
+                zd[k, y] = zd[k - 1, y] + h * ((1 - gam) * zdd[k - 1, y] + gam * zdd[k, y])
+            Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k])
+            Rf = Rv[free]
+            J = Mm - AJ + cq * H
+            J[:, pos] = H[:, pos]
+            Jf = J[np.ix_(free, free)]
+            if not np.all(np.isfinite(Rf)):
+                raise NewtonError(f"enriched model: non-finite residual at t = {t[k]:.6g} s (step {k})")
+            if it >= s.newton_max_iter:
+                raise NewtonError(f"enriched model: Newton did not converge at t = {t[k]:.6g} s (step {k} of "
+                                  f"{nt - 1}); residual norm {np.linalg.norm(Rf):.3e}")
+            dx = -np.linalg.solve(Jf, Rf)
+            it += 1
+            step = 0.0
+            for a, i in enumerate(free):
+                if pos[i]:
+                    z[k, i] += dx[a]
+                    step = max(step, abs(dx[a]) / EM.scale[i])
+                else:
+                    zdd[k, i] += dx[a]
+                    step = max(step, abs(dx[a]) * (cq if k > 0 else h * h) / EM.scale[i])
+            if step < s.newton_tol:
+                break
+        if k > 0:
+            y = dyn & (np.arange(nz) >= free0)
+            z[k, y] = z[k - 1, y] + h * zd[k - 1, y] + h * h * ((0.5 - beta) * zdd[k - 1, y] + beta * zdd[k, y])
+            zd[k, y] = zd[k - 1, y] + h * ((1 - gam) * zdd[k - 1, y] + gam * zdd[k, y])
+            zd[k, ~dyn] = (z[k, ~dyn] - z[k - 1, ~dyn]) / h  # massless: for the power record only
+        Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k])
+        iters[k] = it
+        dTh = out["dTh"]
+        GTh, ATh = out["GTh"], out["ATh"]
+        Qphi_I = float(np.dot(dTh, GTh))
+        Qphi_A = float(np.dot(dTh, ATh))
+        Q_phi = Qphi_I - Qphi_A
+        Q_th = GTh[1] - ATh[1]
+        Q_eta = G[0] + Kf[0] - A[0] if free0 else 0.0
+        phid, thd = pres[k, 3], pres[k, 4]
+        p_iner = phid * Qphi_I + thd * GTh[1] + float(G @ zd[k])
+        p_aero = -(phid * Qphi_A + thd * ATh[1]) - float(A @ zd[k])
+        p_ela = float(Kf @ zd[k])
+        hist[k] = (out["lift"], out["drag"], Q_phi, Q_th, Q_eta, phid * Q_phi + thd * Q_th + zd[k, 0] * Q_eta,
+                   p_aero, p_iner, p_ela, out["Ek"], out["Ep"], it)
+    fld = EM.field
+    R, c = EM.R, EM.c
+    psi_t, u_t, v_t, d_t = zip(*(fld.displacement(z[k, 1:], np.array([R, R]), np.array([0.0, -1.0]))
+                                 for k in range(nt)))
+    psi_t, u_t, v_t, d_t = map(np.array, (psi_t, u_t, v_t, d_t))
+    secant = psi_t[:, 1] + np.arctan2(d_t[:, 1], c - v_t[:, 1])
+    q = np.concatenate([pres[:, [0, 1]], z], axis=1)
+    qd = np.concatenate([pres[:, [3, 4]], zd], axis=1)
+    qdd = np.concatenate([pres[:, [6, 7]], zdd], axis=1)
+    return EnrichedSimulationResult(
+        secant_tip_twist=secant, tip_u=u_t[:, 0],
+        case=case, t=t, q=q, qd=qd, qdd=qdd, lift=hist[:, 0], drag=hist[:, 1], torque_sweep=hist[:, 2],
+        torque_heave=hist[:, 3], torque_pitch=hist[:, 4], power_total=hist[:, 5], power_aero=hist[:, 6],
+        power_inertial=hist[:, 7], power_elastic=hist[:, 8], kinetic_energy=hist[:, 9],
+        potential_energy=hist[:, 10], newton_iterations=iters, wall_time_s=time.perf_counter() - t_wall)
