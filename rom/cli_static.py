@@ -7,7 +7,8 @@ import time
 
 from .cases import STATIC_CASES, static_case
 from .io import write_json
-from .params import ENRICHED_ORDER_RANGES, ModelParams, ParameterError, WingParams, _positive, as_dict
+from .checks import positive
+from .params import ENRICHED_ORDER_RANGES, ModelParams, ParameterError, WingParams, as_dict
 
 _W = WingParams()
 
@@ -19,7 +20,7 @@ def _run(a) -> int:
 
     wing = WingParams(span=a.span, chord=a.chord, thickness=a.thickness, young_modulus=a.young_modulus,
                       poisson_ratio=a.poisson_ratio)
-    factor = _positive("static", "load_factor", a.load_factor)
+    factor = positive("static", "load_factor", a.load_factor)
     load = static_case(a.case).scaled(factor)
     orders = {name: getattr(a, name) for name, _, _ in ENRICHED_ORDER_RANGES if getattr(a, name) is not None}
     if a.model == "paper":

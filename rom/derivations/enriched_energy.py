@@ -89,7 +89,7 @@ def generate() -> str:
         'the script and against finite differences."""',
         "import math",
         "",
-        "from .._jit import njit",
+        "from ..jit import njit",
         "",
         f"POINT_VARIABLES = {POINT_VARIABLES!r}",
         f"N_POINT = {n}",

@@ -5,7 +5,7 @@ Eq. 19-21 with exact Green-Lagrange membrane strains on the enriched field); the
 the script and against finite differences."""
 import math
 
-from .._jit import njit
+from ..jit import njit
 
 POINT_VARIABLES = ('psi', 'psi_x', 'psi_xx', 'u_x', 'u_z', 'v', 'v_x', 'v_z', 'd', 'd_x', 'd_z', 'd_xx', 'd_xz', 'd_zz')
 N_POINT = 14

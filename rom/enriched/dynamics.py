@@ -34,7 +34,7 @@ import time
 
 import numpy as np
 
-from .._jit import njit
+from ..jit import njit
 from ..aero import N_TERMS, force_coefficient_slope, qs_terms
 from ..inertia import cross, dot, lin
 from ..kinematics import chord_load_rates, frame_rates

@@ -16,7 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._jit import njit
+from ..jit import njit
 from ._energy_kernel import N_POINT, energy_density
 from .field import EnrichedField
 
