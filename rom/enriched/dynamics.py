@@ -24,8 +24,12 @@ their own centre of pressure (0.75; 0.25 or 0.75; 0.5; 9/16). Each part's force 
 its material centre-of-pressure point, and its generalised force is through that point.
 
 Newton: unknowns are the accelerations of the dynamic coordinates and the positions of the massless ones; the
-Jacobian is the mass matrix (inertia and the added mass of am_II) plus beta h^2 times the strain-energy Hessian and
-the root spring (other load derivatives left out: modified Newton, converged on the coordinate update as rom).
+Jacobian has the mass matrix (inertia and the added mass of am_II), gamma h times the inertial forces' velocity
+derivatives, beta h^2 times the strain-energy Hessian and the root spring, and the inertial forces' derivatives by
+the massless coordinates, beta h^2 times their position derivatives, and the strip loads' derivatives through the
+chord-line angles; left out are the loads' turning directions, moving centres of pressure and dependence on the
+in-plane coordinates (beta h^2 times them is small against the mass terms), so Newton converges linearly but
+fast, on the coordinate update as rom's.
 """
 from __future__ import annotations
 
@@ -143,18 +147,26 @@ def _virtual(kind, f, e_psi, m, n):
 
 
 @njit
-def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_in, N_in, G, Mm):
-    """Generalised inertial forces G (d'Alembert, module docstring), mass matrix Mm[k, l] = dG_k/dz''_l (l
-    dynamic), moment of the inertial forces about the origin (A components) and E_k (Eq. 12)."""
+def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_in, N_in, G, Mm, C, Kd, Kg):
+    """Generalised inertial forces G (d'Alembert, module docstring) and their derivatives for Newton: the mass
+    matrix Mm[k, l] = dG_k/dz''_l, C[k, l] = dG_k/dz'_l and Kd[k, l] = dG_k/dz_l (l dynamic; Coriolis and
+    centrifugal forces), Kg[k, l] = dG_k/dz_l (l massless: the inertial forces move with the in-plane displacements). Returns
+    the moment of the inertial forces about the origin (A components) and E_k (Eq. 12)."""
     nz = z.shape[0]
     for i in range(nz):
         G[i] = 0.0
         for j in range(nz):
             Mm[i, j] = 0.0
+            C[i, j] = 0.0
+            Kd[i, j] = 0.0
+            Kg[i, j] = 0.0
     phi = np.empty(nz)
     vk = np.empty((nz, 3))
+    ak = np.empty((nz, 3))  # dA/dz'_l (dynamic l) or dA/dz_l (massless l), A the acceleration
+    bk = np.empty((nz, 3))  # dA/dz_l (dynamic l)
     GTh = np.zeros(3)
     Ek = 0.0
+    ex = (1.0, 0.0, 0.0)
     for p in range(w_in.shape[0]):
         x = xi_in[p]
         zeta = zeta_in[p]
@@ -172,19 +184,69 @@ def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_
         a = lin(1.0, a, 2.0, cross(Om, rr))
         a = lin(1.0, a, 1.0, rrr)
         V = lin(1.0, cross(Om, r), 1.0, rr)
+        # derivatives of a: by psi' and d' (per unit basis value), by u and v
+        a_psid = lin(1.0, lin(2.0, cross(Om, e_psi), -2.0 * d * psid, m), 2.0 * (dd - Z * psid), n)
+        a_dd = lin(2.0, cross(Om, m), 2.0 * psid, n)
+        a_u = lin(1.0, cross(Omd, ex), 1.0, cross(Om, cross(Om, ex)))
+        a_v = lin(1.0, cross(Omd, n), 1.0, cross(Om, cross(Om, n)))
+        a_v = lin(1.0, a_v, -2.0 * psid, cross(Om, m))
+        a_v = lin(1.0, a_v, 1.0, lin(-psidd, m, -psid * psid, n))
+        # by psi and d (positions of the dynamic coordinates)
+        A1 = -Z * psidd + ddd - d * psid * psid
+        A2 = -Z * psid * psid + 2.0 * dd * psid + d * psidd
+        e_pp = lin(-d, m, -Z, n)  # d e_psi / d psi
+        a_psi = lin(1.0, cross(Omd, e_psi), 1.0, cross(Om, cross(Om, e_psi)))
+        a_psi = lin(1.0, a_psi, 2.0, cross(Om, lin(psid, e_pp, dd, n)))
+        a_psi = lin(1.0, a_psi, 1.0, lin(A1, n, -A2, m))
+        a_d = lin(1.0, cross(Omd, m), 1.0, cross(Om, cross(Om, m)))
+        a_d = lin(1.0, a_d, 2.0 * psid, cross(Om, n))
+        a_d = lin(1.0, a_d, 1.0, lin(-psid * psid, m, psidd, n))
+        a_n, a_epp = dot(a, n), dot(a, e_pp)
         wp = w_in[p]
         Ek += 0.5 * wp * dot(V, V)
         mo = cross(r, a)
         for i in range(3):
             GTh[i] += wp * mo[i]
+        a_m = dot(a, m)
         for k in range(nz):
             dk = _virtual(kind[k], phi[k], e_psi, m, n)
             vk[k, 0], vk[k, 1], vk[k, 2] = dk
             G[k] += wp * dot(a, dk)
+            kk = kind[k]
+            if kk == K_ETA or kk == K_TWIST:
+                t = lin(phi[k], a_psid, 0.0, a_psid)
+                b = lin(phi[k], a_psi, 0.0, a_psi)
+                bk[k, 0], bk[k, 1], bk[k, 2] = b
+            elif kk == K_D:
+                t = lin(phi[k], a_dd, 0.0, a_dd)
+                b = lin(phi[k], a_d, 0.0, a_d)
+                bk[k, 0], bk[k, 1], bk[k, 2] = b
+            elif kk == K_U:
+                t = lin(phi[k], a_u, 0.0, a_u)
+            else:
+                t = lin(phi[k], a_v, 0.0, a_v)
+            ak[k, 0], ak[k, 1], ak[k, 2] = t
         for k in range(nz):
+            psi_type = kind[k] == K_ETA or kind[k] == K_TWIST
             for l in range(nz):
+                s_ = vk[k, 0] * ak[l, 0] + vk[k, 1] * ak[l, 1] + vk[k, 2] * ak[l, 2]
                 if dynamic[l]:
                     Mm[k, l] += wp * (vk[k, 0] * vk[l, 0] + vk[k, 1] * vk[l, 1] + vk[k, 2] * vk[l, 2])
+                    C[k, l] += wp * s_
+                    # position derivative (a by z_l, and the virtual displacement dr/dq_k by z_l)
+                    sp = vk[k, 0] * bk[l, 0] + vk[k, 1] * bk[l, 1] + vk[k, 2] * bk[l, 2]
+                    lpsi = kind[l] == K_ETA or kind[l] == K_TWIST
+                    if psi_type:
+                        sp += phi[k] * phi[l] * (a_epp if lpsi else a_n)
+                    elif lpsi and kind[k] == K_D:  # d m / d psi = n
+                        sp += phi[k] * phi[l] * a_n
+                    elif lpsi and kind[k] == K_V:  # d n / d psi = -m
+                        sp -= phi[k] * phi[l] * a_m
+                    Kd[k, l] += wp * sp
+                else:
+                    if psi_type and kind[l] == K_V:  # d e_psi / dv = -m
+                        s_ -= phi[k] * phi[l] * a_m
+                    Kg[k, l] += wp * s_
     return GTh, Ek
 
 
@@ -201,9 +263,10 @@ def _line(kind, pi, pj, Nrow, xi, f, c, z, zd, zdd, phi, psi, psid, psidd):
 
 
 @njit
-def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, A, AJ):
-    """Generalised strip loads A (module docstring), their am_II acceleration derivative AJ = dA/dz'', the
-    moment of the loads about the origin (A components), lift and drag [N] (Eq. A.8)."""
+def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, cq, A, AJ):
+    """Generalised strip loads A (module docstring), their Newmark-effective derivative AJ = dA/dz'' + cv dA/dz'
+    + cq dA/dz on the dynamic coordinates through the line angles (each part's force at its fixed point and
+    direction), the moment of the loads about the origin (A components), lift and drag [N] (Eq. A.8)."""
     nz = z.shape[0]
     for i in range(nz):
         A[i] = 0.0
@@ -218,6 +281,8 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, A, A
     dl = np.empty((nl, N_TERMS))
     chis = np.empty(nl)
     dchi = np.empty(nl)
+    kin = np.empty((nl, 6))  # per line: v_ye, v_ze, omega_xe, a_ye, alpha_xe, d a_ye / d chi
+    pq = math.pi * rho * c * c
     F = np.empty(N_TERMS)
     dcp = np.empty(N_TERMS)
     dpsi = np.empty(nz)
@@ -232,7 +297,8 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, A, A
             chi, chid, chidd, gL = _line(kind, pi, pj, N_s[j], xi, LINES[i], c, z, zd, zdd, phl, psi, psid, psidd)
             chis[i] = chi
             dchi[i] = gL
-            vy, vz, wx, ay, alx, _, _, _ = chord_load_rates(Om, Omd, math.cos(chi), math.sin(chi), chid, chidd, s)
+            vy, vz, wx, ay, alx, _, _, day = chord_load_rates(Om, Omd, math.cos(chi), math.sin(chi), chid, chidd, s)
+            kin[i, 0], kin[i, 1], kin[i, 2], kin[i, 3], kin[i, 4], kin[i, 5] = vy, vz, wx, ay, alx, day
             qs_terms(vy, vz, wx, ay, alx, c, K, rho, F, dcp)
             for t in range(N_TERMS):
                 Fl[i, t] = F[t]
@@ -268,32 +334,56 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, A, A
             for k in range(nz):
                 dk = _virtual(kind[k], phi[k], e_psi, m, n)
                 A[k] += dot(fv, dk)
-            if t == 5 and rho > 0.0:  # am_II = -pi/8 rho c^3 alpha_x, alpha_x linear in chi''
-                _fields(kind, pi, pj, N_s[j], xi, -LINES[li], z, zd, zdd, phl)
-                dF = -0.125 * math.pi * rho * c**3 * ws[j]
-                for k in range(nz):
-                    dk = _virtual(kind[k], phi[k], e_psi, m, n)
-                    proj = dF * dot(ey, dk)
-                    for l in range(nz):
-                        dl_ = dpsi[l] + (dchi[li] * phl[l] if kind[l] == K_D else 0.0)
-                        AJ[k, l] += proj * dl_
+            if rho > 0.0:
+                # dF_t / d(v_ye, v_ze, omega_xe, a_ye, alpha_xe) of this part on its line (Eq. A.2-A.7)
+                vy, vz, wx = kin[li, 0], kin[li, 1], kin[li, 2]
+                fy = fz = fw = fa = fal = 0.0
+                if t == 0:
+                    vb = math.sqrt(vy * vy + vz * vz)
+                    if vb > 0.0:
+                        ah = 0.5 * rho * c * K
+                        fy = -ah * (vb + vy * vy / vb)
+                        fz = -ah * vy * vz / vb
+                elif t == 1:
+                    fw = -rho * K * c**3 / 3.0 * abs(wx)
+                elif t == 2 or t == 3:
+                    cI = -0.25 if t == 3 else (-0.75 if vz >= 0.0 else 0.25)
+                    fw = cI * pq * vz
+                    fz = cI * pq * wx
+                elif t == 4:
+                    fa = -0.25 * pq
+                else:
+                    fal = -0.125 * pq * c
+                # chi -> v_ye: v_ze, v_ze: -v_ye, a_ye: day; chi' -> omega_xe; chi'' -> alpha_xe (unit)
+                eff = ws[j] * (fal + cv * fw + cq * (fy * vz - fz * vy + fa * kin[li, 5]))
+                if eff != 0.0:
+                    _fields(kind, pi, pj, N_s[j], xi, -LINES[li], z, zd, zdd, phl)
+                    for k in range(nz):
+                        dk = _virtual(kind[k], phi[k], e_psi, m, n)
+                        proj = eff * dot(ey, dk)
+                        if proj == 0.0:
+                            continue
+                        for l in range(nz):
+                            g = dpsi[l] + (dchi[li] * phl[l] if kind[l] == K_D else 0.0)
+                            AJ[k, l] += proj * g
     return ATh, lift, drag
 
 
-def _forces(EM: EnrichedModel, fr, z, zd, zdd):
-    """(R = G + K - A, G, K, A, Mm, AJ, H, out) at one instant; fr = frame_rates(...)."""
+def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0):
+    """(R = G + K - A, G, K, A, Mm, AJ, H, out) at one instant; fr = frame_rates(...); cv, cq: Newmark's
+    gamma h and beta h^2 for the effective aerodynamic derivative AJ."""
     R_A, Om, Omd, dTh = fr
     nz = EM.nz
-    G, Mm = np.empty(nz), np.empty((nz, nz))
+    G, Mm, C, Kd, Kg = (np.empty(nz),) + tuple(np.empty((nz, nz)) for _ in range(4))
     GTh, Ek = inertia(Om, Omd, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.dynamic, EM.R, EM.c, EM.xi_in, EM.zeta_in,
-                      EM.w_in, EM.N_in, G, Mm)
+                      EM.w_in, EM.N_in, G, Mm, C, Kd, Kg)
     A, AJ = np.zeros(nz), np.zeros((nz, nz))
     ATh, lift, drag = np.zeros(3), 0.0, 0.0
     if EM.rho > 0.0:
         ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.R, EM.c, EM.xs, EM.ws, EM.N_s,
-                               EM.K, EM.rho, A, AJ)
+                               EM.K, EM.rho, cv, cq, A, AJ)
     Ep, Kf, H = EM.elastic(z)
-    out = dict(GTh=GTh, ATh=ATh, lift=lift, drag=drag, Ek=Ek, Ep=Ep, dTh=dTh)
+    out = dict(GTh=GTh, ATh=ATh, lift=lift, drag=drag, Ek=Ek, Ep=Ep, dTh=dTh, C=C, Kd=Kd, Kg=Kg)
     return G + Kf - A, G, Kf, A, Mm, AJ, H, out
 
 
@@ -349,14 +439,14 @@ def simulate_enriched(case: Case, zd0=None) -> EnrichedSimulationResult:
             z[k, 0], zd[k, 0], zdd[k, 0] = pres[k, 2], pres[k, 5], pres[k, 8]
         fr = frame_rates(pres[k, 0], pres[k, 1], pres[k, 3], pres[k, 4], pres[k, 6], pres[k, 7])
         if k == 0:
-            cq = 0.0
+            cv = cq = 0.0
             # unknown: accelerations of dynamic coordinates, positions of massless ones (and of the elastic
             # dynamic ones for the relaxed start, with their accelerations 0)
             pos = ~dyn.copy()
             if s.start == "relaxed":
                 pos |= np.array([kk != K_ETA for kk in EM.kind])
         else:
-            cq = beta * h * h
+            cv, cq = gam * h, beta * h * h
             pos = ~dyn
             for i in free:
                 if dyn[i]:
@@ -369,10 +459,10 @@ def simulate_enriched(case: Case, zd0=None) -> EnrichedSimulationResult:
                 y = dyn & (np.arange(nz) >= free0)
                 z[k, y] = z[k - 1, y] + h * zd[k - 1, y] + h * h * ((0.5 - beta) * zdd[k - 1, y] + beta * zdd[k, y])
                 zd[k, y] = zd[k - 1, y] + h * ((1 - gam) * zdd[k - 1, y] + gam * zdd[k, y])
-            Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k])
+            Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k], cv, cq)
             Rf = Rv[free]
-            J = Mm - AJ + cq * H
-            J[:, pos] = H[:, pos]
+            J = Mm - AJ + cv * out["C"] + cq * (H + out["Kd"])
+            J[:, pos] = H[:, pos] + out["Kg"][:, pos]
             Jf = J[np.ix_(free, free)]
             if not np.all(np.isfinite(Rf)):
                 raise NewtonError(f"enriched model: non-finite residual at t = {t[k]:.6g} s (step {k})")
