@@ -5,7 +5,7 @@ import math
 import time
 
 from .io import write_csv, write_json
-from .params import Case, FluidParams, Kinematics, ModelParams, SolverSettings, WingParams
+from .params import ParameterError, Case, FluidParams, Kinematics, ModelParams, SolverSettings, WingParams
 
 _W, _K, _S = WingParams(), Kinematics(), SolverSettings()
 
@@ -36,7 +36,8 @@ def add_case_arguments(p) -> None:
     g.add_argument("--fluid-density", type=float, default=FluidParams().density, metavar="KG_PER_M3",
                    help="air density [kg/m^3] (%(default)s); 0 for vacuum")
     g = p.add_argument_group("model and discretisation")
-    g.add_argument("--order", type=int, default=ModelParams().order, metavar="N", help="twist order 1..5 (%(default)s)")
+    g.add_argument("--order", type=int, default=None, metavar="N",
+                   help=f"twist order 1..5 ({ModelParams().order}; enriched model: rom.enriched.DEFAULT_ENRICHED's)")
     g.add_argument("--rigid", action="store_true", help="rigid wing (no twist, no shortening)")
     g.add_argument("--strips", type=int, default=_S.strips, metavar="N", help="aerodynamic strips (%(default)s)")
     g.add_argument("--gauss-points", type=int, default=_S.gauss_points, metavar="N",
@@ -63,7 +64,7 @@ def case_from_args(a) -> Case:
                      heave_amplitude=math.radians(a.heave_amplitude), heave_phase=math.radians(a.heave_phase),
                      heave_harmonic=a.heave_harmonic)
     return Case(wing=wing, kinematics=kin, fluid=FluidParams(density=a.fluid_density),
-                model=ModelParams(order=a.order, rigid=a.rigid),
+                model=ModelParams(order=ModelParams().order if a.order is None else a.order, rigid=a.rigid),
                 solver=SolverSettings(strips=a.strips, gauss_points=a.gauss_points,
                                       steps_per_cycle=a.steps_per_cycle, cycles=a.cycles, newton_tol=a.newton_tol,
                                       newton_max_iter=a.newton_max_iter, newmark_gamma=a.newmark_gamma,
@@ -128,10 +129,21 @@ def _run(a) -> int:
     from .simulation import simulate
 
     case = case_from_args(a)
+    label = "rom-rigid" if case.model.rigid else f"rom-order{case.model.order}"
+    if a.model == "enriched":
+        import dataclasses
+
+        from .enriched import DEFAULT_ENRICHED
+
+        if case.model.rigid:
+            raise ParameterError("simulate: --model enriched needs an elastic wing, not --rigid")
+        order = DEFAULT_ENRICHED.order if a.order is None else a.order
+        case = dataclasses.replace(case, model=dataclasses.replace(DEFAULT_ENRICHED, order=order))
+        label = f"rom-enriched-order{order}"
     t0 = time.perf_counter()
     res = simulate(case)
     wall = time.perf_counter() - t0
-    rec = metrics_record(res.metrics(), case, wall, "rom-rigid" if case.model.rigid else f"rom-order{case.model.order}")
+    rec = metrics_record(res.metrics(), case, wall, label)
     write_outputs(a, rec, res, history_columns(res))
     return 0
 
@@ -151,6 +163,8 @@ def write_outputs(a, rec: dict, res, columns: dict) -> None:
 
 def register(sub) -> None:
     p = sub.add_parser("simulate", help="simulate the reduced model for one wing", allow_abbrev=False)
+    p.add_argument("--model", choices=("paper", "enriched"), default="paper",
+                   help="structural model: the paper's (Eq. 3, default) or the enriched one (rom.enriched; slow)")
     add_case_arguments(p)
     add_output_arguments(p)
     p.set_defaults(func=_run)

@@ -135,9 +135,12 @@ def simulate(case: Case | None = None, z0=None, zd0=None, model: ModelArrays | N
     case = case or Case()
     if not isinstance(case, Case):
         raise ParameterError(f"simulate: case must be a rom.params.Case, got {case!r}")
-    if case.model.structure != "paper":  # the enriched model has statics only so far (rom.enriched)
-        raise ParameterError(f"simulate: ModelParams.structure={case.model.structure!r} has no dynamics yet; "
-                             "only 'paper' can be simulated (the enriched model: rom.enriched.statics)")
+    if case.model.structure == "enriched":  # its own Newmark loop (rom.enriched.dynamics)
+        if z0 is not None or model is not None:
+            raise ParameterError("simulate: z0 and model apply to structure='paper' only")
+        from .enriched.dynamics import simulate_enriched
+
+        return simulate_enriched(case, zd0=zd0)
     t0 = time.perf_counter()
     M = model if model is not None else build_model(case)
     t = time_grid(case)

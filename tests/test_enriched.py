@@ -358,8 +358,78 @@ def test_cli_static_refuses_bad_values(argv, needle, capsys):
     assert needle in capsys.readouterr().err
 
 
-def test_simulate_refuses_the_enriched_structure():
+def test_simulate_refuses_bad_enriched_requests(capsys):
+    from rom import simulate
+    from rom.cli import main
+
+    with pytest.raises(ParameterError, match="z0 and model apply to structure='paper' only"):
+        simulate(Case(model=ModelParams(structure="enriched")), z0=np.zeros(3))
+    with pytest.raises(SystemExit) as e:
+        main(["simulate", "--model", "enriched", "--rigid"])
+    assert e.value.code == 2 and "--model enriched needs an elastic wing" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------------------------------
+# dynamics (rom.enriched.dynamics)
+# --------------------------------------------------------------------------------------------------
+def _dyn_case(E, model, **solver):
+    from rom.cases import fig4_case
+
+    return dataclasses.replace(fig4_case(E), model=model, solver=SolverSettings(**solver))
+
+
+def test_dynamics_on_the_paper_field_follow_rom():
+    """On the paper's field (twist + u_tip only) the enriched dynamics are rom's but for two modelling choices:
+    u_tip is massless (rom: its inertia, 1/3 of the wing mass on the shortening) and the strips' LE points sit at
+    x + u instead of x. Both are second order in u_tip/R ~ 1e-2 here (E = 1e6, one cycle), so twist, pitch and
+    lift agree within 0.5 %, the KERS power within 2 % (measured 0.01, 0.1, 0.07 and 0.8 %)."""
     from rom import simulate
 
-    with pytest.raises(ParameterError, match="structure='enriched' has no dynamics yet"):
-        simulate(Case(model=ModelParams(structure="enriched")))
+    ref = simulate(_dyn_case(1e6, ModelParams(order=2), cycles=1)).metrics()
+    r = simulate(_dyn_case(1e6, ModelParams(order=2, **PAPER_FIELD), cycles=1))
+    m = r.metrics()
+    assert m.twist_amplitude == pytest.approx(ref.twist_amplitude, rel=5e-3)
+    assert m.pitch_amplitude == pytest.approx(ref.pitch_amplitude, rel=5e-3)
+    assert m.lift_mean_N == pytest.approx(ref.lift_mean_N, rel=5e-3)
+    assert m.power_kers_W == pytest.approx(ref.power_kers_W, rel=2e-2)
+
+
+def test_free_vibration_conserves_energy():
+    """Vacuum, frame at rest, a pitch and twist kick: E_k + E_p stays constant within 1e-3 over two periods of
+    the flapping frequency (several of the wing's twist). What does change is the in-plane coordinates' kinetic
+    energy, which the massless in-plane field leaves out (its relative size ~(u / (z psi))^2 ~ 1e-3 at 10 deg);
+    so halving the amplitude must shrink the deviation by more than 2 (measured 5.8e-4 -> 2.1e-4), which an
+    integration or derivative error (amplitude-independent, relatively) would not do."""
+    from rom.params import FluidParams, Kinematics
+
+    base = dataclasses.replace(_dyn_case(1e6, DEFAULT_ENRICHED, steps_per_cycle=200, cycles=2, start="undeformed"),
+                               fluid=FluidParams(0.0), kinematics=Kinematics(frequency=25.0, sweep_amplitude=0.0))
+    from rom.enriched.dynamics import simulate_enriched
+
+    dev = []
+    for amp in (1.0, 0.5):
+        zd0 = np.zeros(1 + EnrichedField.build(base.wing, base.model).nq)
+        zd0[0], zd0[DEFAULT_ENRICHED.order] = 20.0 * amp, 30.0 * amp  # eta and tip-twist rates [rad/s]
+        r = simulate_enriched(base, zd0=zd0)
+        E = r.kinetic_energy + r.potential_energy
+        assert r.kinetic_energy.min() < 0.05 * E[0]  # the energy really goes back and forth
+        dev.append(np.abs(E - E[0]).max() / E[0])
+    assert dev[0] < 1e-3
+    assert dev[1] < dev[0] / 2
+
+
+@pytest.mark.slow
+def test_dynamic_targets_against_the_plate_E1e7():
+    """Fig. 4 wing E = 1e7 (f = 25 Hz, k_eta = 5e-4), 3 cycles, against the committed plate cross-check (8x4,
+    within 0.05 % of 12x6): the issue's targets, twist 5 %, lift 3 %, KERS 3 %, non-KERS 5 % (measured +0.3,
+    -0.2, -0.2, -0.1 %; the paper model: -2.1 % in twist)."""
+    from rom import simulate
+
+    cross = json.loads((Path(__file__).resolve().parent.parent / "docs" / "validation" /
+                        "dynamic_crosscheck.json").read_text())
+    ref = next(r for r in cross["rows"] if r["E_Pa"] == 1e7)
+    m = simulate(_dyn_case(1e7, DEFAULT_ENRICHED)).metrics()
+    assert abs(m.twist_amplitude / ref["ref_twist_amplitude"] - 1) <= 0.05
+    assert abs(m.lift_mean_N / ref["ref_lift_mean_N"] - 1) <= 0.03
+    assert abs(m.power_kers_W / ref["ref_power_kers_W"] - 1) <= 0.03
+    assert abs(m.power_nonkers_W / ref["ref_power_nonkers_W"] - 1) <= 0.05

@@ -12,8 +12,11 @@ r = (x + u) e_x + (z + v) n(psi) + d m(psi), psi = eta + e(x). With the in-plane
     a       = Omd x r + Om x (Om x r) + 2 Om x r'_rel + r''_rel
 
 and the generalised inertial force on coordinate k is int mu a . dr/dq_k dA (d'Alembert; dr/dq_k = N_k (d n -
-(z + v) m) for eta and the twist, phi_k m for camber, phi_k e_x for u, phi_k n for v): the in-plane coordinates are
-loaded by the centrifugal, Coriolis and frame-acceleration forces. Chordwise Gauss rules exact for the polynomial
+(z + v) m) for eta and the twist, phi_k m for camber, phi_k e_x for u, phi_k n for v). The in-plane coordinates are
+loaded by the centrifugal, Coriolis and frame-acceleration forces only: a without its psi'' and d'' terms
+((-(z + v) psi'' + d'') m + d psi'' n). (With them, a massless row carries the others' accelerations, and its
+condensation gave the soft wing's pitch, twist and camber a non-symmetric mass that was not positive: E = 1e5
+blew up within 0.2 ms at any step size.) Chordwise Gauss rules exact for the polynomial
 integrands, spanwise Gauss.
 
 Aerodynamics (Appendix A through rom.aero.qs_terms, as the plate reference takes its strips): per strip, the LE
@@ -88,6 +91,8 @@ class EnrichedModel:
         self.rho = case.fluid.density
         self.k_eta = w.root_stiffness
         self.scale = np.concatenate([[1.0], fld.scale])
+        self.T = np.eye(self.nz)  # z_monomial = T z (eta, then the field's T)
+        self.T[1:, 1:] = fld.T
 
     def elastic(self, z):
         """E_p [J] (root spring Eq. 18 + strain energy), its gradient and Hessian over z."""
@@ -202,6 +207,12 @@ def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_
         a_d = lin(1.0, a_d, 2.0 * psid, cross(Om, n))
         a_d = lin(1.0, a_d, 1.0, lin(-psid * psid, m, psidd, n))
         a_n, a_epp = dot(a, n), dot(a, e_pp)
+        # the massless in-plane coordinates are loaded without the relative accelerations psi'', d''
+        acc = lin(-Z * psidd + ddd, m, d * psidd, n)
+        aW = lin(1.0, a, -1.0, acc)
+        aW_psi = lin(1.0, a_psi, -1.0, lin(-Z * psidd + ddd, n, -d * psidd, m))
+        aW_d = lin(1.0, a_d, -psidd, n)
+        aW_v = lin(1.0, a_v, psidd, m)
         wp = w_in[p]
         Ek += 0.5 * wp * dot(V, V)
         mo = cross(r, a)
@@ -211,7 +222,7 @@ def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_
         for k in range(nz):
             dk = _virtual(kind[k], phi[k], e_psi, m, n)
             vk[k, 0], vk[k, 1], vk[k, 2] = dk
-            G[k] += wp * dot(a, dk)
+            G[k] += wp * dot(a if dynamic[k] else aW, dk)
             kk = kind[k]
             if kk == K_ETA or kk == K_TWIST:
                 t = lin(phi[k], a_psid, 0.0, a_psid)
@@ -228,6 +239,22 @@ def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_
             ak[k, 0], ak[k, 1], ak[k, 2] = t
         for k in range(nz):
             psi_type = kind[k] == K_ETA or kind[k] == K_TWIST
+            if not dynamic[k]:  # massless row: no mass; derivatives of aW
+                for l in range(nz):
+                    fl = phi[l]
+                    if kind[l] == K_ETA or kind[l] == K_TWIST:
+                        C[k, l] += wp * fl * dot(vk[k], a_psid)
+                        Kd[k, l] += wp * fl * dot(vk[k], aW_psi)
+                        if kind[k] == K_V:  # d n / d psi = -m
+                            Kd[k, l] -= wp * fl * phi[k] * dot(aW, m)
+                    elif kind[l] == K_D:
+                        C[k, l] += wp * fl * dot(vk[k], a_dd)
+                        Kd[k, l] += wp * fl * dot(vk[k], aW_d)
+                    elif kind[l] == K_U:
+                        Kg[k, l] += wp * fl * dot(vk[k], a_u)
+                    else:
+                        Kg[k, l] += wp * fl * dot(vk[k], aW_v)
+                continue
             for l in range(nz):
                 s_ = vk[k, 0] * ak[l, 0] + vk[k, 1] * ak[l, 1] + vk[k, 2] * ak[l, 2]
                 if dynamic[l]:
@@ -371,9 +398,15 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, 
 
 def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0):
     """(R = G + K - A, G, K, A, Mm, AJ, H, out) at one instant; fr = frame_rates(...); cv, cq: Newmark's
-    gamma h and beta h^2 for the effective aerodynamic derivative AJ."""
+    gamma h and beta h^2 for the effective aerodynamic derivative AJ.
+
+    The kernels work on monomial coefficients (z_m = T z); their forces and matrices are mapped back with T.
+    """
     R_A, Om, Omd, dTh = fr
     nz = EM.nz
+    T = EM.T
+    z_c = z
+    z, zd, zdd = T @ z, T @ zd, T @ zdd
     G, Mm, C, Kd, Kg = (np.empty(nz),) + tuple(np.empty((nz, nz)) for _ in range(4))
     GTh, Ek = inertia(Om, Omd, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.dynamic, EM.R, EM.c, EM.xi_in, EM.zeta_in,
                       EM.w_in, EM.N_in, G, Mm, C, Kd, Kg)
@@ -382,7 +415,9 @@ def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0):
     if EM.rho > 0.0:
         ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.R, EM.c, EM.xs, EM.ws, EM.N_s,
                                EM.K, EM.rho, cv, cq, A, AJ)
-    Ep, Kf, H = EM.elastic(z)
+    G, A = T.T @ G, T.T @ A
+    Mm, AJ, C, Kd, Kg = (T.T @ X @ T for X in (Mm, AJ, C, Kd, Kg))
+    Ep, Kf, H = EM.elastic(z_c)
     out = dict(GTh=GTh, ATh=ATh, lift=lift, drag=drag, Ek=Ek, Ep=Ep, dTh=dTh, C=C, Kd=Kd, Kg=Kg)
     return G + Kf - A, G, Kf, A, Mm, AJ, H, out
 
@@ -463,13 +498,21 @@ def simulate_enriched(case: Case, zd0=None) -> EnrichedSimulationResult:
             Rf = Rv[free]
             J = Mm - AJ + cv * out["C"] + cq * (H + out["Kd"])
             J[:, pos] = H[:, pos] + out["Kg"][:, pos]
+            if k == 0 and np.any(pos & dyn):  # relaxed start: position unknowns of dynamic coordinates
+                AJ1 = _forces(EM, fr, z[k], zd[k], zdd[k], 0.0, 1.0)[5] - AJ  # their load stiffness
+                sel = pos & dyn
+                J[:, sel] += out["Kd"][:, sel] - AJ1[:, sel]
             Jf = J[np.ix_(free, free)]
             if not np.all(np.isfinite(Rf)):
                 raise NewtonError(f"enriched model: non-finite residual at t = {t[k]:.6g} s (step {k})")
-            if it >= s.newton_max_iter:
+            if it >= (s.newton_max_iter if k > 0 else 10 * s.newton_max_iter):
                 raise NewtonError(f"enriched model: Newton did not converge at t = {t[k]:.6g} s (step {k} of "
                                   f"{nt - 1}); residual norm {np.linalg.norm(Rf):.3e}")
             dx = -np.linalg.solve(Jf, Rf)
+            if k == 0:  # the start's quasi-static solve may begin far from its solution: limit the step
+                big = np.max(np.abs(dx) / EM.scale[free] * pos[free])
+                if big > 0.05:
+                    dx *= 0.05 / big
             it += 1
             step = 0.0
             for a, i in enumerate(free):

@@ -11,8 +11,14 @@ with psi(x) the paper's twist (Eq. 4-5, coordinates q_1..q_n) and, in xi = x/R a
     d = sum_{i=1..Id} sum_{j=2..Jd} D_ij xi^i zeta^j    camber along the chord normal (zero, with zero slope, on the LE)
 
 All terms vanish on the root chord (xi = 0); the LE stays straight on the x axis and moves only spanwise, as in the
-paper's field. With u = u_tip xi and v = d = 0 this is Eq. 3 exactly. Coordinates: the n twist angles [rad], then
-U_10 = u_tip, the other U_ij, the V_ij and the D_ij [m].
+paper's field. With u = u_tip xi and v = d = 0 this is Eq. 3 exactly.
+
+Coordinates: the n twist angles [rad], then those of u, v and d [m]. The monomials of one field are nearly
+linearly dependent at these orders (their Gram matrix has a condition number ~1e11), so the coordinates are the
+coefficients of an orthogonal basis of the same space instead: Gram-Schmidt of the monomials (in the order of
+``terms``) with the L2 product on the unit rectangle, each scaled to the first monomial's norm. The first
+function of each field is its first monomial itself (xi for u: a field of u_tip alone is the paper's, coordinate
+u_tip; xi zeta for v; xi zeta^2 for d). ``T`` maps the coordinates to the monomial coefficients (monomial = T q).
 """
 from __future__ import annotations
 
@@ -33,7 +39,27 @@ def _pw(b, e: int):
     return b**e if e >= 0 else np.zeros_like(b)
 
 
-@dataclass(frozen=True)
+def _orthogonal_basis(terms) -> np.ndarray:
+    """T with monomial coefficients = T q for the scaled Gram-Schmidt basis of each field (module docstring)."""
+    T = np.eye(len(terms))
+    for kind in ("u", "v", "d"):
+        idx = [k for k, t in enumerate(terms) if t[0] == kind]
+        if not idx:
+            continue
+        ij = np.array([terms[k][1:] for k in idx])
+        # Gram matrix of xi^i zeta^j on xi in [0, 1], zeta in [-1, 0], exact
+        si = ij[:, 0][:, None] + ij[:, 0][None, :]
+        sj = ij[:, 1][:, None] + ij[:, 1][None, :]
+        G = (1.0 / (si + 1)) * ((-1.0) ** sj / (sj + 1))
+        L = np.linalg.cholesky(G)  # G = L L^T; orthonormal p = L^-1 m
+        Dg = np.diag(L)
+        # p_hat = L[0, 0] p: p_hat_0 = m_0, every p_hat with m_0's norm; coefficients of m: L[0, 0] L^-T q
+        S = np.diag(np.full(len(idx), Dg[0]))
+        T[np.ix_(idx, idx)] = np.linalg.solve(L.T, S)
+    return T
+
+
+@dataclass(frozen=True, eq=False)
 class EnrichedField:
     """The enriched field's coordinates for one wing and one set of orders (see module docstring)."""
 
@@ -41,6 +67,7 @@ class EnrichedField:
     chord: float  # c [m]
     order: int  # twist order n (Eq. 4)
     terms: tuple  # per coordinate: ("twist", j, 0) or (kind, i, j) with kind in "u", "v", "d"
+    T: np.ndarray  # (nq, nq): monomial coefficients = T @ coordinates (module docstring)
 
     @classmethod
     def build(cls, wing: WingParams, model: ModelParams) -> "EnrichedField":
@@ -54,7 +81,7 @@ class EnrichedField:
         terms += [("v", i, j) for i in range(1, model.v_span_order + 1) for j in range(1, model.v_chord_order + 1)]
         terms += [("d", i, j) for i in range(1, model.camber_span_order + 1)
                   for j in range(2, model.camber_chord_order + 1)]
-        return cls(span=wing.span, chord=wing.chord, order=n, terms=tuple(terms))
+        return cls(span=wing.span, chord=wing.chord, order=n, terms=tuple(terms), T=_orthogonal_basis(terms))
 
     @property
     def nq(self) -> int:
@@ -76,7 +103,8 @@ class EnrichedField:
         return self.terms.index((kind, i, j))
 
     def rows(self, x, zeta) -> np.ndarray:
-        """B[p, r, k]: pointwise quantity r (POINT_VARIABLES) per unit of coordinate k at points (x[p], zeta[p]).
+        """B[p, r, k]: pointwise quantity r (POINT_VARIABLES) per unit of coordinate k at points (x[p], zeta[p])
+        (monomial rows times T).
 
         Every pointwise quantity is linear in the coordinates: P(x, zeta) = B @ q.
         """
@@ -108,12 +136,12 @@ class EnrichedField:
                 B[:, ROW["d_xx"], k] = i * (i - 1) * _pw(xi, i - 2) * _pw(zeta, j) / R**2
                 B[:, ROW["d_xz"], k] = i * j * _pw(xi, i - 1) * _pw(zeta, j - 1) / (R * c)
                 B[:, ROW["d_zz"], k] = j * (j - 1) * _pw(xi, i) * _pw(zeta, j - 2) / c**2
-        return B
+        return B @ self.T
 
     def displacement(self, q, x, zeta):
         """(psi [rad], u, v, d [m]) at points (x, zeta) for coordinates q."""
         x, zeta = np.broadcast_arrays(np.asarray(x, float).ravel(), np.asarray(zeta, float).ravel())
-        q = np.asarray(q, float)
+        q = self.T @ np.asarray(q, float)
         xi = x / self.span
         psi = shape_functions(x, self.order, self.span)[0] @ q[:self.order]
         out = {"u": np.zeros(x.size), "v": np.zeros(x.size), "d": np.zeros(x.size)}
