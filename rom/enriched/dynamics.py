@@ -30,8 +30,8 @@ Newton: unknowns are the accelerations of the dynamic coordinates and the positi
 Jacobian has the mass matrix (inertia and the added mass of am_II), gamma h times the inertial forces' velocity
 derivatives, beta h^2 times the strain-energy Hessian and the root spring, and the inertial forces' derivatives by
 the massless coordinates, beta h^2 times their position derivatives, and the strip loads' derivatives through the
-chord-line angles; left out are the loads' turning directions, moving centres of pressure and dependence on the
-in-plane coordinates (beta h^2 times them is small against the mass terms), so Newton converges linearly but
+chord-line angles, the LE position and the load points; left out are the loads' turning directions and moving
+centres of pressure (beta h^2 times them is small against the mass terms), so Newton converges linearly but
 fast, on the coordinate update as rom's.
 """
 from __future__ import annotations
@@ -279,26 +279,31 @@ def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_
 
 @njit
 def _line(kind, pi, pj, Nrow, xi, f, c, z, zd, zdd, phi, psi, psid, psidd):
-    """Angle chi and its rates of the chord line to fraction f, and dchi''/dd'' (massless v: v' = 0)."""
+    """Angle chi and its rates of the chord line to fraction f; dchi/dd (= dchi''/dd'') and dchi/dv there
+    (massless v: v' = 0)."""
     _, _, _, _, v, d, dd, ddd = _fields(kind, pi, pj, Nrow, xi, -f, z, zd, zdd, phi)
     L = f * c - v
     D2 = L * L + d * d
     chi = psi + math.atan2(d, L)
     chid = psid + L * dd / D2
     chidd = psidd + L * ddd / D2 - 2.0 * L * d * dd * dd / (D2 * D2)
-    return chi, chid, chidd, L / D2
+    return chi, chid, chidd, L / D2, d / D2
 
 
 @njit
-def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, cq, A, AJ):
+def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, cq, A, AJ, AW):
     """Generalised strip loads A (module docstring), their Newmark-effective derivative AJ = dA/dz'' + cv dA/dz'
     + cq dA/dz on the dynamic coordinates through the line angles (each part's force at its fixed point and
-    direction), the moment of the loads about the origin (A components), lift and drag [N] (Eq. A.8)."""
+    direction), AW = dA/dz on the massless coordinates (line angles, LE position, load points), the moment of the
+    loads about the origin (A components), lift and drag [N] (Eq. A.8)."""
     nz = z.shape[0]
     for i in range(nz):
         A[i] = 0.0
         for j in range(nz):
             AJ[i, j] = 0.0
+            AW[i, j] = 0.0
+    phle = np.empty(nz)
+    dchv = np.empty(LINES.shape[0])
     phi = np.empty(nz)
     phl = np.empty(nz)
     ATh = np.zeros(3)
@@ -319,11 +324,14 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, 
         psi, psid, psidd, uLE, _, _, _, _ = _fields(kind, pi, pj, N_s[j], xi, 0.0, z, zd, zdd, phi)
         for k in range(nz):
             dpsi[k] = phi[k] if (kind[k] == K_ETA or kind[k] == K_TWIST) else 0.0
+            phle[k] = phi[k] if kind[k] == K_U else 0.0  # ds/du at the LE
         s = x + uLE
         for i in range(nl):
-            chi, chid, chidd, gL = _line(kind, pi, pj, N_s[j], xi, LINES[i], c, z, zd, zdd, phl, psi, psid, psidd)
+            chi, chid, chidd, gL, gv = _line(kind, pi, pj, N_s[j], xi, LINES[i], c, z, zd, zdd, phl, psi, psid,
+                                             psidd)
             chis[i] = chi
             dchi[i] = gL
+            dchv[i] = gv
             vy, vz, wx, ay, alx, _, _, day = chord_load_rates(Om, Omd, math.cos(chi), math.sin(chi), chid, chidd, s)
             kin[i, 0], kin[i, 1], kin[i, 2], kin[i, 3], kin[i, 4], kin[i, 5] = vy, vz, wx, ay, alx, day
             qs_terms(vy, vz, wx, ay, alx, c, K, rho, F, dcp)
@@ -358,9 +366,14 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, 
                 ATh[i] += mo[i]
             lift += R_A[2][1] * fv[1] + R_A[2][2] * fv[2]
             drag += R_A[1][1] * fv[1] + R_A[1][2] * fv[2]
+            fm = dot(fv, m)
             for k in range(nz):
                 dk = _virtual(kind[k], phi[k], e_psi, m, n)
                 A[k] += dot(fv, dk)
+                if kind[k] == K_ETA or kind[k] == K_TWIST:
+                    for l in range(nz):
+                        if kind[l] == K_V:
+                            AW[k, l] -= phi[k] * phi[l] * fm
             if rho > 0.0:
                 # dF_t / d(v_ye, v_ze, omega_xe, a_ye, alpha_xe) of this part on its line (Eq. A.2-A.7)
                 vy, vz, wx = kin[li, 0], kin[li, 1], kin[li, 2]
@@ -382,16 +395,23 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, 
                 else:
                     fal = -0.125 * pq * c
                 # chi -> v_ye: v_ze, v_ze: -v_ye, a_ye: day; chi' -> omega_xe; chi'' -> alpha_xe (unit)
-                eff = ws[j] * (fal + cv * fw + cq * (fy * vz - fz * vy + fa * kin[li, 5]))
-                if eff != 0.0:
-                    _fields(kind, pi, pj, N_s[j], xi, -LINES[li], z, zd, zdd, phl)
-                    for k in range(nz):
-                        dk = _virtual(kind[k], phi[k], e_psi, m, n)
-                        proj = eff * dot(ey, dk)
-                        if proj == 0.0:
-                            continue
-                        for l in range(nz):
-                            g = dpsi[l] + (dchi[li] * phl[l] if kind[l] == K_D else 0.0)
+                dF_chi = fy * vz - fz * vy + fa * kin[li, 5]
+                eff = ws[j] * (fal + cv * fw + cq * dF_chi)
+                # the LE position s scales v_ye, v_ze, a_ye
+                dF_s = (fy * vy + fz * vz + fa * kin[li, 3]) / s
+                _fields(kind, pi, pj, N_s[j], xi, -LINES[li], z, zd, zdd, phl)
+                for k in range(nz):
+                    dk = _virtual(kind[k], phi[k], e_psi, m, n)
+                    pr = dot(ey, dk)
+                    proj = eff * pr
+                    for l in range(nz):
+                        kl = kind[l]
+                        if kl == K_U:
+                            AW[k, l] += ws[j] * pr * dF_s * phle[l]
+                        elif kl == K_V:
+                            AW[k, l] += ws[j] * pr * dF_chi * dchv[li] * phl[l]
+                        elif proj != 0.0:
+                            g = dpsi[l] + (dchi[li] * phl[l] if kl == K_D else 0.0)
                             AJ[k, l] += proj * g
     return ATh, lift, drag
 
@@ -410,15 +430,15 @@ def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0):
     G, Mm, C, Kd, Kg = (np.empty(nz),) + tuple(np.empty((nz, nz)) for _ in range(4))
     GTh, Ek = inertia(Om, Omd, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.dynamic, EM.R, EM.c, EM.xi_in, EM.zeta_in,
                       EM.w_in, EM.N_in, G, Mm, C, Kd, Kg)
-    A, AJ = np.zeros(nz), np.zeros((nz, nz))
+    A, AJ, AW = np.zeros(nz), np.zeros((nz, nz)), np.zeros((nz, nz))
     ATh, lift, drag = np.zeros(3), 0.0, 0.0
     if EM.rho > 0.0:
         ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.R, EM.c, EM.xs, EM.ws, EM.N_s,
-                               EM.K, EM.rho, cv, cq, A, AJ)
+                               EM.K, EM.rho, cv, cq, A, AJ, AW)
     G, A = T.T @ G, T.T @ A
-    Mm, AJ, C, Kd, Kg = (T.T @ X @ T for X in (Mm, AJ, C, Kd, Kg))
+    Mm, AJ, AW, C, Kd, Kg = (T.T @ X @ T for X in (Mm, AJ, AW, C, Kd, Kg))
     Ep, Kf, H = EM.elastic(z_c)
-    out = dict(GTh=GTh, ATh=ATh, lift=lift, drag=drag, Ek=Ek, Ep=Ep, dTh=dTh, C=C, Kd=Kd, Kg=Kg)
+    out = dict(GTh=GTh, ATh=ATh, lift=lift, drag=drag, Ek=Ek, Ep=Ep, dTh=dTh, C=C, Kd=Kd, Kg=Kg, AW=AW)
     return G + Kf - A, G, Kf, A, Mm, AJ, H, out
 
 
@@ -497,7 +517,7 @@ def simulate_enriched(case: Case, zd0=None) -> EnrichedSimulationResult:
             Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k], cv, cq)
             Rf = Rv[free]
             J = Mm - AJ + cv * out["C"] + cq * (H + out["Kd"])
-            J[:, pos] = H[:, pos] + out["Kg"][:, pos]
+            J[:, pos] = H[:, pos] + out["Kg"][:, pos] - out["AW"][:, pos]
             if k == 0 and np.any(pos & dyn):  # relaxed start: position unknowns of dynamic coordinates
                 AJ1 = _forces(EM, fr, z[k], zd[k], zdd[k], 0.0, 1.0)[5] - AJ  # their load stiffness
                 sel = pos & dyn
