@@ -32,7 +32,8 @@ derivatives, beta h^2 times the strain-energy Hessian and the root spring, and t
 the massless coordinates, beta h^2 times their position derivatives, and the strip loads' derivatives through the
 chord-line angles, the LE position and the load points; left out are the loads' turning directions and moving
 centres of pressure (beta h^2 times them is small against the mass terms), so Newton converges linearly but
-fast, on the coordinate update as rom's.
+fast, on the coordinate update as rom's, or when the residual is below 1e-12 of the forces (the soft wing's
+near-singular directions can keep the update above the tolerance at a residual of round-off size).
 """
 from __future__ import annotations
 
@@ -516,6 +517,11 @@ def simulate_enriched(case: Case, zd0=None) -> EnrichedSimulationResult:
                 zd[k, y] = zd[k - 1, y] + h * ((1 - gam) * zdd[k - 1, y] + gam * zdd[k, y])
             Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k], cv, cq)
             Rf = Rv[free]
+            # relative residual: the coordinate update alone can stall on ill-conditioned directions
+            rel = np.linalg.norm(Rf) / max(np.linalg.norm(G[free]) + np.linalg.norm(Kf[free])
+                                           + np.linalg.norm(A[free]), 1e-300)
+            if it > 0 and rel < 1e-12:
+                break
             J = Mm - AJ + cv * out["C"] + cq * (H + out["Kd"])
             J[:, pos] = H[:, pos] + out["Kg"][:, pos] - out["AW"][:, pos]
             if k == 0 and np.any(pos & dyn):  # relaxed start: position unknowns of dynamic coordinates
