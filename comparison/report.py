@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from rom.io import atomic_write_bytes, write_json
 
-from . import dynamic_crosscheck, enriched_static, static_validation, timing, twist_order
+from . import dynamic_crosscheck, enriched_dynamic, enriched_static, static_validation, timing, twist_order
 from .common import fmt_e, fmt_pct, outdir_path, progress, rel_diff
 
 #: agreement targets of issue 4 (fractions)
@@ -21,6 +21,7 @@ TARGETS = {
     "static_err": 0.15,  # |err u_A|, |err u_B| at every E (paper: 5-15 % vs COMSOL, Sec. 3)
     "static_mesh": 0.01,  # the reference mesh-converged: two mesh levels within 1 %
     "static_enriched_err": 0.03,  # enriched model (issue 12): |err u_A|, |err u_B| at every case and E
+    "dyn_enriched_power_kers": 0.03,  # enriched model (issue 12); its twist, lift, non-KERS: 5, 3, 5 % as above
     "dyn_twist_amplitude": 0.05,
     "dyn_lift_mean": 0.03,
     "dyn_power_kers": 0.05,
@@ -89,6 +90,8 @@ def run(outdir, quick: bool = False, settings: RunSettings | None = None, refere
                                 include_rigid=st.include_rigid, steps_per_cycle=st.dynamic_steps_per_cycle,
                                 cycles=st.dynamic_cycles, reference=reference, mesh_check=st.dynamic_mesh_check,
                                 quiet=quiet)
+    ed = enriched_dynamic.run(out, rows=dy.rows, young_moduli=(1e6,) if st.quick else None, quiet=quiet)
+    es["dynamic"] = ed
     tm = timing.run(out, static_results=sv, dynamic_results=dy, quiet=quiet)
     wall = time.perf_counter() - t0
     summ = summary(sv, to, dy, tm, st, wall, es)
@@ -150,6 +153,13 @@ def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float, es: dict | None
             "rom_power_nonkers_W": r["rom_power_nonkers_W"], "ref_power_nonkers_W": r["ref_power_nonkers_W"],
             "rom_wall_time_s": r["rom_wall_time_s"], "ref_wall_time_s": r["ref_wall_time_s"],
             "ref_error": r.get("ref_error", ""), "hf_power_ratio": r.get("hf_power_ratio")}
+    ed = (es or {}).get("dynamic", {})
+    for x in ed.get("rows", []):
+        dynamic[x["label"]].update(
+            enriched_rel_twist_amplitude=x["rel_twist_amplitude"], enriched_rel_pitch_amplitude=x["rel_pitch_amplitude"],
+            enriched_rel_lift_mean=x["rel_lift_mean_N"], enriched_rel_power_kers=x["rel_power_kers_W"],
+            enriched_rel_power_nonkers=x["rel_power_nonkers_W"], enriched_wall_time_s=x["wall_time_s"],
+            enriched_error=x["error"])
     elastic = [r for r in dy.rows if r["label"] != "rigid"]
     maxima = {
         "static_max_abs_err_u_A": _finite_max_abs([r["err_u_A"] for r in sv.rows]),
@@ -158,6 +168,12 @@ def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float, es: dict | None
                                                      for k in ("mesh_diff_u_A", "mesh_diff_u_B")]),
         "static_enriched_max_abs_err_u_A": _finite_max_abs([r["err_u_A"] for r in (es or {}).get("rows", [])]),
         "static_enriched_max_abs_err_u_B": _finite_max_abs([r["err_u_B"] for r in (es or {}).get("rows", [])]),
+        "dyn_enriched_max_abs_rel_twist_amplitude": _finite_max_abs([x["rel_twist_amplitude"]
+                                                                     for x in ed.get("rows", [])]),
+        "dyn_enriched_max_abs_rel_lift_mean": _finite_max_abs([x["rel_lift_mean_N"] for x in ed.get("rows", [])]),
+        "dyn_enriched_max_abs_rel_power_kers": _finite_max_abs([x["rel_power_kers_W"] for x in ed.get("rows", [])]),
+        "dyn_enriched_max_abs_rel_power_nonkers": _finite_max_abs([x["rel_power_nonkers_W"]
+                                                                   for x in ed.get("rows", [])]),
         "dyn_max_abs_rel_twist_amplitude": _finite_max_abs([r["rel_twist_amplitude"] for r in elastic]),
         "dyn_max_abs_rel_pitch_amplitude": _finite_max_abs([r["rel_pitch_amplitude"] for r in elastic]),
         "dyn_max_abs_rel_lift_mean": _finite_max_abs([r["rel_lift_mean_N"] for r in elastic]),
@@ -174,6 +190,14 @@ def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float, es: dict | None
         "static_mesh_converged": met("static_max_abs_mesh_diff", TARGETS["static_mesh"]),
         "static_enriched_err_u_A": met("static_enriched_max_abs_err_u_A", TARGETS["static_enriched_err"]),
         "static_enriched_err_u_B": met("static_enriched_max_abs_err_u_B", TARGETS["static_enriched_err"]),
+        "dyn_enriched_twist_amplitude": (None if ed.get("failed") else
+                                         met("dyn_enriched_max_abs_rel_twist_amplitude", TARGETS["dyn_twist_amplitude"])),
+        "dyn_enriched_lift_mean": (None if ed.get("failed") else
+                                   met("dyn_enriched_max_abs_rel_lift_mean", TARGETS["dyn_lift_mean"])),
+        "dyn_enriched_power_kers": (None if ed.get("failed") else
+                                    met("dyn_enriched_max_abs_rel_power_kers", TARGETS["dyn_enriched_power_kers"])),
+        "dyn_enriched_power_nonkers": (None if ed.get("failed") else
+                                       met("dyn_enriched_max_abs_rel_power_nonkers", TARGETS["dyn_power_kers"])),
         "dyn_twist_amplitude": met("dyn_max_abs_rel_twist_amplitude", TARGETS["dyn_twist_amplitude"]),
         "dyn_lift_mean": met("dyn_max_abs_rel_lift_mean", TARGETS["dyn_lift_mean"]),
         "dyn_power_kers": met("dyn_max_abs_rel_power_kers", TARGETS["dyn_power_kers"]),
@@ -322,6 +346,26 @@ def _dynamic_findings(dy, sv=None) -> list[str]:
     return lines
 
 
+def _enriched_dyn_verdict(tgt: dict, ed: dict) -> str:
+    if ed.get("failed"):
+        return f"**not met**: failed at {', '.join(ed['failed'])}"
+    keys = ("dyn_enriched_twist_amplitude", "dyn_enriched_lift_mean", "dyn_enriched_power_kers",
+            "dyn_enriched_power_nonkers")
+    v = [tgt[k] for k in keys]
+    return "not evaluated" if any(x is None for x in v) else ("met" if all(v) else "**not met**")
+
+
+def _enriched_dynamic_section(es: dict | None) -> list[str]:
+    ed = (es or {}).get("dynamic")
+    if not ed:
+        return []
+    return ["## 3b. Dynamic cross-check, enriched model (issue 12) beside the paper model", "",
+            "`rom.enriched.dynamics` (camber dynamic, in-plane coordinates massless and condensed, strip kinematics "
+            "on the cambered chord lines as the plate takes them), same wings, steps and plate as section 3; "
+            "differences (model - plate) / plate. Details: `enriched_dynamic.md` in docs/validation.", "",
+            "![enriched dynamic](enriched_dynamic.png)", "", enriched_dynamic.tables(ed), ""]
+
+
 def _enriched_section(es: dict | None) -> list[str]:
     """Section 1b: the enriched model's statics beside the paper model's (same plate)."""
     if not es:
@@ -353,6 +397,11 @@ def render(sv, to, dy, tm, st: RunSettings, summ: dict, es: dict | None = None) 
          f"{fmt_pct(mx['static_enriched_max_abs_err_u_A'], 2)} | {_verdict(tgt['static_enriched_err_u_A'])} |",
          f"| enriched model (issue 12): static u_B error, every case and E | 3 % | "
          f"{fmt_pct(mx['static_enriched_max_abs_err_u_B'], 2)} | {_verdict(tgt['static_enriched_err_u_B'])} |",
+         f"| enriched model: dynamic tip twist / lift / KERS / non-KERS (every wing run) | 5 / 3 / 3 / 5 % | "
+         f"{fmt_pct(mx['dyn_enriched_max_abs_rel_twist_amplitude'])} / "
+         f"{fmt_pct(mx['dyn_enriched_max_abs_rel_lift_mean'])} / {fmt_pct(mx['dyn_enriched_max_abs_rel_power_kers'])}"
+         f" / {fmt_pct(mx['dyn_enriched_max_abs_rel_power_nonkers'])} | "
+         f"{_enriched_dyn_verdict(tgt, (es or {}).get('dynamic', {}))} |",
          f"| dynamic tip-twist amplitude | 5 % | {fmt_pct(mx['dyn_max_abs_rel_twist_amplitude'])} | "
          f"{_verdict(tgt['dyn_twist_amplitude'])} |",
          f"| dynamic mean lift | 3 % | {fmt_pct(mx['dyn_max_abs_rel_lift_mean'])} | {_verdict(tgt['dyn_lift_mean'])} |",
@@ -377,7 +426,7 @@ def render(sv, to, dy, tm, st: RunSettings, summ: dict, es: dict | None = None) 
          f"Rigid limit: rom's rigid model vs a plate of E = {dynamic_crosscheck.RIGID_PLATE_MODULUS:.0e} Pa.", "",
          dynamic_crosscheck.markdown_table(dy), "", "Reference mesh sensitivity (relative differences of the main "
          "mesh's metrics to the other mesh's):", "", dynamic_crosscheck.mesh_table(dy), "",
-         "Findings:", "", *_dynamic_findings(dy, sv), ""]
+         "Findings:", "", *_dynamic_findings(dy, sv), "", *_enriched_dynamic_section(es)]
     for r in dy.rows:
         safe = r["label"].replace("=", "").replace("+", "")
         L += [f"![dynamic {r['label']}](dynamic_{safe}.png)", ""]

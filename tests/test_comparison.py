@@ -153,3 +153,17 @@ def test_enriched_static_side_by_side(quick):
     assert summ["targets_met"]["static_enriched_err_u_A"] is True
     assert summ["maxima"]["static_enriched_max_abs_err_u_B"] <= 0.03
     assert "1b. Static plate validation, enriched model" in (out / "report.md").read_text()
+
+
+def test_enriched_dynamic_side_by_side(quick):
+    """The quick set runs the enriched model at E = 1e6 against the same (4x2, 2-cycle) plate run as the paper
+    model; summary.json carries its differences. Lift and KERS within 3 %: measured -0.3 % and -0.9 % against the
+    8x4 plate (3 cycles), and the 4x2 plate differs from 8x4 by 0.4 % in both (report.md's mesh check)."""
+    out, summ = quick
+    assert (out / "enriched_dynamic.png").is_file() and (out / "enriched_dynamic.json").is_file()
+    d = summ["dynamic"]["E=1e6"]
+    assert d["enriched_error"] == ""
+    if math.isfinite(d["rel_lift_mean"]):  # the reference ran
+        assert abs(d["enriched_rel_lift_mean"]) <= 0.03
+        assert abs(d["enriched_rel_power_kers"]) <= 0.03
+    assert "3b. Dynamic cross-check, enriched model" in (out / "report.md").read_text()
