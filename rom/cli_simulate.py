@@ -103,12 +103,16 @@ def history_columns(res) -> dict:
     """CSV columns of a simulation's histories (SI units, radians)."""
     cols = {"t_s": res.t}
     names = ["phi_rad", "theta_rad", "eta_rad"] + [f"q{i + 1}_rad" for i in range(res.n_twist)]
-    if res.n_twist:
+    if res.case.model.structure == "enriched":  # then the in-plane and camber coordinates (rom.enriched.field)
+        names += [f"field{k + 1}_m" for k in range(res.q.shape[1] - len(names))]
+    elif res.n_twist:
         names.append("u_tip_m")
     for j, nm in enumerate(names):
         cols[nm] = res.q[:, j]
     for j, nm in enumerate(names):
         cols[nm.replace("_rad", "_dot_rad_per_s").replace("_m", "_dot_m_per_s")] = res.qd[:, j]
+    if res.case.model.structure == "enriched":
+        cols["u_tip_LE_m"] = res.tip_shortening
     cols.update(tip_twist_rad=res.tip_twist, lift_N=res.lift, drag_N=res.drag, torque_sweep_Nm=res.torque_sweep,
                 torque_heave_Nm=res.torque_heave, torque_pitch_Nm=res.torque_pitch, power_total_W=res.power_total,
                 power_aero_W=res.power_aero, power_inertial_W=res.power_inertial,
