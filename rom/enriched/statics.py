@@ -132,8 +132,7 @@ def solve_static_enriched(load: StaticLoadCase, wing: WingParams, model: ModelPa
     if not isinstance(model, ModelParams) or model.structure != "enriched":
         raise ParameterError(f"solve_static_enriched: model must be a ModelParams with structure='enriched', "
                              f"got {model!r}")
-    # the monomial basis up to zeta^5 is ill-conditioned (~1e12): updates below 1e-9 of R or c are round-off
-    st = settings or StaticSettings(tol=1e-9)
+    st = settings or StaticSettings()
     fld = EnrichedField.build(wing, model)
     quad = energy_quadrature(fld, st.gauss_points)
     loads = StaticLoads(load, wing, fld, quad, st.gauss_points)
