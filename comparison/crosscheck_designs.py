@@ -111,8 +111,8 @@ class Design:
 
     def rom_case(self, model: str, solver: SolverSettings) -> Case:
         kw = {"rigid": self.rigid}
-        if model != "paper" or "structure" in {f.name for f in dataclasses.fields(ModelParams)}:
-            kw["structure"] = model
+        if not self.rigid and (model != "paper" or "structure" in {f.name for f in dataclasses.fields(ModelParams)}):
+            kw["structure"] = model  # a rigid wing has no structural model: the same rigid rom for every model
         E = float(self.young_modulus) if not self.rigid else Case().wing.young_modulus
         return self._case(E, ModelParams(**kw), solver)
 

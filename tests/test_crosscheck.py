@@ -112,6 +112,8 @@ def test_models():
     else:
         assert resolve_models("enriched") == ("enriched",)
         assert _design().rom_case("enriched", SOLVER).model.structure == "enriched"
+        rigid = _design(wing="rigid", young_modulus=None)
+        assert rigid.rom_case("enriched", SOLVER).model == rigid.rom_case("paper", SOLVER).model  # one rigid rom
 
 
 # --------------------------------------------------------------------------------------------------
