@@ -20,7 +20,7 @@ import pytest
 
 from comparison import crosscheck, crosscheck_optima, tasks, validity_map
 from comparison.crosscheck_designs import DESIGN_DIGITS, Design, available_models, resolve_models, solver_settings
-from rom.params import G0, Case, ModelParams, ParameterError
+from rom.params import G0, ModelParams, ParameterError
 
 ROOT = Path(__file__).resolve().parents[1]
 OPTIMA = ROOT / "docs" / "optimisation"
