@@ -367,6 +367,9 @@ class DynamicModel:
             if k <= nsteps:
                 record(k, k * h)
             apply_loads()
+            # the system mass matrix (plate + added mass) once per step, here, instead of at every Newton
+            # residual (reuseConstantMassMatrix below): the added mass is constant over the step, so this is exact
+            mbs_.sys["dynamicSolver"].ComputeMassMatrix(mbs_)
             k_step[0] += 1
             if progress is not None and k > 0 and k % sol.steps_per_cycle == 0:
                 progress(f"  cycle {k // sol.steps_per_cycle}/{sol.cycles} done, t = {k * h:.4g} s, "
@@ -390,7 +393,7 @@ class DynamicModel:
         ti.newton.relativeTolerance = s.tolerance_for(case)
         ti.newton.maxIterations = s.newton_max_iterations
         ti.adaptiveStep = False
-        ti.reuseConstantMassMatrix = False  # the added mass changes every step
+        ti.reuseConstantMassMatrix = True  # the added mass changes every step: recomputed in pre_step
         ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
         ss.solution.file.write = False
         ss.solution.file.writeInitialValues = False
@@ -399,7 +402,7 @@ class DynamicModel:
         if self.settings_hook is not None:  # for diagnostics: e.g. verbose output, solver statistics
             self.settings_hook(ss)
         try:
-            ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+            ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha, storeSolver=True)
         except Exception as err:  # Exudyn raises a generic error on Newton failure
             raise RuntimeError(f"reference dynamic solve failed at step {k_step[0] - 1} of {nsteps} "
                                f"(t = {(k_step[0] - 1) * h:.6g} s): {err}") from err
