@@ -271,7 +271,7 @@ class DynamicModel:
         self.ltg_frame = np.array(mbs.systemData.GetNodeLTGODE2(self.nFrame))
         self.q_ref = np.array([mbs.GetNodeParameter(n, "referenceCoordinates") for n in self.plate_nodes])
         self.M_plate = None
-        self._trip_index = None
+        self._trip = None
         #: optional callable(exudyn.SimulationSettings), applied last before the solve (diagnostics)
         self.settings_hook = None
 
@@ -310,18 +310,16 @@ class DynamicModel:
         """Aerodynamic force vector and added-mass matrix of the load object, from the state (Q, Qd)."""
         if not self.strips.active:
             return
-        Q_rest, rows, cols, Mb = self.strips.split(Q, Qd)
+        if self._trip is None:  # the added mass's possibly nonzero entries (fixed pattern; the others are exact
+            # zeros at every state, StripLoads.added_mass_pattern): [row, col, value] triplets, values per step
+            fr, fc = self.strips.added_mass_triplets()
+            self._trip = np.column_stack([fr, fc, np.zeros(fr.size)]).astype(float)
+            self._trip_values = np.zeros(fr.size)
+        Q_rest = self.strips.split_sparse(Q, Qd, self._trip_values)
+        self._trip[:, 2] = self._trip_values
         self.mbs.SetObjectParameter(self.oLoads, "forceVector", Q_rest.ravel())
         mc = self.exu.MatrixContainer()
-        if Mb is None:
-            trip = np.zeros((0, 3))
-        else:
-            if self._trip_index is None:  # flat plate indices of the block's entries (rows, cols are fixed)
-                fr = (3 * rows[:, None] + np.arange(3)).ravel()
-                fc = (3 * cols[:, None] + np.arange(3)).ravel()
-                self._trip_index = np.repeat(fr, fc.size).astype(float), np.tile(fc, fr.size).astype(float)
-            trip = np.column_stack([*self._trip_index, Mb.ravel()])  # zero entries included: harmless
-        mc.SetWithSparseMatrixCSR(self.nq, self.nq, trip, useDenseMatrix=False)
+        mc.SetWithSparseMatrixCSR(self.nq, self.nq, self._trip, useDenseMatrix=False)
         self._M_add = mc
         self.mbs.SetObjectParameter(self.oLoads, "massMatrix", mc)
 

@@ -454,19 +454,21 @@ class StripLoads:
             self._dense = (self.W_le.toarray(), self.W_tan.toarray(), self.W_B.toarray())
         return self._dense
 
-    def split(self, Q, Qd):
-        """Loads of a state split into a force vector and an added-mass matrix (reference's own modelling).
+    def added_mass_pattern(self) -> np.ndarray:
+        """Boolean mask of the entries of :meth:`split`'s M_block that can be nonzero: node-slot pairs (row, col)
+        that share a strip (a load point's shape function times a read point's one), each a full 3 x 3 block.
+        The other entries are exact zeros for every state (sums of products with a zero factor)."""
+        Wle, Wtan, Wb, Sa, Sal = (np.abs(X) > 0 for X in self._blocks)
+        slots = (Sa.T.astype(float) @ Wle + Sal.T.astype(float) @ (Wtan | Wb)) > 0
+        return np.kron(slots, np.ones((3, 3), bool)).astype(bool)
 
-        Returns (Q_rest (3 n_nodes, 3), rows, cols, M_block): the generalised forces at zero accelerations (all
-        but the acceleration-proportional parts of am_I and am_II; alpha's velocity part stays in), and the
-        block M_block (3 len(rows) x 3 len(cols); flat index 3 node-slot + xyz) of the matrix M_a with
-        Q_am = -M_a q'' on the plate coordinates, exact for the frames of the given state.
-        """
+    def _split_parts(self, Q, Qd):
+        """Q_rest and the state-dependent factors of the added-mass block (see :meth:`split`)."""
         F, d, ey, _, E, t, b_all = self._loads_all_lines(Q, Qd, None)
         forces, xs, zs = self.point_forces(F, d, ey)
         Q_rest = self.pmap.scatter_forces(xs, zs, forces)
         if not self.active:
-            return Q_rest, self._rows, self._cols, None
+            return Q_rest, None
         la, lal = self._fixed_line[4], self._fixed_line[5]
         ey_a, ex_al, ey_al = E[la, :, :, 1], E[lal, :, :, 0], E[lal, :, :, 1]
         b = b_all[lal]
@@ -483,6 +485,22 @@ class StripLoads:
         B = np.transpose(om[1], (1, 2, 0))
         gA = np.einsum("ni,nij->nj", ex_al, A)
         gB = np.einsum("ni,nij->nj", ex_al, B)
+        return Q_rest, (ey_a, ey_al, gA, gB)
+
+    def split(self, Q, Qd):
+        """Loads of a state split into a force vector and an added-mass matrix (reference's own modelling).
+
+        Returns (Q_rest (3 n_nodes, 3), rows, cols, M_block): the generalised forces at zero accelerations (all
+        but the acceleration-proportional parts of am_I and am_II; alpha's velocity part stays in), and the
+        block M_block (3 len(rows) x 3 len(cols); flat index 3 node-slot + xyz) of the matrix M_a with
+        Q_am = -M_a q'' on the plate coordinates, exact for the frames of the given state:
+        M_a = -(Ua^T diag(w c_a) H + Ual^T diag(w c_al) G) with a_ye = H q'', alpha_xe's acceleration part G q''
+        and the load points' virtual displacements Ua, Ual along e_y.
+        """
+        Q_rest, parts = self._split_parts(Q, Qd)
+        if parts is None:
+            return Q_rest, self._rows, self._cols, None
+        ey_a, ey_al, gA, gB = parts
         r, c, w = self._rows, self._cols, self.width
         Wle, Wtan, Wb, Sa, Sal = self._blocks
         H = (Wle[:, :, None] * ey_a[:, None, :]).reshape(self.ns, -1)  # a_ye = H q''
@@ -491,3 +509,71 @@ class StripLoads:
         Ual = (Sal[:, :, None] * ey_al[:, None, :]).reshape(self.ns, -1)
         M_block = -(Ua.T @ ((w * self.c_a)[:, None] * H) + Ual.T @ ((w * self.c_al)[:, None] * G))
         return Q_rest, r, c, M_block
+
+    def added_mass_triplets(self):
+        """Flat plate indices (rows, cols) of the entries of M_a that can be nonzero (:meth:`added_mass_pattern`),
+        in the order of the values of :meth:`split_sparse`: node-slot pairs, each as 9 entries (a, b) row-major."""
+        if getattr(self, "_sparse", None) is None:
+            slots = self.added_mass_pattern()[::3, ::3]  # node-slot pairs
+            pos = np.full(slots.shape, -1, np.int64)
+            pr, pc = np.nonzero(slots)
+            pos[pr, pc] = 9 * np.arange(pr.size)
+            a, b = np.divmod(np.arange(9), 3)
+            fr = (3 * self._rows[pr][:, None] + a).ravel()
+            fc = (3 * self._cols[pc][:, None] + b).ravel()
+            Wle, Wtan, Wb, Sa, Sal = self._blocks
+            nz = lambda M: [np.flatnonzero(row) for row in M]  # noqa: E731
+            csr = lambda lists: (np.cumsum([0] + [len(x) for x in lists]).astype(np.int64),  # noqa: E731
+                                 np.concatenate(lists).astype(np.int64))
+            self._sparse = (fr, fc, pos, csr(nz(Sa)), csr(nz(Sal)), csr(nz(Wle)),
+                            csr(nz(np.abs(Wtan) + np.abs(Wb))))
+        return self._sparse[0], self._sparse[1]
+
+    def split_sparse(self, Q, Qd, values):
+        """:meth:`split` with M_a written as its possibly nonzero entries into ``values`` (in the order of
+        :meth:`added_mass_triplets`; the same numbers as M_block, summed in another order) by a compiled kernel
+        that visits, strip by strip, only the node slots the strip touches. Returns Q_rest, or (if the loads are
+        inactive) Q_rest with ``values`` zeroed."""
+        Q_rest, parts = self._split_parts(Q, Qd)
+        values[:] = 0.0
+        if parts is None:
+            return Q_rest
+        self.added_mass_triplets()
+        _, _, pos, (ra_p, ra_i), (ral_p, ral_i), (ca_p, ca_i), (cal_p, cal_i) = self._sparse
+        Wle, Wtan, Wb, Sa, Sal = self._blocks
+        ey_a, ey_al, gA, gB = parts
+        _added_mass_kernel(self.width * self.c_a, self.width * self.c_al, ey_a, ey_al, gA, gB, Sa, Sal, Wle,
+                           Wtan, Wb, ra_p, ra_i, ral_p, ral_i, ca_p, ca_i, cal_p, cal_i, pos, values)
+        return Q_rest
+
+
+@njit
+def _added_mass_kernel(wca, wcal, ey_a, ey_al, gA, gB, Sa, Sal, Wle, Wtan, Wb, ra_p, ra_i, ral_p, ral_i, ca_p,
+                       ca_i, cal_p, cal_i, pos, out):
+    """out[pos[r, c] + 3 a + b] += M_a entries of every strip n (see StripLoads.split):
+    am_I  -w c_a[n]  Sa[n, r]  ey_a[n, a]  Wle[n, c] ey_a[n, b],
+    am_II -w c_al[n] Sal[n, r] ey_al[n, a] (Wtan[n, c] gA[n, b] + Wb[n, c] gB[n, b]);
+    the loops run over the strip's nonzero slots only (CSR lists), which is exact: the others add zeros."""
+    for n in range(ey_a.shape[0]):
+        for i in range(ra_p[n], ra_p[n + 1]):
+            r = ra_i[i]
+            fr = -wca[n] * Sa[n, r]
+            for j in range(ca_p[n], ca_p[n + 1]):
+                c = ca_i[j]
+                f = fr * Wle[n, c]
+                k = pos[r, c]
+                for a in range(3):
+                    fa = f * ey_a[n, a]
+                    for b in range(3):
+                        out[k + 3 * a + b] += fa * ey_a[n, b]
+        for i in range(ral_p[n], ral_p[n + 1]):
+            r = ral_i[i]
+            fr = -wcal[n] * Sal[n, r]
+            for j in range(cal_p[n], cal_p[n + 1]):
+                c = cal_i[j]
+                wt, wb = Wtan[n, c], Wb[n, c]
+                k = pos[r, c]
+                for a in range(3):
+                    fa = fr * ey_al[n, a]
+                    for b in range(3):
+                        out[k + 3 * a + b] += fa * (wt * gA[n, b] + wb * gB[n, b])
