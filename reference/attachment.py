@@ -105,16 +105,25 @@ class NodeConstraint:
         self._le0 = self.le_vectors[0] if self.le_vectors else 0
         self._g = np.empty(self.n)
         self._J = np.empty((self.n, 12))
+        self._q_last = None
 
     def _parts(self, q):
         g, J = np.empty(self.n), np.empty((self.n, 12))
         _node_constraint_kernel(np.asarray(q, float), self.root, self.z, self._n_le, self._le0, g, J)
         return g, J
 
+    def _evaluate(self, q):
+        """g and J of q into self._g, self._J; Exudyn asks for the equations and then the Jacobian at the same q
+        (a list), so the kernel runs only when q changed (the same numbers either way)."""
+        q = list(q)
+        if q != self._q_last:
+            _node_constraint_kernel(np.asarray(q, float), self.root, self.z, self._n_le, self._le0, self._g, self._J)
+            self._q_last = q
+
     def constraint(self, mbs, t, itemNumber, q, q_t, velocityLevel):
-        _node_constraint_kernel(np.asarray(q, float), self.root, self.z, self._n_le, self._le0, self._g, self._J)
+        self._evaluate(q)
         return self._J @ np.asarray(q_t) if velocityLevel else self._g.copy()
 
     def jacobian(self, mbs, t, itemNumber, q, q_t, velocityLevel):
-        _node_constraint_kernel(np.asarray(q, float), self.root, self.z, self._n_le, self._le0, self._g, self._J)
+        self._evaluate(q)
         return self._J.copy()

@@ -393,6 +393,9 @@ class DynamicModel:
         ti.adaptiveStep = False
         ti.reuseConstantMassMatrix = True  # the added mass changes every step: recomputed in pre_step
         ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+        # the Jacobian's sparsity pattern is the same at every update (fixed mesh, constraints and added-mass
+        # pattern): Eigen's pattern analysis once, reused by every factorisation
+        ss.linearSolver.reuseAnalyzedPattern = True
         ss.solution.file.write = False
         ss.solution.file.writeInitialValues = False
         ss.show.computationTime = False
