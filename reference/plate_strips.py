@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rom.aero import strip_loads
-from rom.jit import njit
+from rom.jit import njit, njit_inline
 from rom.params import Case
 
 from .plate import Plate
@@ -142,34 +142,60 @@ class PlateMap:
         return Q
 
 
+@njit_inline
+def _point_shape(elem_nodes, dx, ds, R, c, x, z0, S):
+    """:meth:`PlateMap.locate` and :func:`_shape12` of one undeformed point (x, z0) into S (12,); returns the
+    element's (i, j)."""
+    nx, ny = elem_nodes.shape[0], elem_nodes.shape[1]
+    xp = min(max(x, 0.0), R)
+    sc = min(max(-z0, 0.0), c)
+    i = min(int(xp / dx), nx - 1)
+    j = min(int(sc / ds), ny - 1)
+    xi = 2.0 * (xp - i * dx) / dx - 1.0
+    eta = 2.0 * (sc - j * ds) / ds - 1.0
+    Lx1, Lx2, Ly1, Ly2 = 0.5 * (1 - xi), 0.5 * (1 + xi), 0.5 * (1 - eta), 0.5 * (1 + eta)
+    hx1, hx2 = 0.25 * (2 - 3 * xi + xi**3), 0.25 * (2 + 3 * xi - xi**3)
+    hy1, hy2 = 0.25 * (2 - 3 * eta + eta**3), 0.25 * (2 + 3 * eta - eta**3)
+    gx1, gx2 = 0.125 * (1 - xi - xi**2 + xi**3), 0.125 * (-1 - xi + xi**2 + xi**3)
+    gy1, gy2 = 0.125 * (1 - eta - eta**2 + eta**3), 0.125 * (-1 - eta + eta**2 + eta**3)
+    S[0], S[1], S[2] = hx1 * Ly1 + hy1 * Lx1 - Lx1 * Ly1, gx1 * Ly1 * dx, gy1 * Lx1 * ds
+    S[3], S[4], S[5] = hx2 * Ly1 + hy1 * Lx2 - Lx2 * Ly1, gx2 * Ly1 * dx, gy1 * Lx2 * ds
+    S[6], S[7], S[8] = hx2 * Ly2 + hy2 * Lx2 - Lx2 * Ly2, gx2 * Ly2 * dx, gy2 * Lx2 * ds
+    S[9], S[10], S[11] = hx1 * Ly2 + hy2 * Lx1 - Lx1 * Ly2, gx1 * Ly2 * dx, gy2 * Lx1 * ds
+    return i, j
+
+
 @njit
 def _scatter_kernel(elem_nodes, dx, ds, R, c, x, z0, forces, Q):
     """Q += S^T f for point forces f at undeformed (x, z0): :meth:`PlateMap.locate` and :func:`_shape12` per point,
     compiled (the reference's pre-step scatters ~300 load points every step)."""
-    nx, ny = elem_nodes.shape[0], elem_nodes.shape[1]
     S = np.empty(12)
     for p in range(x.shape[0]):
-        xp = min(max(x[p], 0.0), R)
-        sc = min(max(-z0[p], 0.0), c)
-        i = min(int(xp / dx), nx - 1)
-        j = min(int(sc / ds), ny - 1)
-        xi = 2.0 * (xp - i * dx) / dx - 1.0
-        eta = 2.0 * (sc - j * ds) / ds - 1.0
-        Lx1, Lx2, Ly1, Ly2 = 0.5 * (1 - xi), 0.5 * (1 + xi), 0.5 * (1 - eta), 0.5 * (1 + eta)
-        hx1, hx2 = 0.25 * (2 - 3 * xi + xi**3), 0.25 * (2 + 3 * xi - xi**3)
-        hy1, hy2 = 0.25 * (2 - 3 * eta + eta**3), 0.25 * (2 + 3 * eta - eta**3)
-        gx1, gx2 = 0.125 * (1 - xi - xi**2 + xi**3), 0.125 * (-1 - xi + xi**2 + xi**3)
-        gy1, gy2 = 0.125 * (1 - eta - eta**2 + eta**3), 0.125 * (-1 - eta + eta**2 + eta**3)
-        S[0], S[1], S[2] = hx1 * Ly1 + hy1 * Lx1 - Lx1 * Ly1, gx1 * Ly1 * dx, gy1 * Lx1 * ds
-        S[3], S[4], S[5] = hx2 * Ly1 + hy1 * Lx2 - Lx2 * Ly1, gx2 * Ly1 * dx, gy1 * Lx2 * ds
-        S[6], S[7], S[8] = hx2 * Ly2 + hy2 * Lx2 - Lx2 * Ly2, gx2 * Ly2 * dx, gy2 * Lx2 * ds
-        S[9], S[10], S[11] = hx1 * Ly2 + hy2 * Lx1 - Lx1 * Ly2, gx1 * Ly2 * dx, gy2 * Lx1 * ds
+        i, j = _point_shape(elem_nodes, dx, ds, R, c, x[p], z0[p], S)
         for a in range(4):
             r = 3 * elem_nodes[i, j, a]
             for slot in range(3):
                 w = S[3 * a + slot]
                 for col in range(3):
                     Q[r + slot, col] += w * forces[p, col]
+
+
+@njit
+def _point_power_kernel(elem_nodes, dx, ds, R, c, x, z0, forces, state, Qd, out):
+    """out[state[p]] += f_p . v(x_p, z0_p) with v = S Qd[state[p]] (the power of point forces on their points'
+    velocities; the same shape functions as :func:`_scatter_kernel`, so it equals Q_aero . q')."""
+    S = np.empty(12)
+    for p in range(x.shape[0]):
+        i, j = _point_shape(elem_nodes, dx, ds, R, c, x[p], z0[p], S)
+        s = state[p]
+        acc = 0.0
+        for a in range(4):
+            r = 3 * elem_nodes[i, j, a]
+            for slot in range(3):
+                w = S[3 * a + slot]
+                for col in range(3):
+                    acc += w * Qd[s, r + slot, col] * forces[p, col]
+        out[s] += acc
 
 
 # --------------------------------------------------------------------------------------------------
@@ -216,7 +242,9 @@ def strip_frame(t, td, b, bd):
     part of b normal to e_x, normalised; e_y = e_z x e_x; omega = 1/2 sum_i e_i x de_i/dt (reference's own
     modelling of the elastic frame of Eq. 6 on a deformed plate).
     """
-    arrs = [np.ascontiguousarray(np.broadcast_to(np.asarray(v, float), np.shape(t))) for v in (t, td, b, bd)]
+    shape = np.shape(t)
+    arrs = [v if isinstance(v, np.ndarray) and v.dtype == np.float64 and v.shape == shape and v.flags.c_contiguous
+            else np.ascontiguousarray(np.broadcast_to(np.asarray(v, float), shape)) for v in (t, td, b, bd)]
     n = arrs[0].shape[0]
     E = np.empty((n, 3, 3))
     om = np.empty((n, 3))
@@ -358,8 +386,8 @@ class StripLoads:
         E, om, al, t, b = self._lines(Q, Qd, Qdd)
         # every line's kinematics in its own frame (rows: line-major), then the loads of all lines in one call
         loc = lambda v: np.einsum("lnji,lnj->lni", E, v).reshape(L * ns, 3)  # noqa: E731
-        rep = lambda v: np.broadcast_to(v, (L, ns, 3))  # noqa: E731
-        v_e, om_e, a_e, al_e = loc(rep(pd)), loc(om), loc(rep(pdd)), loc(al)
+        loc1 = lambda v: np.einsum("lnji,nj->lni", E, v).reshape(L * ns, 3)  # noqa: E731  (the same v on every line)
+        v_e, om_e, a_e, al_e = loc1(pd), loc(om), loc1(pdd), loc(al)
         if self.active:
             F_all, d_all = strip_loads(v_e, om_e, a_e, al_e, w.chord, w.aspect_ratio, f.density)
         else:
@@ -442,11 +470,13 @@ class StripLoads:
         forces = (F[..., None] * self.width) * ey  # (S, ns, 6, 3), as point_forces
         xs = np.broadcast_to(np.repeat(self.x, 6)[None], (S, ns * 6)).ravel()
         zs = -w.chord * np.clip(d, 0.0, 1.0).ravel()
-        rows, Sh = self.pmap.weights(xs, zs)  # (P, 12)
         state = np.repeat(np.arange(S), ns * 6)
-        v = np.einsum("pi,pic->pc", Sh, Qd[state[:, None], rows])  # velocities of the load points
-        fr = forces.reshape(-1, 3)
-        power = -np.bincount(state, weights=np.einsum("pc,pc->p", fr, v), minlength=S)
+        power = np.zeros(S)
+        pm = self.pmap
+        _point_power_kernel(pm.elem_nodes, pm.dx, pm.ds, pm.R, pm.c, np.ascontiguousarray(xs),
+                            np.ascontiguousarray(zs), np.ascontiguousarray(forces.reshape(-1, 3)), state,
+                            np.ascontiguousarray(Qd, dtype=float), power)
+        power = -power
         return forces.sum(axis=(1, 2)), power
 
     def _dense_maps(self):
