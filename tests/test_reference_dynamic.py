@@ -117,6 +117,53 @@ def test_added_mass_split_reproduces_the_full_loads():
     assert np.allclose(full, ref, rtol=0, atol=1e-9 * np.abs(ref).max())
 
 
+
+def _deformed_moving_state(model, seed):
+    """A rigidly turned state (as _rigid_state) with random nodal perturbations of coordinates, velocities and
+    accelerations: a deformed, moving plate whose strip frames have no zero components."""
+    Q, Qd, Qdd, _ = _rigid_state(model, 0.4, 0.1, 0.3, (100.0, 10.0, 50.0), (1e4, 1e3, 2e4))
+    rng = np.random.default_rng(seed)
+    return (Q + 1e-3 * rng.standard_normal(Q.shape), Qd + 0.1 * rng.standard_normal(Q.shape),
+            Qdd + 1e3 * rng.standard_normal(Q.shape))
+
+
+def test_sparse_added_mass_is_the_dense_block():
+    """split_sparse (the compiled kernel the pre-step uses, issue 11) gives the entries of split's dense added-mass
+    block at added_mass_triplets, and the block is exactly zero outside that pattern (the pattern is structural).
+    Same products summed in another order: 1e-13 of the largest entry."""
+    m = _model(mesh="8x4", strips=20)
+    Q, Qd, _ = _deformed_moving_state(m, 3)
+    Q_rest, rows, cols, Mb = m.strips.split(Q, Qd)
+    fr = (3 * rows[:, None] + np.arange(3)).ravel()
+    fc = (3 * cols[:, None] + np.arange(3)).ravel()
+    dense = np.zeros((m.nq, m.nq))
+    dense[np.ix_(fr, fc)] = Mb
+    tr, tc = m.strips.added_mass_triplets()
+    values = np.full(tr.size, np.nan)
+    Q_rest_sparse = m.strips.split_sparse(Q, Qd, values)
+    assert np.array_equal(Q_rest_sparse, Q_rest)
+    assert len(set(zip(tr.tolist(), tc.tolist()))) == tr.size  # no entry twice
+    sparse = np.zeros((m.nq, m.nq))
+    sparse[tr.astype(int), tc.astype(int)] = values
+    outside = np.ones_like(dense, bool)
+    outside[tr.astype(int), tc.astype(int)] = False
+    assert np.all(dense[outside] == 0.0)
+    assert np.allclose(sparse, dense, rtol=0, atol=1e-13 * np.abs(dense).max())
+
+
+def test_recorded_power_is_the_generalised_forces_power():
+    """forces_many (the loads recorded after the run, with the compiled point-power kernel) against generalised()
+    state by state: total force and -Q_aero . q' of each state. Roundoff of sums over ~300 load points: 1e-11."""
+    m = _model(mesh="8x4", strips=20)
+    states = [_deformed_moving_state(m, k) for k in range(4)]
+    Q, Qd, Qdd = (np.array([s[i] for s in states]) for i in range(3))
+    F, P = m.strips.forces_many(Q, Qd, Qdd)
+    for k in range(len(states)):
+        Qg, Fk, _ = m.strips.generalised(Q[k], Qd[k], Qdd[k])
+        assert np.allclose(F[k], Fk, rtol=0, atol=1e-11 * np.abs(Fk).max())
+        p = -(Qg * Qd[k]).sum()
+        assert abs(P[k] - p) <= 1e-11 * abs(p)
+
 def _rigid_limit_cases(spc, cycles, mesh):
     case = dataclasses.replace(fig4_case(1e10), solver=SolverSettings(steps_per_cycle=spc, cycles=cycles))
     ref = simulate_reference(case, mesh)
@@ -276,3 +323,31 @@ def test_newton_tolerance_1e4_moves_no_metric_by_1e4():
         o, n = getattr(old, f.name), getattr(new, f.name)
         scale = abs(o) if f.name in relative else abs(old.lift_mean_N if f.name == "drag_mean_N" else old.power_kers_W)
         assert abs(n - o) <= 1e-4 * scale, f.name
+
+
+# recorded from commit 74a368d (main before the reference speed work of issue 11, item 3) on 8x4, 200 steps per
+# cycle, 2 cycles; the defaults of that commit (Newton tolerance 1e-4 at E = 1e6, 1e-6 and a Jacobian every step
+# at E = 1e10)
+_PINNED_74a368d = {
+    1e6: dict(lift_mean_N=0.013807107955021687, power_kers_W=0.06654632781630888, power_nonkers_W=0.06741654330162705,
+              pitch_amplitude=0.9890234063442797, twist_amplitude=0.6835703909311297,
+              tip_pitch_amplitude=1.4597943700511622),
+    1e10: dict(lift_mean_N=0.016303733704545006, power_kers_W=0.09920716382196176,
+               power_nonkers_W=0.10413394064500307, pitch_amplitude=1.1696540338708197,
+               twist_amplitude=0.0006279389129248969, tip_pitch_amplitude=1.1702708472217858),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("E", sorted(_PINNED_74a368d))
+def test_speed_work_keeps_the_metrics(E):
+    """The reference's speed work (mass matrix once per step, sparse added mass by a kernel, Eigen's pattern
+    reused, constraint kernel once per q, compiled recorded power) computes the same model as before: metrics
+    of a soft and the rigid-limit plate against values pinned from the code before it. Only the order of
+    floating-point sums changed (measured 2e-13 at the paper's resolution, bench/bench_reference_speed.py), so
+    1e-8 relative: far above round-off, far below the 1e-4 that issue 11 allows and below what a Newton
+    iteration more or less would move at tolerance 1e-4 (~1e-5)."""
+    case = dataclasses.replace(fig4_case(E), solver=SolverSettings(steps_per_cycle=200, cycles=2))
+    m = simulate_reference(case, settings=DynamicSettings.with_mesh("8x4")).metrics()
+    for name, pinned in _PINNED_74a368d[E].items():
+        assert getattr(m, name) == pytest.approx(pinned, rel=1e-8), name
