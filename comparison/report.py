@@ -13,13 +13,15 @@ from dataclasses import dataclass
 
 from rom.io import atomic_write_bytes, write_json
 
-from . import dynamic_crosscheck, static_validation, timing, twist_order
+from . import dynamic_crosscheck, enriched_dynamic, enriched_static, static_validation, timing, twist_order
 from .common import fmt_e, fmt_pct, outdir_path, progress, rel_diff
 
 #: agreement targets of issue 4 (fractions)
 TARGETS = {
     "static_err": 0.15,  # |err u_A|, |err u_B| at every E (paper: 5-15 % vs COMSOL, Sec. 3)
     "static_mesh": 0.01,  # the reference mesh-converged: two mesh levels within 1 %
+    "static_enriched_err": 0.03,  # enriched model (issue 12): |err u_A|, |err u_B| at every case and E
+    "dyn_enriched_power_kers": 0.03,  # enriched model (issue 12); its twist, lift, non-KERS: 5, 3, 5 % as above
     "dyn_twist_amplitude": 0.05,
     "dyn_lift_mean": 0.03,
     "dyn_power_kers": 0.05,
@@ -81,16 +83,20 @@ def run(outdir, quick: bool = False, settings: RunSettings | None = None, refere
     sv = static_validation.run(out, young_moduli=st.static_moduli, mesh=st.static_mesh,
                                fine_mesh=st.static_fine_mesh, mesh_check_moduli=st.mesh_check_moduli,
                                reference=reference, extension=st.static_extension, quiet=quiet)
+    es = enriched_static.run(out, rows=enriched_static.rows_from_static_validation(sv.rows),
+                             order_study=not st.quick, quiet=quiet)
     to = twist_order.run(out, young_moduli=st.twist_moduli, quiet=quiet)
     dy = dynamic_crosscheck.run(out, young_moduli=st.dynamic_moduli, mesh=st.dynamic_mesh,
                                 include_rigid=st.include_rigid, steps_per_cycle=st.dynamic_steps_per_cycle,
                                 cycles=st.dynamic_cycles, reference=reference, mesh_check=st.dynamic_mesh_check,
                                 quiet=quiet)
+    ed = enriched_dynamic.run(out, rows=dy.rows, young_moduli=(1e6,) if st.quick else None, quiet=quiet)
+    es["dynamic"] = ed
     tm = timing.run(out, static_results=sv, dynamic_results=dy, quiet=quiet)
     wall = time.perf_counter() - t0
-    summ = summary(sv, to, dy, tm, st, wall)
+    summ = summary(sv, to, dy, tm, st, wall, es)
     write_json(out / "summary.json", summ)
-    atomic_write_bytes(out / "report.md", render(sv, to, dy, tm, st, summ).encode())
+    atomic_write_bytes(out / "report.md", render(sv, to, dy, tm, st, summ, es).encode())
     progress(f"validation done in {wall:.1f} s: {out / 'report.md'}, {out / 'summary.json'}", quiet)
     return summ
 
@@ -100,7 +106,7 @@ def _finite_max_abs(values):
     return max(v) if v else math.nan
 
 
-def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float) -> dict:
+def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float, es: dict | None = None) -> dict:
     """The stable-key summary.
 
     static[case][E label] = {rom_u_A_m, ref_u_A_m, err_u_A, rom_u_B_m, ref_u_B_m, err_u_B, rom_n5_u_A_m, err_n5_u_A,
@@ -109,7 +115,9 @@ def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float) -> dict:
     rel_power_nonkers, rom_/ref_ values, wall times, ref_error ('' if the reference ran)}; wing labels 'E=1e8' ...
     and 'rigid'. maxima / targets_met: the worst figures over all cases and whether issue 4's targets are met
     (None: not evaluated). The static entries also carry the plate diagnostics (ref_tip_camber, ref_u_tip_LE_m,
-    ref_u_tip_TE_m, ref_tip_chord_stretch) next to rom's u_tip (rom_u_tip_m).
+    ref_u_tip_TE_m, ref_tip_chord_stretch) next to rom's u_tip (rom_u_tip_m), and the enriched model's results
+    (issue 12) under enriched_u_A_m, enriched_err_u_A, enriched_u_B_m, enriched_err_u_B, enriched_tip_twist_deg;
+    its maxima are static_enriched_max_abs_err_u_A/_u_B.
     """
     static = {}
     for r in sv.rows:
@@ -125,6 +133,10 @@ def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float) -> dict:
             "ref_tip_chord_stretch": r.get("ref_tip_chord_stretch"),
             "rom_linear_tip_twist_deg": r["rom_linear_tip_twist_deg"],
             "rom_nonlinear_stiffening": r["rom_nonlinear_stiffening"]}
+    for r in (es or {}).get("rows", []):
+        static[r["case"]][fmt_e(r["E_Pa"])].update(
+            enriched_u_A_m=r["u_A_m"], enriched_err_u_A=r["err_u_A"], enriched_u_B_m=r["u_B_m"],
+            enriched_err_u_B=r["err_u_B"], enriched_tip_twist_deg=r["tip_twist_deg"])
     dynamic = {}
     for r in dy.rows:
         dynamic[r["label"]] = {
@@ -141,12 +153,27 @@ def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float) -> dict:
             "rom_power_nonkers_W": r["rom_power_nonkers_W"], "ref_power_nonkers_W": r["ref_power_nonkers_W"],
             "rom_wall_time_s": r["rom_wall_time_s"], "ref_wall_time_s": r["ref_wall_time_s"],
             "ref_error": r.get("ref_error", ""), "hf_power_ratio": r.get("hf_power_ratio")}
+    ed = (es or {}).get("dynamic", {})
+    for x in ed.get("rows", []):
+        dynamic[x["label"]].update(
+            enriched_rel_twist_amplitude=x["rel_twist_amplitude"], enriched_rel_pitch_amplitude=x["rel_pitch_amplitude"],
+            enriched_rel_lift_mean=x["rel_lift_mean_N"], enriched_rel_power_kers=x["rel_power_kers_W"],
+            enriched_rel_power_nonkers=x["rel_power_nonkers_W"], enriched_wall_time_s=x["wall_time_s"],
+            enriched_error=x["error"])
     elastic = [r for r in dy.rows if r["label"] != "rigid"]
     maxima = {
         "static_max_abs_err_u_A": _finite_max_abs([r["err_u_A"] for r in sv.rows]),
         "static_max_abs_err_u_B": _finite_max_abs([r["err_u_B"] for r in sv.rows]),
         "static_max_abs_mesh_diff": _finite_max_abs([c[k] for c in sv.mesh_check
                                                      for k in ("mesh_diff_u_A", "mesh_diff_u_B")]),
+        "static_enriched_max_abs_err_u_A": _finite_max_abs([r["err_u_A"] for r in (es or {}).get("rows", [])]),
+        "static_enriched_max_abs_err_u_B": _finite_max_abs([r["err_u_B"] for r in (es or {}).get("rows", [])]),
+        "dyn_enriched_max_abs_rel_twist_amplitude": _finite_max_abs([x["rel_twist_amplitude"]
+                                                                     for x in ed.get("rows", [])]),
+        "dyn_enriched_max_abs_rel_lift_mean": _finite_max_abs([x["rel_lift_mean_N"] for x in ed.get("rows", [])]),
+        "dyn_enriched_max_abs_rel_power_kers": _finite_max_abs([x["rel_power_kers_W"] for x in ed.get("rows", [])]),
+        "dyn_enriched_max_abs_rel_power_nonkers": _finite_max_abs([x["rel_power_nonkers_W"]
+                                                                   for x in ed.get("rows", [])]),
         "dyn_max_abs_rel_twist_amplitude": _finite_max_abs([r["rel_twist_amplitude"] for r in elastic]),
         "dyn_max_abs_rel_pitch_amplitude": _finite_max_abs([r["rel_pitch_amplitude"] for r in elastic]),
         "dyn_max_abs_rel_lift_mean": _finite_max_abs([r["rel_lift_mean_N"] for r in elastic]),
@@ -161,6 +188,16 @@ def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float) -> dict:
         "static_err_u_A": met("static_max_abs_err_u_A", TARGETS["static_err"]),
         "static_err_u_B": met("static_max_abs_err_u_B", TARGETS["static_err"]),
         "static_mesh_converged": met("static_max_abs_mesh_diff", TARGETS["static_mesh"]),
+        "static_enriched_err_u_A": met("static_enriched_max_abs_err_u_A", TARGETS["static_enriched_err"]),
+        "static_enriched_err_u_B": met("static_enriched_max_abs_err_u_B", TARGETS["static_enriched_err"]),
+        "dyn_enriched_twist_amplitude": (None if ed.get("failed") else
+                                         met("dyn_enriched_max_abs_rel_twist_amplitude", TARGETS["dyn_twist_amplitude"])),
+        "dyn_enriched_lift_mean": (None if ed.get("failed") else
+                                   met("dyn_enriched_max_abs_rel_lift_mean", TARGETS["dyn_lift_mean"])),
+        "dyn_enriched_power_kers": (None if ed.get("failed") else
+                                    met("dyn_enriched_max_abs_rel_power_kers", TARGETS["dyn_enriched_power_kers"])),
+        "dyn_enriched_power_nonkers": (None if ed.get("failed") else
+                                       met("dyn_enriched_max_abs_rel_power_nonkers", TARGETS["dyn_power_kers"])),
         "dyn_twist_amplitude": met("dyn_max_abs_rel_twist_amplitude", TARGETS["dyn_twist_amplitude"]),
         "dyn_lift_mean": met("dyn_max_abs_rel_lift_mean", TARGETS["dyn_lift_mean"]),
         "dyn_power_kers": met("dyn_max_abs_rel_power_kers", TARGETS["dyn_power_kers"]),
@@ -309,7 +346,39 @@ def _dynamic_findings(dy, sv=None) -> list[str]:
     return lines
 
 
-def render(sv, to, dy, tm, st: RunSettings, summ: dict) -> str:
+def _enriched_dyn_verdict(tgt: dict, ed: dict) -> str:
+    if ed.get("failed"):
+        return f"**not met**: failed at {', '.join(ed['failed'])}"
+    keys = ("dyn_enriched_twist_amplitude", "dyn_enriched_lift_mean", "dyn_enriched_power_kers",
+            "dyn_enriched_power_nonkers")
+    v = [tgt[k] for k in keys]
+    return "not evaluated" if any(x is None for x in v) else ("met" if all(v) else "**not met**")
+
+
+def _enriched_dynamic_section(es: dict | None) -> list[str]:
+    ed = (es or {}).get("dynamic")
+    if not ed:
+        return []
+    return ["## 3b. Dynamic cross-check, enriched model (issue 12) beside the paper model", "",
+            "`rom.enriched.dynamics` (camber dynamic, in-plane coordinates massless and condensed, strip kinematics "
+            "on the cambered chord lines as the plate takes them), same wings, steps and plate as section 3; "
+            "differences (model - plate) / plate. Details: `enriched_dynamic.md` in docs/validation.", "",
+            "![enriched dynamic](enriched_dynamic.png)", "", enriched_dynamic.tables(ed), ""]
+
+
+def _enriched_section(es: dict | None) -> list[str]:
+    """Section 1b: the enriched model's statics beside the paper model's (same plate)."""
+    if not es:
+        return []
+    return ["## 1b. Static plate validation, enriched model (issue 12) beside the paper model", "",
+            "`rom.enriched` (beyond the paper: in-plane displacements u, v and chordwise camber over the paper's "
+            "twist, exact Green-Lagrange membrane strains; `rom.enriched.DEFAULT_ENRICHED`), same loads and the same "
+            "plate as section 1; the paper model's errors in brackets. Details and the order study: "
+            "`enriched_static.md` in docs/validation.", "",
+            "![enriched static](enriched_static.png)", "", enriched_static.tables(es), ""]
+
+
+def render(sv, to, dy, tm, st: RunSettings, summ: dict, es: dict | None = None) -> str:
     tgt = summ["targets_met"]
     mx = summ["maxima"]
     L = [f"# twistwing validation report ({'quick set' if st.quick else 'full run'})", "",
@@ -324,6 +393,15 @@ def render(sv, to, dy, tm, st: RunSettings, summ: dict) -> str:
          f"{_verdict(tgt['static_err_u_B'])} |",
          f"| static reference mesh convergence | 1 % | {fmt_pct(mx['static_max_abs_mesh_diff'], 2)} | "
          f"{_verdict(tgt['static_mesh_converged'])} |",
+         f"| enriched model (issue 12): static u_A error, every case and E | 3 % | "
+         f"{fmt_pct(mx['static_enriched_max_abs_err_u_A'], 2)} | {_verdict(tgt['static_enriched_err_u_A'])} |",
+         f"| enriched model (issue 12): static u_B error, every case and E | 3 % | "
+         f"{fmt_pct(mx['static_enriched_max_abs_err_u_B'], 2)} | {_verdict(tgt['static_enriched_err_u_B'])} |",
+         f"| enriched model: dynamic tip twist / lift / KERS / non-KERS (every wing run) | 5 / 3 / 3 / 5 % | "
+         f"{fmt_pct(mx['dyn_enriched_max_abs_rel_twist_amplitude'])} / "
+         f"{fmt_pct(mx['dyn_enriched_max_abs_rel_lift_mean'])} / {fmt_pct(mx['dyn_enriched_max_abs_rel_power_kers'])}"
+         f" / {fmt_pct(mx['dyn_enriched_max_abs_rel_power_nonkers'])} | "
+         f"{_enriched_dyn_verdict(tgt, (es or {}).get('dynamic', {}))} |",
          f"| dynamic tip-twist amplitude | 5 % | {fmt_pct(mx['dyn_max_abs_rel_twist_amplitude'])} | "
          f"{_verdict(tgt['dyn_twist_amplitude'])} |",
          f"| dynamic mean lift | 3 % | {fmt_pct(mx['dyn_max_abs_rel_lift_mean'])} | {_verdict(tgt['dyn_lift_mean'])} |",
@@ -338,6 +416,7 @@ def render(sv, to, dy, tm, st: RunSettings, summ: dict) -> str:
          "Findings:", "", *_static_findings(sv), "",
          "Scaled loads at E = 1e4 Pa, to reach the tip twists of the soft dynamic wings (60-80 deg) statically "
          "(rom order 2, plate mesh as above):", "", static_validation.extension_table(sv), "",
+         *_enriched_section(es),
          "## 2. Twist-order convergence (paper Fig. 4)", "",
          "f = 25 Hz, k_eta = 5e-4 N m/rad; tip twist over the analysed (3rd) cycle for orders 1..5.", "",
          "![twist order](twist_order.png)", "", twist_order.markdown_table(to), "",
@@ -347,7 +426,7 @@ def render(sv, to, dy, tm, st: RunSettings, summ: dict) -> str:
          f"Rigid limit: rom's rigid model vs a plate of E = {dynamic_crosscheck.RIGID_PLATE_MODULUS:.0e} Pa.", "",
          dynamic_crosscheck.markdown_table(dy), "", "Reference mesh sensitivity (relative differences of the main "
          "mesh's metrics to the other mesh's):", "", dynamic_crosscheck.mesh_table(dy), "",
-         "Findings:", "", *_dynamic_findings(dy, sv), ""]
+         "Findings:", "", *_dynamic_findings(dy, sv), "", *_enriched_dynamic_section(es)]
     for r in dy.rows:
         safe = r["label"].replace("=", "").replace("+", "")
         L += [f"![dynamic {r['label']}](dynamic_{safe}.png)", ""]
