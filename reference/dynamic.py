@@ -48,6 +48,10 @@ The Jacobian (about 30 ms on 8x4, most of a step's cost) of a stiff, fast-turnin
 measured on 8x4, one cycle of 500 steps: E = 1e10 Pa 14.5 s with a Jacobian every step against 16.6 s with
 Exudyn's update rule, E = 1e8 the same, E = 1e7 14.1 s against 8.5 s, E = 1e5 14.6 s against 7.3 s;
 so ``jacobian_every_step`` defaults to E > 3e8 Pa.
+The system mass matrix (plate + added mass) is computed once per step, in the pre-step after the added mass is
+set (``reuseConstantMassMatrix`` keeps Exudyn from recomputing it at every Newton residual; exact, the added mass
+is constant over the step), and Eigen's sparsity analysis is reused (the pattern is fixed). Issue 11: 10.0 s
+against 13.8 s CPU for 3 cycles on 8x4 at E = 1e6, metrics within 1.4e-12 (bench/bench_reference_speed.py).
 
 The strip kinematics on the deformed plate and the split of the loads: :mod:`reference.plate_strips`.
 """
