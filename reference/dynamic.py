@@ -50,7 +50,7 @@ Exudyn's update rule, E = 1e8 the same, E = 1e7 14.1 s against 8.5 s, E = 1e5 14
 so ``jacobian_every_step`` defaults to E > 3e8 Pa.
 The system mass matrix (plate + added mass) is computed once per step, in the pre-step after the added mass is
 set (``reuseConstantMassMatrix`` keeps Exudyn from recomputing it at every Newton residual; exact, the added mass
-is constant over the step), and Eigen's sparsity analysis is reused (the pattern is fixed). Issue 11: 10.0 s
+is constant over the step), and Eigen's sparsity analysis is reused. Issue 11: 10.0 s
 against 13.8 s CPU for 3 cycles on 8x4 at E = 1e6, metrics within 1.4e-12 (bench/bench_reference_speed.py).
 
 The strip kinematics on the deformed plate and the split of the loads: :mod:`reference.plate_strips`.
@@ -397,8 +397,9 @@ class DynamicModel:
         ti.adaptiveStep = False
         ti.reuseConstantMassMatrix = True  # the added mass changes every step: recomputed in pre_step
         ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
-        # the Jacobian's sparsity pattern is the same at every update (fixed mesh, constraints and added-mass
-        # pattern): Eigen's pattern analysis once, reused by every factorisation
+        # the Jacobian's sparsity pattern hardly changes (fixed mesh, constraints and added-mass pattern): Eigen's
+        # pattern analysis is reused (Exudyn redoes it when the number of nonzeros changes or a factorisation fails;
+        # the residual decides convergence either way)
         ss.linearSolver.reuseAnalyzedPattern = True
         ss.solution.file.write = False
         ss.solution.file.writeInitialValues = False
