@@ -50,8 +50,8 @@ Exudyn's update rule, E = 1e8 the same, E = 1e7 14.1 s against 8.5 s, E = 1e5 14
 so ``jacobian_every_step`` defaults to E > 3e8 Pa.
 The system mass matrix (plate + added mass) is computed once per step, in the pre-step after the added mass is
 set (``reuseConstantMassMatrix`` keeps Exudyn from recomputing it at every Newton residual; exact, the added mass
-is constant over the step), and Eigen's sparsity analysis is reused. Issue 11: 9.9-10.0 s
-against 13.8-14.7 s CPU for 3 cycles on 8x4 at E = 1e6 (shared machine), metrics within 1.4e-12 (bench/bench_reference_speed.py).
+is constant over the step), and Eigen's sparsity analysis is reused. Issue 11: 9.9-10.0 s against 13.8-14.7 s
+CPU for 3 cycles on 8x4 at E = 1e6 (shared machine), metrics within 1.4e-12 (bench/bench_reference_speed.py).
 
 The strip kinematics on the deformed plate and the split of the loads: :mod:`reference.plate_strips`.
 """
