@@ -74,6 +74,9 @@ class EnrichedModel:
         self.pi = np.array([0] + [i for _, i, _ in fld.terms], dtype=np.int64)
         self.pj = np.array([0] + [j for _, _, j in fld.terms], dtype=np.int64)
         self.dynamic = np.array([k in (K_ETA, K_TWIST, K_D) for k in self.kind])
+        if s.gauss_points is not None and s.gauss_points < 8:  # refused rather than silently raised to 8
+            raise ParameterError(f"SolverSettings.gauss_points must be >= 8 (or None) for the enriched model, got "
+                                 f"{s.gauss_points!r}")
         ng = s.gauss_points or 2 * m.order + 4
         self.quad = energy_quadrature(fld, max(ng, 8))
         a, wa = np.polynomial.legendre.leggauss(max(ng, 8))
@@ -95,15 +98,17 @@ class EnrichedModel:
         self.T = np.eye(self.nz)  # z_monomial = T z (eta, then the field's T)
         self.T[1:, 1:] = fld.T
 
-    def elastic(self, z):
-        """E_p [J] (root spring Eq. 18 + strain energy), its gradient and Hessian over z."""
-        U, g, H = strain_energy(self.field, self.quad, self.case.wing, z[1:])
+    def elastic(self, z, jac=True):
+        """E_p [J] (root spring Eq. 18 + strain energy), its gradient and Hessian (None unless ``jac``) over z."""
+        U, g, H = strain_energy(self.field, self.quad, self.case.wing, z[1:], jac)
         grad = np.empty(self.nz)
-        hess = np.zeros((self.nz, self.nz))
         grad[0] = self.k_eta * z[0]
         grad[1:] = g
-        hess[0, 0] = self.k_eta
-        hess[1:, 1:] = H
+        hess = None
+        if jac:
+            hess = np.zeros((self.nz, self.nz))
+            hess[0, 0] = self.k_eta
+            hess[1:, 1:] = H
         return U + 0.5 * self.k_eta * z[0] ** 2, grad, hess
 
 
@@ -153,14 +158,18 @@ def _virtual(kind, f, e_psi, m, n):
 
 
 @njit
-def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_in, N_in, G, Mm, C, Kd, Kg):
+def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_in, N_in, G, Mm, C, Kd, Kg,
+            jac=True):
     """Generalised inertial forces G (d'Alembert, module docstring) and their derivatives for Newton: the mass
     matrix Mm[k, l] = dG_k/dz''_l, C[k, l] = dG_k/dz'_l and Kd[k, l] = dG_k/dz_l (l dynamic; Coriolis and
     centrifugal forces), Kg[k, l] = dG_k/dz_l (l massless: the inertial forces move with the in-plane displacements). Returns
-    the moment of the inertial forces about the origin (A components) and E_k (Eq. 12)."""
+    the moment of the inertial forces about the origin (A components) and E_k (Eq. 12). Without ``jac`` only G
+    (the matrices are left untouched)."""
     nz = z.shape[0]
     for i in range(nz):
         G[i] = 0.0
+        if not jac:
+            continue
         for j in range(nz):
             Mm[i, j] = 0.0
             C[i, j] = 0.0
@@ -224,6 +233,8 @@ def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_
             dk = _virtual(kind[k], phi[k], e_psi, m, n)
             vk[k, 0], vk[k, 1], vk[k, 2] = dk
             G[k] += wp * dot(a if dynamic[k] else aW, dk)
+            if not jac:
+                continue
             kk = kind[k]
             if kk == K_ETA or kk == K_TWIST:
                 t = lin(phi[k], a_psid, 0.0, a_psid)
@@ -238,6 +249,8 @@ def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_
             else:
                 t = lin(phi[k], a_v, 0.0, a_v)
             ak[k, 0], ak[k, 1], ak[k, 2] = t
+        if not jac:
+            continue
         for k in range(nz):
             psi_type = kind[k] == K_ETA or kind[k] == K_TWIST
             if not dynamic[k]:  # massless row: no mass; derivatives of aW
@@ -292,14 +305,17 @@ def _line(kind, pi, pj, Nrow, xi, f, c, z, zd, zdd, phi, psi, psid, psidd):
 
 
 @njit
-def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, cq, A, AJ, AW):
+def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, cq, A, AJ, AW, jac=True):
     """Generalised strip loads A (module docstring), their Newmark-effective derivative AJ = dA/dz'' + cv dA/dz'
     + cq dA/dz on the dynamic coordinates through the line angles (each part's force at its fixed point and
     direction), AW = dA/dz on the massless coordinates (line angles, LE position, load points), the moment of the
-    loads about the origin (A components), lift and drag [N] (Eq. A.8)."""
+    loads about the origin (A components), lift and drag [N] (Eq. A.8). Without ``jac`` only A (AJ, AW are left
+    untouched)."""
     nz = z.shape[0]
     for i in range(nz):
         A[i] = 0.0
+        if not jac:
+            continue
         for j in range(nz):
             AJ[i, j] = 0.0
             AW[i, j] = 0.0
@@ -371,11 +387,11 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, 
             for k in range(nz):
                 dk = _virtual(kind[k], phi[k], e_psi, m, n)
                 A[k] += dot(fv, dk)
-                if kind[k] == K_ETA or kind[k] == K_TWIST:
+                if jac and (kind[k] == K_ETA or kind[k] == K_TWIST):
                     for l in range(nz):
                         if kind[l] == K_V:
                             AW[k, l] -= phi[k] * phi[l] * fm
-            if rho > 0.0:
+            if jac and rho > 0.0:
                 # dF_t / d(v_ye, v_ze, omega_xe, a_ye, alpha_xe) of this part on its line (Eq. A.2-A.7)
                 vy, vz, wx = kin[li, 0], kin[li, 1], kin[li, 2]
                 fy = fz = fw = fa = fal = 0.0
@@ -417,9 +433,10 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, 
     return ATh, lift, drag
 
 
-def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0):
+def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0, jac=True):
     """(R = G + K - A, G, K, A, Mm, AJ, H, out) at one instant; fr = frame_rates(...); cv, cq: Newmark's
-    gamma h and beta h^2 for the effective aerodynamic derivative AJ.
+    gamma h and beta h^2 for the effective aerodynamic derivative AJ. Without ``jac`` the matrices (Mm, AJ, H
+    and out's C, Kd, Kg, AW) are None: the kernels skip their derivatives (most of their work).
 
     The kernels work on monomial coefficients (z_m = T z); their forces and matrices are mapped back with T.
     """
@@ -428,17 +445,21 @@ def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0):
     T = EM.T
     z_c = z
     z, zd, zdd = T @ z, T @ zd, T @ zdd
-    G, Mm, C, Kd, Kg = (np.empty(nz),) + tuple(np.empty((nz, nz)) for _ in range(4))
+    shape = (nz, nz) if jac else (1, 1)
+    G, Mm, C, Kd, Kg = (np.empty(nz),) + tuple(np.empty(shape) for _ in range(4))
     GTh, Ek = inertia(Om, Omd, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.dynamic, EM.R, EM.c, EM.xi_in, EM.zeta_in,
-                      EM.w_in, EM.N_in, G, Mm, C, Kd, Kg)
-    A, AJ, AW = np.zeros(nz), np.zeros((nz, nz)), np.zeros((nz, nz))
+                      EM.w_in, EM.N_in, G, Mm, C, Kd, Kg, jac)
+    A, AJ, AW = np.zeros(nz), np.zeros(shape), np.zeros(shape)
     ATh, lift, drag = np.zeros(3), 0.0, 0.0
     if EM.rho > 0.0:
         ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.R, EM.c, EM.xs, EM.ws, EM.N_s,
-                               EM.K, EM.rho, cv, cq, A, AJ, AW)
+                               EM.K, EM.rho, cv, cq, A, AJ, AW, jac)
     G, A = T.T @ G, T.T @ A
-    Mm, AJ, AW, C, Kd, Kg = (T.T @ X @ T for X in (Mm, AJ, AW, C, Kd, Kg))
-    Ep, Kf, H = EM.elastic(z_c)
+    if jac:
+        Mm, AJ, AW, C, Kd, Kg = (T.T @ X @ T for X in (Mm, AJ, AW, C, Kd, Kg))
+    else:
+        Mm = AJ = AW = C = Kd = Kg = None
+    Ep, Kf, H = EM.elastic(z_c, jac)
     out = dict(GTh=GTh, ATh=ATh, lift=lift, drag=drag, Ek=Ek, Ep=Ep, dTh=dTh, C=C, Kd=Kd, Kg=Kg, AW=AW)
     return G + Kf - A, G, Kf, A, Mm, AJ, H, out
 
@@ -466,16 +487,32 @@ class EnrichedSimulationResult(SimulationResult):
         return self._tip_u
 
 
-def simulate_enriched(case: Case, zd0=None) -> EnrichedSimulationResult:
+#: modified Newton: the Jacobian is kept (factored) across iterations and steps while the updates contract at
+#: least by this factor per iteration; a slower iteration refreshes it at once
+REFRESH_CONTRACTION = 0.25
+
+
+def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> EnrichedSimulationResult:
     """Newmark-Newton time integration of the enriched model (module docstring); same outputs as rom.simulate.
 
     zd0: initial body rates (default: at rest, the sweep at its prescribed velocity). The start is undeformed,
     or (``solver.start == 'relaxed'``) with the elastic coordinates in equilibrium with the loads at t = 0.
+    modified_newton: after the start, keep the factored Jacobian across iterations and steps while the updates
+    contract by REFRESH_CONTRACTION per iteration or better (the converged state is the same to the Newton
+    tolerance; residual-only evaluations skip most of the kernels' work). False: the Jacobian at every iteration
+    (the loop as first written; for benchmarks).
     """
+    from scipy.linalg import lu_factor, lu_solve
+
     from ..newmark import NewtonError
 
     t_wall = time.perf_counter()
     EM = EnrichedModel(case)
+    if zd0 is not None:
+        zd0 = np.asarray(zd0, float)
+        if zd0.shape != (EM.nz,) or not np.all(np.isfinite(zd0)):
+            raise ParameterError(f"simulate_enriched: zd0 must be {EM.nz} finite rates [eta, field coordinates], "
+                                 f"got shape {zd0.shape}")
     s = case.solver
     t = time_grid(case)
     pres = prescribed_motion(case, t)
@@ -490,6 +527,8 @@ def simulate_enriched(case: Case, zd0=None) -> EnrichedSimulationResult:
     free = np.arange(free0, nz)
     hist = np.zeros((nt, 12))
     iters = np.zeros(nt, dtype=int)
+    lu = None  # the factored Jacobian of the modified Newton iteration
+    n_jac = 0  # Jacobian evaluations
     for k in range(nt):
         if free0:
             z[k, 0], zd[k, 0], zdd[k, 0] = pres[k, 2], pres[k, 5], pres[k, 8]
@@ -510,31 +549,41 @@ def simulate_enriched(case: Case, zd0=None) -> EnrichedSimulationResult:
                 else:
                     z[k, i] = 2 * z[k - 1, i] - z[k - 2, i] if k > 1 else z[k - 1, i]
         it = 0
+        prev_step = math.inf
         while True:
             if k > 0:
                 y = dyn & (np.arange(nz) >= free0)
                 z[k, y] = z[k - 1, y] + h * zd[k - 1, y] + h * h * ((0.5 - beta) * zdd[k - 1, y] + beta * zdd[k, y])
                 zd[k, y] = zd[k - 1, y] + h * ((1 - gam) * zdd[k - 1, y] + gam * zdd[k, y])
-            Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k], cv, cq)
+            new_J = k == 0 or not modified_newton or lu is None
+            Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k], cv, cq, jac=new_J)
+            n_jac += new_J
             Rf = Rv[free]
             # relative residual: the coordinate update alone can stall on ill-conditioned directions
             rel = np.linalg.norm(Rf) / max(np.linalg.norm(G[free]) + np.linalg.norm(Kf[free])
                                            + np.linalg.norm(A[free]), 1e-300)
             if it > 0 and rel < 1e-12:
                 break
-            J = Mm - AJ + cv * out["C"] + cq * (H + out["Kd"])
-            J[:, pos] = H[:, pos] + out["Kg"][:, pos] - out["AW"][:, pos]
-            if k == 0 and np.any(pos & dyn):  # relaxed start: position unknowns of dynamic coordinates
-                AJ1 = _forces(EM, fr, z[k], zd[k], zdd[k], 0.0, 1.0)[5] - AJ  # their load stiffness
-                sel = pos & dyn
-                J[:, sel] += out["Kd"][:, sel] - AJ1[:, sel]
-            Jf = J[np.ix_(free, free)]
             if not np.all(np.isfinite(Rf)):
                 raise NewtonError(f"enriched model: non-finite residual at t = {t[k]:.6g} s (step {k})")
             if it >= (s.newton_max_iter if k > 0 else 10 * s.newton_max_iter):
                 raise NewtonError(f"enriched model: Newton did not converge at t = {t[k]:.6g} s (step {k} of "
                                   f"{nt - 1}); residual norm {np.linalg.norm(Rf):.3e}")
-            dx = -np.linalg.solve(Jf, Rf)
+            if not new_J:
+                dx = -lu_solve(lu, Rf)
+            else:
+                J = Mm - AJ + cv * out["C"] + cq * (H + out["Kd"])
+                J[:, pos] = H[:, pos] + out["Kg"][:, pos] - out["AW"][:, pos]
+                if k == 0 and np.any(pos & dyn):  # relaxed start: position unknowns of dynamic coordinates
+                    AJ1 = _forces(EM, fr, z[k], zd[k], zdd[k], 0.0, 1.0)[5] - AJ  # their load stiffness
+                    sel = pos & dyn
+                    J[:, sel] += out["Kd"][:, sel] - AJ1[:, sel]
+                Jf = J[np.ix_(free, free)]
+                if k > 0 and modified_newton:
+                    lu = lu_factor(Jf)
+                    dx = -lu_solve(lu, Rf)
+                else:
+                    dx = -np.linalg.solve(Jf, Rf)
             if k == 0:  # the start's quasi-static solve may begin far from its solution: limit the step
                 big = np.max(np.abs(dx) / EM.scale[free] * pos[free])
                 if big > 0.05:
@@ -550,12 +599,15 @@ def simulate_enriched(case: Case, zd0=None) -> EnrichedSimulationResult:
                     step = max(step, abs(dx[a]) * (cq if k > 0 else h * h) / EM.scale[i])
             if step < s.newton_tol:
                 break
+            if modified_newton and not new_J and step > REFRESH_CONTRACTION * prev_step:
+                lu = None  # slow contraction: a fresh Jacobian at the next iteration
+            prev_step = step
         if k > 0:
             y = dyn & (np.arange(nz) >= free0)
             z[k, y] = z[k - 1, y] + h * zd[k - 1, y] + h * h * ((0.5 - beta) * zdd[k - 1, y] + beta * zdd[k, y])
             zd[k, y] = zd[k - 1, y] + h * ((1 - gam) * zdd[k - 1, y] + gam * zdd[k, y])
             zd[k, ~dyn] = (z[k, ~dyn] - z[k - 1, ~dyn]) / h  # massless: for the power record only
-        Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k])
+        Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k], jac=False)
         iters[k] = it
         dTh = out["dTh"]
         GTh, ATh = out["GTh"], out["ATh"]
@@ -579,9 +631,11 @@ def simulate_enriched(case: Case, zd0=None) -> EnrichedSimulationResult:
     q = np.concatenate([pres[:, [0, 1]], z], axis=1)
     qd = np.concatenate([pres[:, [3, 4]], zd], axis=1)
     qdd = np.concatenate([pres[:, [6, 7]], zdd], axis=1)
-    return EnrichedSimulationResult(
+    res = EnrichedSimulationResult(
         secant_tip_twist=secant, tip_u=u_t[:, 0],
         case=case, t=t, q=q, qd=qd, qdd=qdd, lift=hist[:, 0], drag=hist[:, 1], torque_sweep=hist[:, 2],
         torque_heave=hist[:, 3], torque_pitch=hist[:, 4], power_total=hist[:, 5], power_aero=hist[:, 6],
         power_inertial=hist[:, 7], power_elastic=hist[:, 8], kinetic_energy=hist[:, 9],
         potential_energy=hist[:, 10], newton_iterations=iters, wall_time_s=time.perf_counter() - t_wall)
+    object.__setattr__(res, "jacobian_evaluations", n_jac)
+    return res

@@ -56,8 +56,9 @@ def energy_quadrature(field: EnrichedField, gauss_points: int) -> EnergyQuadratu
 
 
 @njit
-def assemble_energy(q, B, w, z, Dm, Db, nu, rows, nrows, grad, hess):
-    """E_p^ela [J], its gradient (Eq. 22) and Hessian over the enriched coordinates q, in place.
+def assemble_energy(q, B, w, z, Dm, Db, nu, rows, nrows, grad, hess, jac=True):
+    """E_p^ela [J], its gradient (Eq. 22) and Hessian (if ``jac``; else hess is left untouched) over the
+    enriched coordinates q, in place.
 
     At each quadrature point P = B q; the density's gradient g and Hessian H (generated kernel) are mapped back
     as B^T g and B^T H B. rows[k, :nrows[k]] are the pointwise quantities coordinate k enters (B's other rows are
@@ -66,8 +67,9 @@ def assemble_energy(q, B, w, z, Dm, Db, nu, rows, nrows, grad, hess):
     nq = q.shape[0]
     for i in range(nq):
         grad[i] = 0.0
-        for j in range(nq):
-            hess[i, j] = 0.0
+        if jac:
+            for j in range(nq):
+                hess[i, j] = 0.0
     P = np.empty(N_POINT)
     g = np.empty(N_POINT)
     H = np.empty((N_POINT, N_POINT))
@@ -81,6 +83,14 @@ def assemble_energy(q, B, w, z, Dm, Db, nu, rows, nrows, grad, hess):
                 r = rows[k, a]
                 P[r] += B[p, r, k] * q[k]
         U += w[p] * energy_density(z[p], P, Dm, Db, nu, g, H)
+        if not jac:
+            for k in range(nq):
+                s = 0.0
+                for a in range(nrows[k]):
+                    r = rows[k, a]
+                    s += B[p, r, k] * g[r]
+                grad[k] += w[p] * s
+            continue
         for k in range(nq):
             for r in range(N_POINT):
                 s = 0.0
@@ -100,17 +110,19 @@ def assemble_energy(q, B, w, z, Dm, Db, nu, rows, nrows, grad, hess):
                     r = rows[k, a]
                     s += B[p, r, k] * HB[r, m]
                 hess[k, m] += w[p] * s
-    for k in range(nq):
-        for m in range(k):
-            hess[k, m] = hess[m, k]
+    if jac:
+        for k in range(nq):
+            for m in range(k):
+                hess[k, m] = hess[m, k]
     return U
 
 
-def strain_energy(field: EnrichedField, quad: EnergyQuadrature, wing, q):
-    """(E_p^ela [J], gradient, Hessian) of the enriched field at coordinates q (plate constants of Eq. 21)."""
+def strain_energy(field: EnrichedField, quad: EnergyQuadrature, wing, q, jac=True):
+    """(E_p^ela [J], gradient, Hessian) of the enriched field at coordinates q (plate constants of Eq. 21);
+    the Hessian is None unless ``jac``."""
     q = np.ascontiguousarray(q, dtype=float)
     grad = np.empty(field.nq)
-    hess = np.empty((field.nq, field.nq))
+    hess = np.empty((field.nq, field.nq) if jac else (1, 1))
     U = assemble_energy(q, quad.B, quad.w, quad.z, wing.membrane_stiffness, wing.bending_stiffness,
-                        wing.poisson_ratio, quad.rows, quad.nrows, grad, hess)
-    return U, grad, hess
+                        wing.poisson_ratio, quad.rows, quad.nrows, grad, hess, jac)
+    return U, grad, (hess if jac else None)
