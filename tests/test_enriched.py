@@ -418,6 +418,38 @@ def test_free_vibration_conserves_energy():
     assert dev[1] < dev[0] / 2
 
 
+def test_modified_newton_reaches_the_full_newton_states():
+    """The modified Newton iteration (Jacobian kept across iterations and steps) converges to the same states as
+    Newton with a fresh Jacobian at every iteration: both stop on an update below newton_tol = 1e-10 (angles in
+    rad, lengths per R or c), so states and cycle metrics agree to ~1e-9 (measured 3e-10 on the 3-cycle default
+    case); a wrong residual-only evaluation (jac=False) or a stale factor would move them by far more. Coarse
+    strips and steps keep it short; the reuse must also save Jacobians (fewer than one per step)."""
+    from rom.enriched.dynamics import simulate_enriched
+
+    case = _dyn_case(1e7, DEFAULT_ENRICHED, strips=10, steps_per_cycle=200, cycles=1)
+    new = simulate_enriched(case)
+    old = simulate_enriched(case, modified_newton=False)
+    assert new.jacobian_evaluations < 0.5 * new.t.size
+    assert old.jacobian_evaluations >= old.newton_iterations[1:].sum()
+    np.testing.assert_allclose(new.q, old.q, rtol=0, atol=1e-8 * np.abs(old.q).max())
+    np.testing.assert_allclose(new.lift, old.lift, rtol=0, atol=1e-7 * np.abs(old.lift).max())
+    mn, mo = new.metrics(), old.metrics()
+    for k in ("lift_mean_N", "power_kers_W", "power_nonkers_W", "twist_amplitude", "pitch_amplitude"):
+        assert getattr(mn, k) == pytest.approx(getattr(mo, k), rel=1e-8), k
+
+
+@pytest.mark.parametrize("solver, zd0, match", [
+    (dict(gauss_points=4), None, "SolverSettings.gauss_points must be >= 8"),
+    ({}, np.zeros(3), "zd0 must be 44 finite rates"),
+])
+def test_enriched_dynamics_refuse_unsupported_settings(solver, zd0, match):
+    """Settings the enriched loop would otherwise ignore or change silently are refused by name."""
+    from rom.enriched.dynamics import simulate_enriched
+
+    with pytest.raises(ParameterError, match=match):
+        simulate_enriched(_dyn_case(1e7, DEFAULT_ENRICHED, **solver), zd0=zd0)
+
+
 @pytest.mark.slow
 def test_dynamic_targets_against_the_plate_E1e7():
     """Fig. 4 wing E = 1e7 (f = 25 Hz, k_eta = 5e-4), 3 cycles, against the committed plate cross-check (8x4,

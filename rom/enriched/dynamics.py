@@ -74,6 +74,10 @@ class EnrichedModel:
         self.pi = np.array([0] + [i for _, i, _ in fld.terms], dtype=np.int64)
         self.pj = np.array([0] + [j for _, _, j in fld.terms], dtype=np.int64)
         self.dynamic = np.array([k in (K_ETA, K_TWIST, K_D) for k in self.kind])
+        steady = getattr(s, "steady", "transient")  # SolverSettings.steady where the periodic solve exists
+        if steady != "transient":
+            raise ParameterError(f"SolverSettings.steady={steady!r} is not supported by the enriched model (its "
+                                 "Newmark loop runs 'transient' only)")
         if s.gauss_points is not None and s.gauss_points < 8:  # refused rather than silently raised to 8
             raise ParameterError(f"SolverSettings.gauss_points must be >= 8 (or None) for the enriched model, got "
                                  f"{s.gauss_points!r}")
@@ -97,6 +101,14 @@ class EnrichedModel:
         self.scale = np.concatenate([[1.0], fld.scale])
         self.T = np.eye(self.nz)  # z_monomial = T z (eta, then the field's T)
         self.T[1:, 1:] = fld.T
+        # basis values at the fixed points (computed once; the kernels sum them with the coordinates): the inertia
+        # points, and per strip its LE (zeta = 0) and the chord-line points (zeta = -LINES)
+        ks = range(self.nz)
+        self.PHI_in = np.array([[_basis(self.kind[k], self.pi[k], self.pj[k], self.N_in[p], self.xi_in[p] / R,
+                                        self.zeta_in[p]) for k in ks] for p in range(self.xi_in.size)])
+        zl = np.concatenate([[0.0], -LINES])
+        self.PHI_s = np.array([[[_basis(self.kind[k], self.pi[k], self.pj[k], self.N_s[j], self.xs[j] / R, zz)
+                                 for k in ks] for zz in zl] for j in range(self.xs.size)])
 
     def elastic(self, z, jac=True):
         """E_p [J] (root spring Eq. 18 + strain energy), its gradient and Hessian (None unless ``jac``) over z."""
@@ -146,6 +158,28 @@ def _fields(kind, pi, pj, Nrow, xi, zeta, z, zd, zdd, phi):
 
 
 @njit
+def _sum_fields(kind, phi, z, zd, zdd):
+    """psi, psi', psi'', u, v, d, d', d'' at a point whose basis values phi are given (as :func:`_fields`)."""
+    psi = psid = psidd = u = v = d = dd = ddd = 0.0
+    for k in range(z.shape[0]):
+        f = phi[k]
+        kk = kind[k]
+        if kk == K_ETA or kk == K_TWIST:
+            psi += f * z[k]
+            psid += f * zd[k]
+            psidd += f * zdd[k]
+        elif kk == K_U:
+            u += f * z[k]
+        elif kk == K_V:
+            v += f * z[k]
+        else:
+            d += f * z[k]
+            dd += f * zd[k]
+            ddd += f * zdd[k]
+    return psi, psid, psidd, u, v, d, dd, ddd
+
+
+@njit
 def _virtual(kind, f, e_psi, m, n):
     """dr/dq_k at a point with basis value f (module docstring)."""
     if kind == K_ETA or kind == K_TWIST:
@@ -158,7 +192,7 @@ def _virtual(kind, f, e_psi, m, n):
 
 
 @njit
-def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_in, N_in, G, Mm, C, Kd, Kg,
+def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_in, PHI_in, G, Mm, C, Kd, Kg,
             jac=True):
     """Generalised inertial forces G (d'Alembert, module docstring) and their derivatives for Newton: the mass
     matrix Mm[k, l] = dG_k/dz''_l, C[k, l] = dG_k/dz'_l and Kd[k, l] = dG_k/dz_l (l dynamic; Coriolis and
@@ -175,7 +209,6 @@ def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_
             C[i, j] = 0.0
             Kd[i, j] = 0.0
             Kg[i, j] = 0.0
-    phi = np.empty(nz)
     vk = np.empty((nz, 3))
     ak = np.empty((nz, 3))  # dA/dz'_l (dynamic l) or dA/dz_l (massless l), A the acceleration
     bk = np.empty((nz, 3))  # dA/dz_l (dynamic l)
@@ -185,7 +218,8 @@ def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_
     for p in range(w_in.shape[0]):
         x = xi_in[p]
         zeta = zeta_in[p]
-        psi, psid, psidd, u, v, d, dd, ddd = _fields(kind, pi, pj, N_in[p], x / R, zeta, z, zd, zdd, phi)
+        phi = PHI_in[p]  # basis values at the point (EnrichedModel.PHI_in)
+        psi, psid, psidd, u, v, d, dd, ddd = _sum_fields(kind, phi, z, zd, zdd)
         Z = zeta * c + v
         cs, sn = math.cos(psi), math.sin(psi)
         n = (0.0, -sn, cs)
@@ -292,10 +326,10 @@ def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_
 
 
 @njit
-def _line(kind, pi, pj, Nrow, xi, f, c, z, zd, zdd, phi, psi, psid, psidd):
-    """Angle chi and its rates of the chord line to fraction f; dchi/dd (= dchi''/dd'') and dchi/dv there
-    (massless v: v' = 0)."""
-    _, _, _, _, v, d, dd, ddd = _fields(kind, pi, pj, Nrow, xi, -f, z, zd, zdd, phi)
+def _line(kind, f, c, z, zd, zdd, phi, psi, psid, psidd):
+    """Angle chi and its rates of the chord line to fraction f (phi: the basis values at its point); dchi/dd
+    (= dchi''/dd'') and dchi/dv there (massless v: v' = 0)."""
+    _, _, _, _, v, d, dd, ddd = _sum_fields(kind, phi, z, zd, zdd)
     L = f * c - v
     D2 = L * L + d * d
     chi = psi + math.atan2(d, L)
@@ -305,7 +339,7 @@ def _line(kind, pi, pj, Nrow, xi, f, c, z, zd, zdd, phi, psi, psid, psidd):
 
 
 @njit
-def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, cq, A, AJ, AW, jac=True):
+def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rho, cv, cq, A, AJ, AW, jac=True):
     """Generalised strip loads A (module docstring), their Newmark-effective derivative AJ = dA/dz'' + cv dA/dz'
     + cq dA/dz on the dynamic coordinates through the line angles (each part's force at its fixed point and
     direction), AW = dA/dz on the massless coordinates (line angles, LE position, load points), the moment of the
@@ -322,7 +356,6 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, 
     phle = np.empty(nz)
     dchv = np.empty(LINES.shape[0])
     phi = np.empty(nz)
-    phl = np.empty(nz)
     ATh = np.zeros(3)
     lift = drag = 0.0
     nl = LINES.shape[0]
@@ -338,14 +371,14 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, 
     for j in range(xs.shape[0]):
         x = xs[j]
         xi = x / R
-        psi, psid, psidd, uLE, _, _, _, _ = _fields(kind, pi, pj, N_s[j], xi, 0.0, z, zd, zdd, phi)
+        ph0 = PHI_s[j, 0]  # basis values at the strip's LE, then at its chord-line points (EnrichedModel.PHI_s)
+        psi, psid, psidd, uLE, _, _, _, _ = _sum_fields(kind, ph0, z, zd, zdd)
         for k in range(nz):
-            dpsi[k] = phi[k] if (kind[k] == K_ETA or kind[k] == K_TWIST) else 0.0
-            phle[k] = phi[k] if kind[k] == K_U else 0.0  # ds/du at the LE
+            dpsi[k] = ph0[k] if (kind[k] == K_ETA or kind[k] == K_TWIST) else 0.0
+            phle[k] = ph0[k] if kind[k] == K_U else 0.0  # ds/du at the LE
         s = x + uLE
         for i in range(nl):
-            chi, chid, chidd, gL, gv = _line(kind, pi, pj, N_s[j], xi, LINES[i], c, z, zd, zdd, phl, psi, psid,
-                                             psidd)
+            chi, chid, chidd, gL, gv = _line(kind, LINES[i], c, z, zd, zdd, PHI_s[j, 1 + i], psi, psid, psidd)
             chis[i] = chi
             dchi[i] = gL
             dchv[i] = gv
@@ -370,7 +403,12 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, 
             ey = (0.0, math.cos(chis[li]), math.sin(chis[li]))
             fv = (0.0, Ft * ey[1], Ft * ey[2])
             zc = -min(max(dl[0, t], 0.0), 1.0)
-            _, _, _, u, v, d, _, _ = _fields(kind, pi, pj, N_s[j], xi, zc, z, zd, zdd, phi)
+            if t > 0 and dl[0, t] == LINES[li]:  # a fixed centre of pressure: its line's point, tabulated
+                ph = PHI_s[j, 1 + li]
+                _, _, _, u, v, d, _, _ = _sum_fields(kind, ph, z, zd, zdd)
+            else:
+                ph = phi
+                _, _, _, u, v, d, _, _ = _fields(kind, pi, pj, N_s[j], xi, zc, z, zd, zdd, phi)
             Z = zc * c + v
             cs, sn = math.cos(psi), math.sin(psi)
             n = (0.0, -sn, cs)
@@ -385,12 +423,12 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, 
             drag += R_A[1][1] * fv[1] + R_A[1][2] * fv[2]
             fm = dot(fv, m)
             for k in range(nz):
-                dk = _virtual(kind[k], phi[k], e_psi, m, n)
+                dk = _virtual(kind[k], ph[k], e_psi, m, n)
                 A[k] += dot(fv, dk)
                 if jac and (kind[k] == K_ETA or kind[k] == K_TWIST):
                     for l in range(nz):
                         if kind[l] == K_V:
-                            AW[k, l] -= phi[k] * phi[l] * fm
+                            AW[k, l] -= ph[k] * ph[l] * fm
             if jac and rho > 0.0:
                 # dF_t / d(v_ye, v_ze, omega_xe, a_ye, alpha_xe) of this part on its line (Eq. A.2-A.7)
                 vy, vz, wx = kin[li, 0], kin[li, 1], kin[li, 2]
@@ -416,9 +454,9 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, 
                 eff = ws[j] * (fal + cv * fw + cq * dF_chi)
                 # the LE position s scales v_ye, v_ze, a_ye
                 dF_s = (fy * vy + fz * vz + fa * kin[li, 3]) / s
-                _fields(kind, pi, pj, N_s[j], xi, -LINES[li], z, zd, zdd, phl)
+                phl = PHI_s[j, 1 + li]
                 for k in range(nz):
-                    dk = _virtual(kind[k], phi[k], e_psi, m, n)
+                    dk = _virtual(kind[k], ph[k], e_psi, m, n)
                     pr = dot(ey, dk)
                     proj = eff * pr
                     for l in range(nz):
@@ -448,12 +486,12 @@ def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0, jac=True):
     shape = (nz, nz) if jac else (1, 1)
     G, Mm, C, Kd, Kg = (np.empty(nz),) + tuple(np.empty(shape) for _ in range(4))
     GTh, Ek = inertia(Om, Omd, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.dynamic, EM.R, EM.c, EM.xi_in, EM.zeta_in,
-                      EM.w_in, EM.N_in, G, Mm, C, Kd, Kg, jac)
+                      EM.w_in, EM.PHI_in, G, Mm, C, Kd, Kg, jac)
     A, AJ, AW = np.zeros(nz), np.zeros(shape), np.zeros(shape)
     ATh, lift, drag = np.zeros(3), 0.0, 0.0
     if EM.rho > 0.0:
         ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.R, EM.c, EM.xs, EM.ws, EM.N_s,
-                               EM.K, EM.rho, cv, cq, A, AJ, AW, jac)
+                               EM.PHI_s, EM.K, EM.rho, cv, cq, A, AJ, AW, jac)
     G, A = T.T @ G, T.T @ A
     if jac:
         Mm, AJ, AW, C, Kd, Kg = (T.T @ X @ T for X in (Mm, AJ, AW, C, Kd, Kg))
@@ -589,14 +627,12 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
                 if big > 0.05:
                     dx *= 0.05 / big
             it += 1
-            step = 0.0
-            for a, i in enumerate(free):
-                if pos[i]:
-                    z[k, i] += dx[a]
-                    step = max(step, abs(dx[a]) / EM.scale[i])
-                else:
-                    zdd[k, i] += dx[a]
-                    step = max(step, abs(dx[a]) * (cq if k > 0 else h * h) / EM.scale[i])
+            pf = pos[free]
+            ip, ia = free[pf], free[~pf]
+            z[k, ip] += dx[pf]
+            zdd[k, ia] += dx[~pf]
+            step = max(np.max(np.abs(dx[pf]) / EM.scale[ip], initial=0.0),
+                       np.max(np.abs(dx[~pf]) * (cq if k > 0 else h * h) / EM.scale[ia], initial=0.0))
             if step < s.newton_tol:
                 break
             if modified_newton and not new_J and step > REFRESH_CONTRACTION * prev_step:
