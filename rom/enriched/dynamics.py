@@ -525,7 +525,7 @@ class EnrichedSimulationResult(SimulationResult):
         return self._tip_u
 
 
-#: modified Newton: the Jacobian is kept (factored) across iterations and steps while the updates contract at
+#: modified Newton: the Jacobian is kept (inverted) across iterations and steps while the updates contract at
 #: least by this factor per iteration; a slower iteration refreshes it at once
 REFRESH_CONTRACTION = 0.25
 
@@ -535,13 +535,11 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
 
     zd0: initial body rates (default: at rest, the sweep at its prescribed velocity). The start is undeformed,
     or (``solver.start == 'relaxed'``) with the elastic coordinates in equilibrium with the loads at t = 0.
-    modified_newton: after the start, keep the factored Jacobian across iterations and steps while the updates
+    modified_newton: after the start, keep the inverted Jacobian across iterations and steps while the updates
     contract by REFRESH_CONTRACTION per iteration or better (the converged state is the same to the Newton
     tolerance; residual-only evaluations skip most of the kernels' work). False: the Jacobian at every iteration
     (the loop as first written; for benchmarks).
     """
-    from scipy.linalg import lu_factor, lu_solve
-
     from ..newmark import NewtonError
 
     t_wall = time.perf_counter()
@@ -565,7 +563,7 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
     free = np.arange(free0, nz)
     hist = np.zeros((nt, 12))
     iters = np.zeros(nt, dtype=int)
-    lu = None  # the factored Jacobian of the modified Newton iteration
+    Jinv = None  # the kept Jacobian's inverse (modified Newton; 44 x 44: a product is cheaper than a solve call)
     n_jac = 0  # Jacobian evaluations
     for k in range(nt):
         if free0:
@@ -593,7 +591,7 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
                 y = dyn & (np.arange(nz) >= free0)
                 z[k, y] = z[k - 1, y] + h * zd[k - 1, y] + h * h * ((0.5 - beta) * zdd[k - 1, y] + beta * zdd[k, y])
                 zd[k, y] = zd[k - 1, y] + h * ((1 - gam) * zdd[k - 1, y] + gam * zdd[k, y])
-            new_J = k == 0 or not modified_newton or lu is None
+            new_J = k == 0 or not modified_newton or Jinv is None
             Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k], cv, cq, jac=new_J)
             n_jac += new_J
             Rf = Rv[free]
@@ -608,7 +606,7 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
                 raise NewtonError(f"enriched model: Newton did not converge at t = {t[k]:.6g} s (step {k} of "
                                   f"{nt - 1}); residual norm {np.linalg.norm(Rf):.3e}")
             if not new_J:
-                dx = -lu_solve(lu, Rf)
+                dx = -(Jinv @ Rf)
             else:
                 J = Mm - AJ + cv * out["C"] + cq * (H + out["Kd"])
                 J[:, pos] = H[:, pos] + out["Kg"][:, pos] - out["AW"][:, pos]
@@ -618,8 +616,8 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
                     J[:, sel] += out["Kd"][:, sel] - AJ1[:, sel]
                 Jf = J[np.ix_(free, free)]
                 if k > 0 and modified_newton:
-                    lu = lu_factor(Jf)
-                    dx = -lu_solve(lu, Rf)
+                    Jinv = np.linalg.inv(Jf)
+                    dx = -(Jinv @ Rf)
                 else:
                     dx = -np.linalg.solve(Jf, Rf)
             if k == 0:  # the start's quasi-static solve may begin far from its solution: limit the step
@@ -636,7 +634,7 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
             if step < s.newton_tol:
                 break
             if modified_newton and not new_J and step > REFRESH_CONTRACTION * prev_step:
-                lu = None  # slow contraction: a fresh Jacobian at the next iteration
+                Jinv = None  # slow contraction: a fresh Jacobian at the next iteration
             prev_step = step
         if k > 0:
             y = dyn & (np.arange(nz) >= free0)
@@ -660,9 +658,10 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
                    p_aero, p_iner, p_ela, out["Ek"], out["Ep"], it)
     fld = EM.field
     R, c = EM.R, EM.c
-    psi_t, u_t, v_t, d_t = zip(*(fld.displacement(z[k, 1:], np.array([R, R]), np.array([0.0, -1.0]))
-                                 for k in range(nt)))
-    psi_t, u_t, v_t, d_t = map(np.array, (psi_t, u_t, v_t, d_t))
+    # psi, u, v, d at the tip LE and TE are linear in the field coordinates: their map from the unit vectors
+    L = np.array([np.concatenate(fld.displacement(e, np.array([R, R]), np.array([0.0, -1.0])))
+                  for e in np.eye(fld.nq)])  # (nq, 8)
+    psi_t, u_t, v_t, d_t = np.split(z[:, 1:] @ L, 4, axis=1)
     secant = psi_t[:, 1] + np.arctan2(d_t[:, 1], c - v_t[:, 1])
     q = np.concatenate([pres[:, [0, 1]], z], axis=1)
     qd = np.concatenate([pres[:, [3, 4]], zd], axis=1)
