@@ -58,7 +58,20 @@ def _eval_chunk(evaluate: Callable[[Case], CycleMetrics], cases: Sequence[Case])
     if evaluate is simulate_metrics:
         from .threaded import simulate_many
 
-        return simulate_many(cases)
+        paper = [i for i, c in enumerate(cases) if c.model.structure == "paper"]
+        if len(paper) == len(cases):
+            return simulate_many(cases)
+        # other structural models (the enriched one) have no threaded kernel: one by one, by rom.simulate
+        out = [None] * len(cases)
+        for i, m in zip(paper, simulate_many([cases[i] for i in paper])):
+            out[i] = m
+        for i, case in enumerate(cases):
+            if out[i] is None:
+                try:
+                    out[i] = simulate_metrics(case)
+                except (ArithmeticError, RuntimeError, ValueError, ParameterError):
+                    out[i] = nan_metrics()
+        return out
     out = []
     for case in cases:
         try:

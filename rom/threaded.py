@@ -75,6 +75,9 @@ def simulate_many(cases: Iterable[Case], threads: int | None = None) -> list[Cyc
     for i, c in enumerate(cases):
         if not isinstance(c, Case):
             raise ParameterError(f"simulate_many: item {i} must be a rom.params.Case, got {type(c).__name__}")
+        if c.model.structure != "paper":  # the threaded kernel is the paper model's (rom.batch routes the others)
+            raise ParameterError(f"simulate_many: item {i} has ModelParams.structure={c.model.structure!r}; the "
+                                 "threaded kernel runs structure='paper' only")
     if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)
                                 or not 1 <= threads <= numba.config.NUMBA_NUM_THREADS):
         raise ParameterError(f"simulate_many: threads must be in 1..{numba.config.NUMBA_NUM_THREADS}, got {threads!r}")

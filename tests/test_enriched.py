@@ -465,3 +465,40 @@ def test_dynamic_targets_against_the_plate_E1e7():
     assert abs(m.lift_mean_N / ref["ref_lift_mean_N"] - 1) <= 0.03
     assert abs(m.power_kers_W / ref["ref_power_kers_W"] - 1) <= 0.03
     assert abs(m.power_nonkers_W / ref["ref_power_nonkers_W"] - 1) <= 0.05
+
+
+# --------------------------------------------------------------------------------------------------
+# batched evaluation and the optimisation commands
+# --------------------------------------------------------------------------------------------------
+def test_threaded_kernel_refuses_enriched_cases():
+    """The threaded kernel is the paper model's: an enriched case must not be run by it silently."""
+    from rom.threaded import simulate_many
+
+    with pytest.raises(ParameterError, match="item 1 has ModelParams.structure='enriched'"):
+        simulate_many([Case(), Case(model=DEFAULT_ENRICHED)])
+
+
+def test_batch_routes_enriched_cases_through_the_enriched_simulation():
+    """A chunk mixing both models gives each case its own model's metrics, in input order: the paper case the
+    threaded kernel's, the enriched case rom.simulate's (the same function: equal to round-off), and the two
+    differ (they are different structural models: 0.3 % in lift here would already show)."""
+    from rom import simulate
+    from rom.batch import evaluate_cases
+    from rom.threaded import simulate_many
+
+    paper = _dyn_case(1e7, ModelParams(order=2), strips=10, steps_per_cycle=200, cycles=1)
+    enr = dataclasses.replace(paper, model=DEFAULT_ENRICHED)
+    got = evaluate_cases([enr, paper], executor=None)
+    want_e, want_p = simulate(enr).metrics(), simulate_many([paper])[0]
+    assert got[0].lift_mean_N == pytest.approx(want_e.lift_mean_N, rel=1e-12)
+    assert got[0].twist_amplitude == pytest.approx(want_e.twist_amplitude, rel=1e-12)
+    assert got[1].lift_mean_N == pytest.approx(want_p.lift_mean_N, rel=1e-12)
+    assert got[0].twist_amplitude != pytest.approx(got[1].twist_amplitude, rel=3e-3)
+
+
+def test_optimize_cli_refuses_enriched_rigid(capsys):
+    from rom.cli import main
+
+    with pytest.raises(SystemExit) as e:
+        main(["optimize", "--case", "1", "--wing", "rigid", "--model", "enriched"])
+    assert e.value.code == 2 and "--model enriched needs --wing twistable" in capsys.readouterr().err

@@ -33,7 +33,10 @@ the massless coordinates, beta h^2 times their position derivatives, and the str
 chord-line angles, the LE position and the load points; left out are the loads' turning directions and moving
 centres of pressure (beta h^2 times them is small against the mass terms), so Newton converges linearly but
 fast, on the coordinate update as rom's, or when the residual is below 1e-12 of the forces (the soft wing's
-near-singular directions can keep the update above the tolerance at a residual of round-off size).
+near-singular directions can keep the update above the tolerance at a residual of round-off size). After the
+start the iteration is a modified Newton one: the Jacobian (inverted) is kept across iterations and steps while
+the updates contract by REFRESH_CONTRACTION or better, and the kernels are called without their derivative work
+(``jac=False``) in between; it stops on the same criteria, so the states are the same to the Newton tolerance.
 """
 from __future__ import annotations
 
@@ -586,12 +589,14 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
                     z[k, i] = 2 * z[k - 1, i] - z[k - 2, i] if k > 1 else z[k - 1, i]
         it = 0
         prev_step = math.inf
+        full_step = False  # set when the modified iteration runs out of iterations: the step again, full Newton
+        z_pred, zdd_pred = z[k].copy(), zdd[k].copy()
         while True:
             if k > 0:
                 y = dyn & (np.arange(nz) >= free0)
                 z[k, y] = z[k - 1, y] + h * zd[k - 1, y] + h * h * ((0.5 - beta) * zdd[k - 1, y] + beta * zdd[k, y])
                 zd[k, y] = zd[k - 1, y] + h * ((1 - gam) * zdd[k - 1, y] + gam * zdd[k, y])
-            new_J = k == 0 or not modified_newton or Jinv is None
+            new_J = k == 0 or not modified_newton or Jinv is None or full_step
             Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k], cv, cq, jac=new_J)
             n_jac += new_J
             Rf = Rv[free]
@@ -600,9 +605,15 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
                                            + np.linalg.norm(A[free]), 1e-300)
             if it > 0 and rel < 1e-12:
                 break
-            if not np.all(np.isfinite(Rf)):
-                raise NewtonError(f"enriched model: non-finite residual at t = {t[k]:.6g} s (step {k})")
-            if it >= (s.newton_max_iter if k > 0 else 10 * s.newton_max_iter):
+            finite = np.all(np.isfinite(Rf))
+            if not finite or it >= (s.newton_max_iter if k > 0 else 10 * s.newton_max_iter):
+                if k > 0 and modified_newton and not full_step:
+                    full_step, it, prev_step = True, 0, math.inf
+                    z[k], zdd[k] = z_pred, zdd_pred
+                    z_pred, zdd_pred = z_pred.copy(), zdd_pred.copy()
+                    continue
+                if not finite:
+                    raise NewtonError(f"enriched model: non-finite residual at t = {t[k]:.6g} s (step {k})")
                 raise NewtonError(f"enriched model: Newton did not converge at t = {t[k]:.6g} s (step {k} of "
                                   f"{nt - 1}); residual norm {np.linalg.norm(Rf):.3e}")
             if not new_J:

@@ -39,6 +39,9 @@ def _add_common(p) -> None:
     g.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="run the batches on a Dask distributed cluster (e.g. tcp://host:8786); needs dask")
     g.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--model", choices=("paper", "enriched"), default="paper",
+                   help="structural model: the paper's (default; threaded kernel) or the enriched one (rom.enriched: "
+                        "about 3 s CPU per design, run one by one; --workers N spreads them over N processes)")
     add_case_arguments(p)
 
 
@@ -47,13 +50,27 @@ def _problem_kw(a) -> dict:
 
     if a.rigid:
         raise ParameterError("use --wing rigid instead of --rigid")
+    base = case_from_args(a)
+    if a.model == "enriched":
+        import dataclasses
+
+        from ..enriched import DEFAULT_ENRICHED
+
+        if getattr(a, "wing", "twistable") != "twistable":
+            raise ParameterError(f"--model enriched needs --wing twistable (the enriched model has no rigid wing), "
+                                 f"got --wing {a.wing}")
+        order = DEFAULT_ENRICHED.order if a.order is None else a.order
+        base = dataclasses.replace(base, model=dataclasses.replace(DEFAULT_ENRICHED, order=order))
+        if not a.quiet:
+            print("note: --model enriched: each design is a full enriched simulation (about 3 s CPU for 3 cycles), "
+                  "run one by one (the threaded kernel is the paper model's)")
     if not a.lift_g > 0:
         raise ParameterError(f"--lift-g must be > 0, got {a.lift_g!r}")
     b = {}
     for opt, name in (("k_bounds", "root_stiffness"), ("E_bounds", "young_modulus"), ("f_bounds", "frequency")):
         if getattr(a, opt) is not None:
             b[name] = tuple(getattr(a, opt))
-    return dict(base=case_from_args(a), bounds=Bounds(**b), lift_required_N=a.lift_g * 1e-3 * G0,
+    return dict(base=base, bounds=Bounds(**b), lift_required_N=a.lift_g * 1e-3 * G0,
                 pitch_limit=math.radians(a.pitch_limit_deg), newmark_damping=a.newmark_damping,
                 tip_pitch_limit=None if a.tip_pitch_limit_deg is None else math.radians(a.tip_pitch_limit_deg))
 
