@@ -597,12 +597,13 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
                 z[k, y] = z[k - 1, y] + h * zd[k - 1, y] + h * h * ((0.5 - beta) * zdd[k - 1, y] + beta * zdd[k, y])
                 zd[k, y] = zd[k - 1, y] + h * ((1 - gam) * zdd[k - 1, y] + gam * zdd[k, y])
             new_J = k == 0 or not modified_newton or Jinv is None or full_step
-            Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k], cv, cq, jac=new_J)
-            n_jac += new_J
-            Rf = Rv[free]
-            # relative residual: the coordinate update alone can stall on ill-conditioned directions
-            rel = np.linalg.norm(Rf) / max(np.linalg.norm(G[free]) + np.linalg.norm(Kf[free])
-                                           + np.linalg.norm(A[free]), 1e-300)
+            with np.errstate(over="ignore", invalid="ignore"):  # non-finite: handled below (the step redone)
+                Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k], cv, cq, jac=new_J)
+                n_jac += new_J
+                Rf = Rv[free]
+                # relative residual: the coordinate update alone can stall on ill-conditioned directions
+                rel = np.linalg.norm(Rf) / max(np.linalg.norm(G[free]) + np.linalg.norm(Kf[free])
+                                               + np.linalg.norm(A[free]), 1e-300)
             if it > 0 and rel < 1e-12:
                 break
             finite = np.all(np.isfinite(Rf))
