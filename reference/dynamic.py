@@ -48,6 +48,10 @@ The Jacobian (about 30 ms on 8x4, most of a step's cost) of a stiff, fast-turnin
 measured on 8x4, one cycle of 500 steps: E = 1e10 Pa 14.5 s with a Jacobian every step against 16.6 s with
 Exudyn's update rule, E = 1e8 the same, E = 1e7 14.1 s against 8.5 s, E = 1e5 14.6 s against 7.3 s;
 so ``jacobian_every_step`` defaults to E > 3e8 Pa.
+The system mass matrix (plate + added mass) is computed once per step, in the pre-step after the added mass is
+set (``reuseConstantMassMatrix`` keeps Exudyn from recomputing it at every Newton residual; exact, the added mass
+is constant over the step), and Eigen's sparsity analysis is reused. Issue 11: 9.9-10.0 s against 13.8-14.7 s
+CPU for 3 cycles on 8x4 at E = 1e6 (shared machine), metrics within 1.4e-12 (bench/bench_reference_speed.py).
 
 The strip kinematics on the deformed plate and the split of the loads: :mod:`reference.plate_strips`.
 """
@@ -271,7 +275,7 @@ class DynamicModel:
         self.ltg_frame = np.array(mbs.systemData.GetNodeLTGODE2(self.nFrame))
         self.q_ref = np.array([mbs.GetNodeParameter(n, "referenceCoordinates") for n in self.plate_nodes])
         self.M_plate = None
-        self._trip_index = None
+        self._trip = None
         #: optional callable(exudyn.SimulationSettings), applied last before the solve (diagnostics)
         self.settings_hook = None
 
@@ -310,18 +314,16 @@ class DynamicModel:
         """Aerodynamic force vector and added-mass matrix of the load object, from the state (Q, Qd)."""
         if not self.strips.active:
             return
-        Q_rest, rows, cols, Mb = self.strips.split(Q, Qd)
+        if self._trip is None:  # the added mass's possibly nonzero entries (fixed pattern; the others are exact
+            # zeros at every state, StripLoads.added_mass_pattern): [row, col, value] triplets, values per step
+            fr, fc = self.strips.added_mass_triplets()
+            self._trip = np.column_stack([fr, fc, np.zeros(fr.size)]).astype(float)
+            self._trip_values = np.zeros(fr.size)
+        Q_rest = self.strips.split_sparse(Q, Qd, self._trip_values)
+        self._trip[:, 2] = self._trip_values
         self.mbs.SetObjectParameter(self.oLoads, "forceVector", Q_rest.ravel())
         mc = self.exu.MatrixContainer()
-        if Mb is None:
-            trip = np.zeros((0, 3))
-        else:
-            if self._trip_index is None:  # flat plate indices of the block's entries (rows, cols are fixed)
-                fr = (3 * rows[:, None] + np.arange(3)).ravel()
-                fc = (3 * cols[:, None] + np.arange(3)).ravel()
-                self._trip_index = np.repeat(fr, fc.size).astype(float), np.tile(fc, fr.size).astype(float)
-            trip = np.column_stack([*self._trip_index, Mb.ravel()])  # zero entries included: harmless
-        mc.SetWithSparseMatrixCSR(self.nq, self.nq, trip, useDenseMatrix=False)
+        mc.SetWithSparseMatrixCSR(self.nq, self.nq, self._trip, useDenseMatrix=False)
         self._M_add = mc
         self.mbs.SetObjectParameter(self.oLoads, "massMatrix", mc)
 
@@ -367,6 +369,9 @@ class DynamicModel:
             if k <= nsteps:
                 record(k, k * h)
             apply_loads()
+            # the system mass matrix (plate + added mass) once per step, here, instead of at every Newton
+            # residual (reuseConstantMassMatrix below): the added mass is constant over the step, so this is exact
+            mbs_.sys["dynamicSolver"].ComputeMassMatrix(mbs_)
             k_step[0] += 1
             if progress is not None and k > 0 and k % sol.steps_per_cycle == 0:
                 progress(f"  cycle {k // sol.steps_per_cycle}/{sol.cycles} done, t = {k * h:.4g} s, "
@@ -390,8 +395,12 @@ class DynamicModel:
         ti.newton.relativeTolerance = s.tolerance_for(case)
         ti.newton.maxIterations = s.newton_max_iterations
         ti.adaptiveStep = False
-        ti.reuseConstantMassMatrix = False  # the added mass changes every step
+        ti.reuseConstantMassMatrix = True  # the added mass changes every step: recomputed in pre_step
         ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+        # the Jacobian's sparsity pattern hardly changes (fixed mesh, constraints and added-mass pattern): Eigen's
+        # pattern analysis is reused (Exudyn redoes it when the number of nonzeros changes or a factorisation fails;
+        # the residual decides convergence either way)
+        ss.linearSolver.reuseAnalyzedPattern = True
         ss.solution.file.write = False
         ss.solution.file.writeInitialValues = False
         ss.show.computationTime = False
@@ -399,7 +408,7 @@ class DynamicModel:
         if self.settings_hook is not None:  # for diagnostics: e.g. verbose output, solver statistics
             self.settings_hook(ss)
         try:
-            ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+            ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha, storeSolver=True)
         except Exception as err:  # Exudyn raises a generic error on Newton failure
             raise RuntimeError(f"reference dynamic solve failed at step {k_step[0] - 1} of {nsteps} "
                                f"(t = {(k_step[0] - 1) * h:.6g} s): {err}") from err

@@ -418,6 +418,38 @@ def test_free_vibration_conserves_energy():
     assert dev[1] < dev[0] / 2
 
 
+def test_modified_newton_reaches_the_full_newton_states():
+    """The modified Newton iteration (Jacobian kept across iterations and steps) converges to the same states as
+    Newton with a fresh Jacobian at every iteration: both stop on an update below newton_tol = 1e-10 (angles in
+    rad, lengths per R or c), so states and cycle metrics agree to ~1e-9 (measured 3e-10 on the 3-cycle default
+    case); a wrong residual-only evaluation (jac=False) or a stale factor would move them by far more. Coarse
+    strips and steps keep it short; the reuse must also save Jacobians (fewer than one per step)."""
+    from rom.enriched.dynamics import simulate_enriched
+
+    case = _dyn_case(1e7, DEFAULT_ENRICHED, strips=10, steps_per_cycle=200, cycles=1)
+    new = simulate_enriched(case)
+    old = simulate_enriched(case, modified_newton=False)
+    assert new.jacobian_evaluations < 0.5 * new.t.size
+    assert old.jacobian_evaluations >= old.newton_iterations[1:].sum()
+    np.testing.assert_allclose(new.q, old.q, rtol=0, atol=1e-8 * np.abs(old.q).max())
+    np.testing.assert_allclose(new.lift, old.lift, rtol=0, atol=1e-7 * np.abs(old.lift).max())
+    mn, mo = new.metrics(), old.metrics()
+    for k in ("lift_mean_N", "power_kers_W", "power_nonkers_W", "twist_amplitude", "pitch_amplitude"):
+        assert getattr(mn, k) == pytest.approx(getattr(mo, k), rel=1e-8), k
+
+
+@pytest.mark.parametrize("solver, zd0, match", [
+    (dict(gauss_points=4), None, "SolverSettings.gauss_points must be >= 8"),
+    ({}, np.zeros(3), "zd0 must be 44 finite rates"),
+])
+def test_enriched_dynamics_refuse_unsupported_settings(solver, zd0, match):
+    """Settings the enriched loop would otherwise ignore or change silently are refused by name."""
+    from rom.enriched.dynamics import simulate_enriched
+
+    with pytest.raises(ParameterError, match=match):
+        simulate_enriched(_dyn_case(1e7, DEFAULT_ENRICHED, **solver), zd0=zd0)
+
+
 @pytest.mark.slow
 def test_dynamic_targets_against_the_plate_E1e7():
     """Fig. 4 wing E = 1e7 (f = 25 Hz, k_eta = 5e-4), 3 cycles, against the committed plate cross-check (8x4,
@@ -433,3 +465,40 @@ def test_dynamic_targets_against_the_plate_E1e7():
     assert abs(m.lift_mean_N / ref["ref_lift_mean_N"] - 1) <= 0.03
     assert abs(m.power_kers_W / ref["ref_power_kers_W"] - 1) <= 0.03
     assert abs(m.power_nonkers_W / ref["ref_power_nonkers_W"] - 1) <= 0.05
+
+
+# --------------------------------------------------------------------------------------------------
+# batched evaluation and the optimisation commands
+# --------------------------------------------------------------------------------------------------
+def test_threaded_kernel_refuses_enriched_cases():
+    """The threaded kernel is the paper model's: an enriched case must not be run by it silently."""
+    from rom.threaded import simulate_many
+
+    with pytest.raises(ParameterError, match="item 1 has ModelParams.structure='enriched'"):
+        simulate_many([Case(), Case(model=DEFAULT_ENRICHED)])
+
+
+def test_batch_routes_enriched_cases_through_the_enriched_simulation():
+    """A chunk mixing both models gives each case its own model's metrics, in input order: the paper case the
+    threaded kernel's, the enriched case rom.simulate's (the same function: equal to round-off), and the two
+    differ (they are different structural models: 0.3 % in lift here would already show)."""
+    from rom import simulate
+    from rom.batch import evaluate_cases
+    from rom.threaded import simulate_many
+
+    paper = _dyn_case(1e7, ModelParams(order=2), strips=10, steps_per_cycle=200, cycles=1)
+    enr = dataclasses.replace(paper, model=DEFAULT_ENRICHED)
+    got = evaluate_cases([enr, paper], executor=None)
+    want_e, want_p = simulate(enr).metrics(), simulate_many([paper])[0]
+    assert got[0].lift_mean_N == pytest.approx(want_e.lift_mean_N, rel=1e-12)
+    assert got[0].twist_amplitude == pytest.approx(want_e.twist_amplitude, rel=1e-12)
+    assert got[1].lift_mean_N == pytest.approx(want_p.lift_mean_N, rel=1e-12)
+    assert got[0].twist_amplitude != pytest.approx(got[1].twist_amplitude, rel=3e-3)
+
+
+def test_optimize_cli_refuses_enriched_rigid(capsys):
+    from rom.cli import main
+
+    with pytest.raises(SystemExit) as e:
+        main(["optimize", "--case", "1", "--wing", "rigid", "--model", "enriched"])
+    assert e.value.code == 2 and "--model enriched needs --wing twistable" in capsys.readouterr().err

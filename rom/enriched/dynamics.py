@@ -33,7 +33,10 @@ the massless coordinates, beta h^2 times their position derivatives, and the str
 chord-line angles, the LE position and the load points; left out are the loads' turning directions and moving
 centres of pressure (beta h^2 times them is small against the mass terms), so Newton converges linearly but
 fast, on the coordinate update as rom's, or when the residual is below 1e-12 of the forces (the soft wing's
-near-singular directions can keep the update above the tolerance at a residual of round-off size).
+near-singular directions can keep the update above the tolerance at a residual of round-off size). After the
+start the iteration is a modified Newton one: the Jacobian (inverted) is kept across iterations and steps while
+the updates contract by REFRESH_CONTRACTION or better, and the kernels are called without their derivative work
+(``jac=False``) in between; it stops on the same criteria, so the states are the same to the Newton tolerance.
 """
 from __future__ import annotations
 
@@ -74,6 +77,13 @@ class EnrichedModel:
         self.pi = np.array([0] + [i for _, i, _ in fld.terms], dtype=np.int64)
         self.pj = np.array([0] + [j for _, _, j in fld.terms], dtype=np.int64)
         self.dynamic = np.array([k in (K_ETA, K_TWIST, K_D) for k in self.kind])
+        steady = getattr(s, "steady", "transient")  # SolverSettings.steady where the periodic solve exists
+        if steady != "transient":
+            raise ParameterError(f"SolverSettings.steady={steady!r} is not supported by the enriched model (its "
+                                 "Newmark loop runs 'transient' only)")
+        if s.gauss_points is not None and s.gauss_points < 8:  # refused rather than silently raised to 8
+            raise ParameterError(f"SolverSettings.gauss_points must be >= 8 (or None) for the enriched model, got "
+                                 f"{s.gauss_points!r}")
         ng = s.gauss_points or 2 * m.order + 4
         self.quad = energy_quadrature(fld, max(ng, 8))
         a, wa = np.polynomial.legendre.leggauss(max(ng, 8))
@@ -94,16 +104,26 @@ class EnrichedModel:
         self.scale = np.concatenate([[1.0], fld.scale])
         self.T = np.eye(self.nz)  # z_monomial = T z (eta, then the field's T)
         self.T[1:, 1:] = fld.T
+        # basis values at the fixed points (computed once; the kernels sum them with the coordinates): the inertia
+        # points, and per strip its LE (zeta = 0) and the chord-line points (zeta = -LINES)
+        ks = range(self.nz)
+        self.PHI_in = np.array([[_basis(self.kind[k], self.pi[k], self.pj[k], self.N_in[p], self.xi_in[p] / R,
+                                        self.zeta_in[p]) for k in ks] for p in range(self.xi_in.size)])
+        zl = np.concatenate([[0.0], -LINES])
+        self.PHI_s = np.array([[[_basis(self.kind[k], self.pi[k], self.pj[k], self.N_s[j], self.xs[j] / R, zz)
+                                 for k in ks] for zz in zl] for j in range(self.xs.size)])
 
-    def elastic(self, z):
-        """E_p [J] (root spring Eq. 18 + strain energy), its gradient and Hessian over z."""
-        U, g, H = strain_energy(self.field, self.quad, self.case.wing, z[1:])
+    def elastic(self, z, jac=True):
+        """E_p [J] (root spring Eq. 18 + strain energy), its gradient and Hessian (None unless ``jac``) over z."""
+        U, g, H = strain_energy(self.field, self.quad, self.case.wing, z[1:], jac)
         grad = np.empty(self.nz)
-        hess = np.zeros((self.nz, self.nz))
         grad[0] = self.k_eta * z[0]
         grad[1:] = g
-        hess[0, 0] = self.k_eta
-        hess[1:, 1:] = H
+        hess = None
+        if jac:
+            hess = np.zeros((self.nz, self.nz))
+            hess[0, 0] = self.k_eta
+            hess[1:, 1:] = H
         return U + 0.5 * self.k_eta * z[0] ** 2, grad, hess
 
 
@@ -141,6 +161,28 @@ def _fields(kind, pi, pj, Nrow, xi, zeta, z, zd, zdd, phi):
 
 
 @njit
+def _sum_fields(kind, phi, z, zd, zdd):
+    """psi, psi', psi'', u, v, d, d', d'' at a point whose basis values phi are given (as :func:`_fields`)."""
+    psi = psid = psidd = u = v = d = dd = ddd = 0.0
+    for k in range(z.shape[0]):
+        f = phi[k]
+        kk = kind[k]
+        if kk == K_ETA or kk == K_TWIST:
+            psi += f * z[k]
+            psid += f * zd[k]
+            psidd += f * zdd[k]
+        elif kk == K_U:
+            u += f * z[k]
+        elif kk == K_V:
+            v += f * z[k]
+        else:
+            d += f * z[k]
+            dd += f * zd[k]
+            ddd += f * zdd[k]
+    return psi, psid, psidd, u, v, d, dd, ddd
+
+
+@njit
 def _virtual(kind, f, e_psi, m, n):
     """dr/dq_k at a point with basis value f (module docstring)."""
     if kind == K_ETA or kind == K_TWIST:
@@ -153,20 +195,23 @@ def _virtual(kind, f, e_psi, m, n):
 
 
 @njit
-def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_in, N_in, G, Mm, C, Kd, Kg):
+def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_in, PHI_in, G, Mm, C, Kd, Kg,
+            jac=True):
     """Generalised inertial forces G (d'Alembert, module docstring) and their derivatives for Newton: the mass
     matrix Mm[k, l] = dG_k/dz''_l, C[k, l] = dG_k/dz'_l and Kd[k, l] = dG_k/dz_l (l dynamic; Coriolis and
     centrifugal forces), Kg[k, l] = dG_k/dz_l (l massless: the inertial forces move with the in-plane displacements). Returns
-    the moment of the inertial forces about the origin (A components) and E_k (Eq. 12)."""
+    the moment of the inertial forces about the origin (A components) and E_k (Eq. 12). Without ``jac`` only G
+    (the matrices are left untouched)."""
     nz = z.shape[0]
     for i in range(nz):
         G[i] = 0.0
+        if not jac:
+            continue
         for j in range(nz):
             Mm[i, j] = 0.0
             C[i, j] = 0.0
             Kd[i, j] = 0.0
             Kg[i, j] = 0.0
-    phi = np.empty(nz)
     vk = np.empty((nz, 3))
     ak = np.empty((nz, 3))  # dA/dz'_l (dynamic l) or dA/dz_l (massless l), A the acceleration
     bk = np.empty((nz, 3))  # dA/dz_l (dynamic l)
@@ -176,7 +221,8 @@ def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_
     for p in range(w_in.shape[0]):
         x = xi_in[p]
         zeta = zeta_in[p]
-        psi, psid, psidd, u, v, d, dd, ddd = _fields(kind, pi, pj, N_in[p], x / R, zeta, z, zd, zdd, phi)
+        phi = PHI_in[p]  # basis values at the point (EnrichedModel.PHI_in)
+        psi, psid, psidd, u, v, d, dd, ddd = _sum_fields(kind, phi, z, zd, zdd)
         Z = zeta * c + v
         cs, sn = math.cos(psi), math.sin(psi)
         n = (0.0, -sn, cs)
@@ -224,6 +270,8 @@ def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_
             dk = _virtual(kind[k], phi[k], e_psi, m, n)
             vk[k, 0], vk[k, 1], vk[k, 2] = dk
             G[k] += wp * dot(a if dynamic[k] else aW, dk)
+            if not jac:
+                continue
             kk = kind[k]
             if kk == K_ETA or kk == K_TWIST:
                 t = lin(phi[k], a_psid, 0.0, a_psid)
@@ -238,6 +286,8 @@ def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_
             else:
                 t = lin(phi[k], a_v, 0.0, a_v)
             ak[k, 0], ak[k, 1], ak[k, 2] = t
+        if not jac:
+            continue
         for k in range(nz):
             psi_type = kind[k] == K_ETA or kind[k] == K_TWIST
             if not dynamic[k]:  # massless row: no mass; derivatives of aW
@@ -279,10 +329,10 @@ def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_
 
 
 @njit
-def _line(kind, pi, pj, Nrow, xi, f, c, z, zd, zdd, phi, psi, psid, psidd):
-    """Angle chi and its rates of the chord line to fraction f; dchi/dd (= dchi''/dd'') and dchi/dv there
-    (massless v: v' = 0)."""
-    _, _, _, _, v, d, dd, ddd = _fields(kind, pi, pj, Nrow, xi, -f, z, zd, zdd, phi)
+def _line(kind, f, c, z, zd, zdd, phi, psi, psid, psidd):
+    """Angle chi and its rates of the chord line to fraction f (phi: the basis values at its point); dchi/dd
+    (= dchi''/dd'') and dchi/dv there (massless v: v' = 0)."""
+    _, _, _, _, v, d, dd, ddd = _sum_fields(kind, phi, z, zd, zdd)
     L = f * c - v
     D2 = L * L + d * d
     chi = psi + math.atan2(d, L)
@@ -292,21 +342,23 @@ def _line(kind, pi, pj, Nrow, xi, f, c, z, zd, zdd, phi, psi, psid, psidd):
 
 
 @njit
-def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, cq, A, AJ, AW):
+def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rho, cv, cq, A, AJ, AW, jac=True):
     """Generalised strip loads A (module docstring), their Newmark-effective derivative AJ = dA/dz'' + cv dA/dz'
     + cq dA/dz on the dynamic coordinates through the line angles (each part's force at its fixed point and
     direction), AW = dA/dz on the massless coordinates (line angles, LE position, load points), the moment of the
-    loads about the origin (A components), lift and drag [N] (Eq. A.8)."""
+    loads about the origin (A components), lift and drag [N] (Eq. A.8). Without ``jac`` only A (AJ, AW are left
+    untouched)."""
     nz = z.shape[0]
     for i in range(nz):
         A[i] = 0.0
+        if not jac:
+            continue
         for j in range(nz):
             AJ[i, j] = 0.0
             AW[i, j] = 0.0
     phle = np.empty(nz)
     dchv = np.empty(LINES.shape[0])
     phi = np.empty(nz)
-    phl = np.empty(nz)
     ATh = np.zeros(3)
     lift = drag = 0.0
     nl = LINES.shape[0]
@@ -322,14 +374,14 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, 
     for j in range(xs.shape[0]):
         x = xs[j]
         xi = x / R
-        psi, psid, psidd, uLE, _, _, _, _ = _fields(kind, pi, pj, N_s[j], xi, 0.0, z, zd, zdd, phi)
+        ph0 = PHI_s[j, 0]  # basis values at the strip's LE, then at its chord-line points (EnrichedModel.PHI_s)
+        psi, psid, psidd, uLE, _, _, _, _ = _sum_fields(kind, ph0, z, zd, zdd)
         for k in range(nz):
-            dpsi[k] = phi[k] if (kind[k] == K_ETA or kind[k] == K_TWIST) else 0.0
-            phle[k] = phi[k] if kind[k] == K_U else 0.0  # ds/du at the LE
+            dpsi[k] = ph0[k] if (kind[k] == K_ETA or kind[k] == K_TWIST) else 0.0
+            phle[k] = ph0[k] if kind[k] == K_U else 0.0  # ds/du at the LE
         s = x + uLE
         for i in range(nl):
-            chi, chid, chidd, gL, gv = _line(kind, pi, pj, N_s[j], xi, LINES[i], c, z, zd, zdd, phl, psi, psid,
-                                             psidd)
+            chi, chid, chidd, gL, gv = _line(kind, LINES[i], c, z, zd, zdd, PHI_s[j, 1 + i], psi, psid, psidd)
             chis[i] = chi
             dchi[i] = gL
             dchv[i] = gv
@@ -354,7 +406,12 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, 
             ey = (0.0, math.cos(chis[li]), math.sin(chis[li]))
             fv = (0.0, Ft * ey[1], Ft * ey[2])
             zc = -min(max(dl[0, t], 0.0), 1.0)
-            _, _, _, u, v, d, _, _ = _fields(kind, pi, pj, N_s[j], xi, zc, z, zd, zdd, phi)
+            if t > 0 and dl[0, t] == LINES[li]:  # a fixed centre of pressure: its line's point, tabulated
+                ph = PHI_s[j, 1 + li]
+                _, _, _, u, v, d, _, _ = _sum_fields(kind, ph, z, zd, zdd)
+            else:
+                ph = phi
+                _, _, _, u, v, d, _, _ = _fields(kind, pi, pj, N_s[j], xi, zc, z, zd, zdd, phi)
             Z = zc * c + v
             cs, sn = math.cos(psi), math.sin(psi)
             n = (0.0, -sn, cs)
@@ -369,13 +426,13 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, 
             drag += R_A[1][1] * fv[1] + R_A[1][2] * fv[2]
             fm = dot(fv, m)
             for k in range(nz):
-                dk = _virtual(kind[k], phi[k], e_psi, m, n)
+                dk = _virtual(kind[k], ph[k], e_psi, m, n)
                 A[k] += dot(fv, dk)
-                if kind[k] == K_ETA or kind[k] == K_TWIST:
+                if jac and (kind[k] == K_ETA or kind[k] == K_TWIST):
                     for l in range(nz):
                         if kind[l] == K_V:
-                            AW[k, l] -= phi[k] * phi[l] * fm
-            if rho > 0.0:
+                            AW[k, l] -= ph[k] * ph[l] * fm
+            if jac and rho > 0.0:
                 # dF_t / d(v_ye, v_ze, omega_xe, a_ye, alpha_xe) of this part on its line (Eq. A.2-A.7)
                 vy, vz, wx = kin[li, 0], kin[li, 1], kin[li, 2]
                 fy = fz = fw = fa = fal = 0.0
@@ -400,9 +457,9 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, 
                 eff = ws[j] * (fal + cv * fw + cq * dF_chi)
                 # the LE position s scales v_ye, v_ze, a_ye
                 dF_s = (fy * vy + fz * vz + fa * kin[li, 3]) / s
-                _fields(kind, pi, pj, N_s[j], xi, -LINES[li], z, zd, zdd, phl)
+                phl = PHI_s[j, 1 + li]
                 for k in range(nz):
-                    dk = _virtual(kind[k], phi[k], e_psi, m, n)
+                    dk = _virtual(kind[k], ph[k], e_psi, m, n)
                     pr = dot(ey, dk)
                     proj = eff * pr
                     for l in range(nz):
@@ -417,9 +474,10 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, K, rho, cv, 
     return ATh, lift, drag
 
 
-def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0):
+def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0, jac=True):
     """(R = G + K - A, G, K, A, Mm, AJ, H, out) at one instant; fr = frame_rates(...); cv, cq: Newmark's
-    gamma h and beta h^2 for the effective aerodynamic derivative AJ.
+    gamma h and beta h^2 for the effective aerodynamic derivative AJ. Without ``jac`` the matrices (Mm, AJ, H
+    and out's C, Kd, Kg, AW) are None: the kernels skip their derivatives (most of their work).
 
     The kernels work on monomial coefficients (z_m = T z); their forces and matrices are mapped back with T.
     """
@@ -428,17 +486,21 @@ def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0):
     T = EM.T
     z_c = z
     z, zd, zdd = T @ z, T @ zd, T @ zdd
-    G, Mm, C, Kd, Kg = (np.empty(nz),) + tuple(np.empty((nz, nz)) for _ in range(4))
+    shape = (nz, nz) if jac else (1, 1)
+    G, Mm, C, Kd, Kg = (np.empty(nz),) + tuple(np.empty(shape) for _ in range(4))
     GTh, Ek = inertia(Om, Omd, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.dynamic, EM.R, EM.c, EM.xi_in, EM.zeta_in,
-                      EM.w_in, EM.N_in, G, Mm, C, Kd, Kg)
-    A, AJ, AW = np.zeros(nz), np.zeros((nz, nz)), np.zeros((nz, nz))
+                      EM.w_in, EM.PHI_in, G, Mm, C, Kd, Kg, jac)
+    A, AJ, AW = np.zeros(nz), np.zeros(shape), np.zeros(shape)
     ATh, lift, drag = np.zeros(3), 0.0, 0.0
     if EM.rho > 0.0:
         ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.R, EM.c, EM.xs, EM.ws, EM.N_s,
-                               EM.K, EM.rho, cv, cq, A, AJ, AW)
+                               EM.PHI_s, EM.K, EM.rho, cv, cq, A, AJ, AW, jac)
     G, A = T.T @ G, T.T @ A
-    Mm, AJ, AW, C, Kd, Kg = (T.T @ X @ T for X in (Mm, AJ, AW, C, Kd, Kg))
-    Ep, Kf, H = EM.elastic(z_c)
+    if jac:
+        Mm, AJ, AW, C, Kd, Kg = (T.T @ X @ T for X in (Mm, AJ, AW, C, Kd, Kg))
+    else:
+        Mm = AJ = AW = C = Kd = Kg = None
+    Ep, Kf, H = EM.elastic(z_c, jac)
     out = dict(GTh=GTh, ATh=ATh, lift=lift, drag=drag, Ek=Ek, Ep=Ep, dTh=dTh, C=C, Kd=Kd, Kg=Kg, AW=AW)
     return G + Kf - A, G, Kf, A, Mm, AJ, H, out
 
@@ -466,16 +528,30 @@ class EnrichedSimulationResult(SimulationResult):
         return self._tip_u
 
 
-def simulate_enriched(case: Case, zd0=None) -> EnrichedSimulationResult:
+#: modified Newton: the Jacobian is kept (inverted) across iterations and steps while the updates contract at
+#: least by this factor per iteration; a slower iteration refreshes it at once
+REFRESH_CONTRACTION = 0.25
+
+
+def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> EnrichedSimulationResult:
     """Newmark-Newton time integration of the enriched model (module docstring); same outputs as rom.simulate.
 
     zd0: initial body rates (default: at rest, the sweep at its prescribed velocity). The start is undeformed,
     or (``solver.start == 'relaxed'``) with the elastic coordinates in equilibrium with the loads at t = 0.
+    modified_newton: after the start, keep the inverted Jacobian across iterations and steps while the updates
+    contract by REFRESH_CONTRACTION per iteration or better (the converged state is the same to the Newton
+    tolerance; residual-only evaluations skip most of the kernels' work). False: the Jacobian at every iteration
+    (the loop as first written; for benchmarks).
     """
     from ..newmark import NewtonError
 
     t_wall = time.perf_counter()
     EM = EnrichedModel(case)
+    if zd0 is not None:
+        zd0 = np.asarray(zd0, float)
+        if zd0.shape != (EM.nz,) or not np.all(np.isfinite(zd0)):
+            raise ParameterError(f"simulate_enriched: zd0 must be {EM.nz} finite rates [eta, field coordinates], "
+                                 f"got shape {zd0.shape}")
     s = case.solver
     t = time_grid(case)
     pres = prescribed_motion(case, t)
@@ -490,6 +566,8 @@ def simulate_enriched(case: Case, zd0=None) -> EnrichedSimulationResult:
     free = np.arange(free0, nz)
     hist = np.zeros((nt, 12))
     iters = np.zeros(nt, dtype=int)
+    Jinv = None  # the kept Jacobian's inverse (modified Newton; 44 x 44: a product is cheaper than a solve call)
+    n_jac = 0  # Jacobian evaluations
     for k in range(nt):
         if free0:
             z[k, 0], zd[k, 0], zdd[k, 0] = pres[k, 2], pres[k, 5], pres[k, 8]
@@ -510,52 +588,72 @@ def simulate_enriched(case: Case, zd0=None) -> EnrichedSimulationResult:
                 else:
                     z[k, i] = 2 * z[k - 1, i] - z[k - 2, i] if k > 1 else z[k - 1, i]
         it = 0
+        prev_step = math.inf
+        full_step = False  # set when the modified iteration runs out of iterations: the step again, full Newton
+        z_pred, zdd_pred = z[k].copy(), zdd[k].copy()
         while True:
             if k > 0:
                 y = dyn & (np.arange(nz) >= free0)
                 z[k, y] = z[k - 1, y] + h * zd[k - 1, y] + h * h * ((0.5 - beta) * zdd[k - 1, y] + beta * zdd[k, y])
                 zd[k, y] = zd[k - 1, y] + h * ((1 - gam) * zdd[k - 1, y] + gam * zdd[k, y])
-            Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k], cv, cq)
-            Rf = Rv[free]
-            # relative residual: the coordinate update alone can stall on ill-conditioned directions
-            rel = np.linalg.norm(Rf) / max(np.linalg.norm(G[free]) + np.linalg.norm(Kf[free])
-                                           + np.linalg.norm(A[free]), 1e-300)
+            new_J = k == 0 or not modified_newton or Jinv is None or full_step
+            with np.errstate(over="ignore", invalid="ignore"):  # non-finite: handled below (the step redone)
+                Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k], cv, cq, jac=new_J)
+                n_jac += new_J
+                Rf = Rv[free]
+                # relative residual: the coordinate update alone can stall on ill-conditioned directions
+                rel = np.linalg.norm(Rf) / max(np.linalg.norm(G[free]) + np.linalg.norm(Kf[free])
+                                               + np.linalg.norm(A[free]), 1e-300)
             if it > 0 and rel < 1e-12:
                 break
-            J = Mm - AJ + cv * out["C"] + cq * (H + out["Kd"])
-            J[:, pos] = H[:, pos] + out["Kg"][:, pos] - out["AW"][:, pos]
-            if k == 0 and np.any(pos & dyn):  # relaxed start: position unknowns of dynamic coordinates
-                AJ1 = _forces(EM, fr, z[k], zd[k], zdd[k], 0.0, 1.0)[5] - AJ  # their load stiffness
-                sel = pos & dyn
-                J[:, sel] += out["Kd"][:, sel] - AJ1[:, sel]
-            Jf = J[np.ix_(free, free)]
-            if not np.all(np.isfinite(Rf)):
-                raise NewtonError(f"enriched model: non-finite residual at t = {t[k]:.6g} s (step {k})")
-            if it >= (s.newton_max_iter if k > 0 else 10 * s.newton_max_iter):
+            finite = np.all(np.isfinite(Rf))
+            if not finite or it >= (s.newton_max_iter if k > 0 else 10 * s.newton_max_iter):
+                if k > 0 and modified_newton and not full_step:
+                    full_step, it, prev_step = True, 0, math.inf
+                    z[k], zdd[k] = z_pred, zdd_pred
+                    z_pred, zdd_pred = z_pred.copy(), zdd_pred.copy()
+                    continue
+                if not finite:
+                    raise NewtonError(f"enriched model: non-finite residual at t = {t[k]:.6g} s (step {k})")
                 raise NewtonError(f"enriched model: Newton did not converge at t = {t[k]:.6g} s (step {k} of "
                                   f"{nt - 1}); residual norm {np.linalg.norm(Rf):.3e}")
-            dx = -np.linalg.solve(Jf, Rf)
+            if not new_J:
+                dx = -(Jinv @ Rf)
+            else:
+                J = Mm - AJ + cv * out["C"] + cq * (H + out["Kd"])
+                J[:, pos] = H[:, pos] + out["Kg"][:, pos] - out["AW"][:, pos]
+                if k == 0 and np.any(pos & dyn):  # relaxed start: position unknowns of dynamic coordinates
+                    AJ1 = _forces(EM, fr, z[k], zd[k], zdd[k], 0.0, 1.0)[5] - AJ  # their load stiffness
+                    sel = pos & dyn
+                    J[:, sel] += out["Kd"][:, sel] - AJ1[:, sel]
+                Jf = J[np.ix_(free, free)]
+                if k > 0 and modified_newton:
+                    Jinv = np.linalg.inv(Jf)
+                    dx = -(Jinv @ Rf)
+                else:
+                    dx = -np.linalg.solve(Jf, Rf)
             if k == 0:  # the start's quasi-static solve may begin far from its solution: limit the step
                 big = np.max(np.abs(dx) / EM.scale[free] * pos[free])
                 if big > 0.05:
                     dx *= 0.05 / big
             it += 1
-            step = 0.0
-            for a, i in enumerate(free):
-                if pos[i]:
-                    z[k, i] += dx[a]
-                    step = max(step, abs(dx[a]) / EM.scale[i])
-                else:
-                    zdd[k, i] += dx[a]
-                    step = max(step, abs(dx[a]) * (cq if k > 0 else h * h) / EM.scale[i])
+            pf = pos[free]
+            ip, ia = free[pf], free[~pf]
+            z[k, ip] += dx[pf]
+            zdd[k, ia] += dx[~pf]
+            step = max(np.max(np.abs(dx[pf]) / EM.scale[ip], initial=0.0),
+                       np.max(np.abs(dx[~pf]) * (cq if k > 0 else h * h) / EM.scale[ia], initial=0.0))
             if step < s.newton_tol:
                 break
+            if modified_newton and not new_J and step > REFRESH_CONTRACTION * prev_step:
+                Jinv = None  # slow contraction: a fresh Jacobian at the next iteration
+            prev_step = step
         if k > 0:
             y = dyn & (np.arange(nz) >= free0)
             z[k, y] = z[k - 1, y] + h * zd[k - 1, y] + h * h * ((0.5 - beta) * zdd[k - 1, y] + beta * zdd[k, y])
             zd[k, y] = zd[k - 1, y] + h * ((1 - gam) * zdd[k - 1, y] + gam * zdd[k, y])
             zd[k, ~dyn] = (z[k, ~dyn] - z[k - 1, ~dyn]) / h  # massless: for the power record only
-        Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k])
+        Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k], jac=False)
         iters[k] = it
         dTh = out["dTh"]
         GTh, ATh = out["GTh"], out["ATh"]
@@ -572,16 +670,19 @@ def simulate_enriched(case: Case, zd0=None) -> EnrichedSimulationResult:
                    p_aero, p_iner, p_ela, out["Ek"], out["Ep"], it)
     fld = EM.field
     R, c = EM.R, EM.c
-    psi_t, u_t, v_t, d_t = zip(*(fld.displacement(z[k, 1:], np.array([R, R]), np.array([0.0, -1.0]))
-                                 for k in range(nt)))
-    psi_t, u_t, v_t, d_t = map(np.array, (psi_t, u_t, v_t, d_t))
+    # psi, u, v, d at the tip LE and TE are linear in the field coordinates: their map from the unit vectors
+    L = np.array([np.concatenate(fld.displacement(e, np.array([R, R]), np.array([0.0, -1.0])))
+                  for e in np.eye(fld.nq)])  # (nq, 8)
+    psi_t, u_t, v_t, d_t = np.split(z[:, 1:] @ L, 4, axis=1)
     secant = psi_t[:, 1] + np.arctan2(d_t[:, 1], c - v_t[:, 1])
     q = np.concatenate([pres[:, [0, 1]], z], axis=1)
     qd = np.concatenate([pres[:, [3, 4]], zd], axis=1)
     qdd = np.concatenate([pres[:, [6, 7]], zdd], axis=1)
-    return EnrichedSimulationResult(
+    res = EnrichedSimulationResult(
         secant_tip_twist=secant, tip_u=u_t[:, 0],
         case=case, t=t, q=q, qd=qd, qdd=qdd, lift=hist[:, 0], drag=hist[:, 1], torque_sweep=hist[:, 2],
         torque_heave=hist[:, 3], torque_pitch=hist[:, 4], power_total=hist[:, 5], power_aero=hist[:, 6],
         power_inertial=hist[:, 7], power_elastic=hist[:, 8], kinetic_energy=hist[:, 9],
         potential_energy=hist[:, 10], newton_iterations=iters, wall_time_s=time.perf_counter() - t_wall)
+    object.__setattr__(res, "jacobian_evaluations", n_jac)
+    return res
