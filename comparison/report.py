@@ -11,7 +11,10 @@ import time
 from dataclasses import dataclass
 
 
+import os
+
 from rom.io import atomic_write_bytes, write_json
+from rom.outputs import OutputLock, check_output_dir
 
 from . import dynamic_crosscheck, static_validation, timing, twist_order
 from .common import fmt_e, fmt_pct, outdir_path, progress, rel_diff
@@ -74,8 +77,32 @@ class RunSettings:
 def run(outdir, quick: bool = False, settings: RunSettings | None = None, reference: bool | None = None,
         quiet: bool = False) -> dict:
     """Run the whole validation into ``outdir``; returns the summary dict (also written as summary.json)."""
+    check_output_dir("--out", outdir)
     out = outdir_path(outdir)
     st = settings or (RunSettings.quick_set() if quick else RunSettings.full())
+    with OutputLock(out, "twistwing validate"):
+        # written first, rewritten last: a killed or interrupted run leaves "complete": false behind
+        write_json(out / "summary.json", {"complete": False, "status": "running (or killed)", "pid": os.getpid(),
+                                          "quick": st.quick, "note": "report.md, if present, is from an earlier "
+                                          "run until this file says complete: true"})
+        try:
+            return _run(out, st, reference, quiet)
+        except KeyboardInterrupt:
+            write_json(out / "summary.json", {"complete": False, "status": "interrupted (Ctrl-C)",
+                                              "quick": st.quick, "note": "report.md, if present, is from an "
+                                              "earlier run"})
+            raise
+
+
+def missing_parts(sv, dy) -> list[str]:
+    """Requested parts that did not run (a reference solve that failed), for summary.json and the report."""
+    out = [f"dynamic {r['label']}: reference failed: {r['ref_error']}" for r in dy.rows if r.get("ref_error")]
+    out += [f"dynamic mesh check {c['label']} {c['other_mesh']}: reference failed: {c['ref_error']}"
+            for c in dy.mesh_check if c.get("ref_error")]
+    return out
+
+
+def _run(out, st: RunSettings, reference, quiet: bool) -> dict:
     t0 = time.perf_counter()
     progress(f"validation ({'quick' if st.quick else 'full'}) into {out}", quiet)
     sv = static_validation.run(out, young_moduli=st.static_moduli, mesh=st.static_mesh,
@@ -89,9 +116,13 @@ def run(outdir, quick: bool = False, settings: RunSettings | None = None, refere
     tm = timing.run(out, static_results=sv, dynamic_results=dy, quiet=quiet)
     wall = time.perf_counter() - t0
     summ = summary(sv, to, dy, tm, st, wall)
-    write_json(out / "summary.json", summ)
     atomic_write_bytes(out / "report.md", render(sv, to, dy, tm, st, summ).encode())
-    progress(f"validation done in {wall:.1f} s: {out / 'report.md'}, {out / 'summary.json'}", quiet)
+    write_json(out / "summary.json", summ)  # last: its "complete" marks the folder finished
+    if summ["missing"]:
+        progress(f"validation finished in {wall:.1f} s but INCOMPLETE ({len(summ['missing'])} part(s) did not run, "
+                 f"see summary.json 'missing'): {out / 'report.md'}", quiet)
+    else:
+        progress(f"validation done in {wall:.1f} s: {out / 'report.md'}, {out / 'summary.json'}", quiet)
     return summ
 
 
@@ -165,7 +196,9 @@ def summary(sv, to, dy, tm, st: RunSettings, wall_time_s: float) -> dict:
         "dyn_lift_mean": met("dyn_max_abs_rel_lift_mean", TARGETS["dyn_lift_mean"]),
         "dyn_power_kers": met("dyn_max_abs_rel_power_kers", TARGETS["dyn_power_kers"]),
     }
+    missing = missing_parts(sv, dy)
     return {
+        "complete": not missing, "missing": missing,
         "quick": st.quick, "settings": st.as_dict(), "reference_available": bool(sv.reference and dy.reference),
         "static_reference": sv.reference, "dynamic_reference": dy.reference,
         "static_mesh": sv.mesh, "dynamic_mesh": dy.mesh,
@@ -329,24 +362,30 @@ def render(sv, to, dy, tm, st: RunSettings, summ: dict) -> str:
          f"| dynamic mean lift | 3 % | {fmt_pct(mx['dyn_max_abs_rel_lift_mean'])} | {_verdict(tgt['dyn_lift_mean'])} |",
          f"| dynamic KERS power | 5 % | {fmt_pct(mx['dyn_max_abs_rel_power_kers'])} | "
          f"{_verdict(tgt['dyn_power_kers'])} |", "",
+         *([f"**Incomplete:** {len(summ['missing'])} requested part(s) did not run, so the maxima above are over "
+            "the remaining ones only:", "", *[f"- {m}" for m in summ["missing"]], ""] if summ["missing"] else []),
          "## 1. Static plate validation (paper Fig. 6)", "",
          f"Loads of fixed direction +y_c; rom: `rom.statics.solve_static` (root chord held, Newton on the total "
          f"potential energy, twist order 2 and 5); reference: ANCF thin plate, mesh {sv.mesh} (spanwise x "
          f"chordwise elements), root chord fixed and hinged, LE straight and moving only spanwise.", "",
          "![static validation](static_validation.png)", "", static_validation.markdown_table(sv), "",
-         f"Reference mesh convergence ({sv.mesh} vs {sv.fine_mesh}):", "", static_validation.mesh_table(sv), "",
+         *([f"Reference mesh convergence ({sv.mesh} vs {sv.fine_mesh}):", "", static_validation.mesh_table(sv), ""]
+           if sv.fine_mesh and sv.mesh_check else []),
          "Findings:", "", *_static_findings(sv), "",
-         "Scaled loads at E = 1e4 Pa, to reach the tip twists of the soft dynamic wings (60-80 deg) statically "
-         "(rom order 2, plate mesh as above):", "", static_validation.extension_table(sv), "",
+         *(["Scaled loads at E = 1e4 Pa, to reach the tip twists of the soft dynamic wings (60-80 deg) statically "
+            "(rom order 2, plate mesh as above):", "", static_validation.extension_table(sv), ""]
+           if sv.extension else []),
          "## 2. Twist-order convergence (paper Fig. 4)", "",
          "f = 25 Hz, k_eta = 5e-4 N m/rad; tip twist over the analysed (3rd) cycle for orders 1..5.", "",
          "![twist order](twist_order.png)", "", twist_order.markdown_table(to), "",
          "## 3. Dynamic cross-check, rom (order 2) vs the reference", "",
          f"Same quasi-steady strip loads (rom's kernel) in both models; reference mesh {dy.mesh}; "
-         f"steps per cycle {dy.rows[0]['steps_per_cycle']}, cycles {dy.rows[0]['cycles']} (the last analysed). "
-         f"Rigid limit: rom's rigid model vs a plate of E = {dynamic_crosscheck.RIGID_PLATE_MODULUS:.0e} Pa.", "",
-         dynamic_crosscheck.markdown_table(dy), "", "Reference mesh sensitivity (relative differences of the main "
-         "mesh's metrics to the other mesh's):", "", dynamic_crosscheck.mesh_table(dy), "",
+         f"steps per cycle {dy.rows[0]['steps_per_cycle']}, cycles {dy.rows[0]['cycles']} (the last analysed)."
+         + (f" Rigid limit: rom's rigid model vs a plate of E = {dynamic_crosscheck.RIGID_PLATE_MODULUS:.0e} Pa."
+            if any(r["label"] == "rigid" for r in dy.rows) else ""), "",
+         dynamic_crosscheck.markdown_table(dy), "",
+         *(["Reference mesh sensitivity (relative differences of the main mesh's metrics to the other mesh's):", "",
+            dynamic_crosscheck.mesh_table(dy), ""] if dy.mesh_check else []),
          "Findings:", "", *_dynamic_findings(dy, sv), ""]
     for r in dy.rows:
         safe = r["label"].replace("=", "").replace("+", "")

@@ -10,7 +10,8 @@ from __future__ import annotations
 import sys
 import time
 
-from rom.cli_simulate import add_case_arguments, add_output_arguments, case_from_args, metrics_record, write_outputs
+from rom.cli_simulate import (add_case_arguments, add_output_arguments, case_from_args, check_output_arguments,
+                              metrics_record, warn, write_outputs)
 from rom.params import ParameterError
 
 from .plate import MeshParams
@@ -34,6 +35,11 @@ def _run(a) -> int:
     mesh = MeshParams.parse(a.mesh)
     settings = DynamicSettings(mesh=mesh, spectral_radius=a.spectral_radius,
                                load_predictor=a.load_predictor)
+    check_output_arguments(a)
+    from rom.plausibility import settings_warnings
+
+    pre = [w for w in settings_warnings(case) if not w.startswith("newton_tol")]  # rom's Newton: not used here
+    warn(pre)
     print(f"reference {mesh.label}: {case.solver.cycles} cycles x {case.solver.steps_per_cycle} steps, "
           f"E = {case.wing.young_modulus:.3g} Pa", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
@@ -46,7 +52,7 @@ def _run(a) -> int:
                                  "root": "hinged (root chord rigid, turns with the pitch)",
                                  "loads": "quasi-steady strip loads (rom.aero.strip_loads), follower, "
                                           "applied from the pre-step state"}
-    write_outputs(a, rec, res, history_columns(res))
+    write_outputs(a, rec, res, history_columns(res), pre, res.pitch[res.analysed])
     return 0
 
 

@@ -1,10 +1,9 @@
 """``twistwing reference static``: one static plate-validation load case (paper Sec. 3, Fig. 5) on the Exudyn plate."""
 from __future__ import annotations
 
-import argparse
-
 from rom.cases import STATIC_CASES, static_case
 from rom.io import write_csv, write_json
+from rom.outputs import check_outputs
 from rom.params import WingParams
 
 _W = WingParams()
@@ -27,6 +26,7 @@ def _run(a) -> int:
     if a.full_integration:
         mesh = MeshParams(mesh.spanwise, mesh.chordwise, reduced_integration=False)
     settings = StaticSettings(load_steps=a.load_steps)
+    check_outputs({"--json": a.json, "--csv": a.csv})
     res = solve_static(wing, load, mesh, root=a.root, follower=a.follower, settings=settings)
     rec = res.record()
     rec["model"] = "reference-plate-static"
@@ -48,24 +48,28 @@ def register(rsub) -> None:
     from .static import StaticSettings
 
     p = rsub.add_parser("static", help="static plate-validation load case (paper Sec. 3, Fig. 5) on the ANCF plate",
-                        allow_abbrev=False, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                        allow_abbrev=False)
     p.add_argument("--case", required=True, choices=sorted(STATIC_CASES), help="load case (paper Fig. 6)")
     p.add_argument("--young-modulus", type=float, required=True, metavar="PA", help="Young's modulus E [Pa]")
     p.add_argument("--mesh", type=str, default=None, metavar="NXxNY",
-                   help="spanwise x chordwise elements (default: reference.static.DEFAULT_STATIC_MESH)")
+                   help="spanwise x chordwise elements, NX >= 2 (default: 16x8, "
+                        "reference.static.DEFAULT_STATIC_MESH)")
     p.add_argument("--root", choices=("hinged", "clamped"), default="hinged",
-                   help="root chord: hinged (spanwise slope free, as the reduced model) or clamped")
+                   help="root chord: hinged (spanwise slope free, as the reduced model) or clamped (%(default)s)")
     p.add_argument("--follower", action="store_true", help="loads follow the plate normal (default: fixed +y)")
     p.add_argument("--load-steps", type=int, default=StaticSettings().load_steps, metavar="N",
-                   help="initial load steps (adaptive)")
+                   help="initial load steps (adaptive) (%(default)s)")
     p.add_argument("--full-integration", action="store_true",
                    help="full 5x5 Gauss integration of the elements (default: reduced, about 3x faster)")
     g = p.add_argument_group("wing")
-    g.add_argument("--span", type=float, default=_W.span, metavar="M", help="span R [m]")
-    g.add_argument("--chord", type=float, default=_W.chord, metavar="M", help="chord c [m]")
-    g.add_argument("--thickness", type=float, default=_W.thickness, metavar="M", help="thickness h [m]")
-    g.add_argument("--density", type=float, default=_W.density, metavar="KG_PER_M3", help="density [kg/m^3]")
-    g.add_argument("--poisson-ratio", type=float, default=_W.poisson_ratio, metavar="NU", help="Poisson's ratio")
+    g.add_argument("--span", type=float, default=_W.span, metavar="M", help="span R [m] (%(default)s)")
+    g.add_argument("--chord", type=float, default=_W.chord, metavar="M", help="chord c [m] (%(default)s)")
+    g.add_argument("--thickness", type=float, default=_W.thickness, metavar="M",
+                   help="thickness h [m] (%(default)s)")
+    g.add_argument("--density", type=float, default=_W.density, metavar="KG_PER_M3",
+                   help="density [kg/m^3] (%(default)s)")
+    g.add_argument("--poisson-ratio", type=float, default=_W.poisson_ratio, metavar="NU",
+                   help="Poisson's ratio (%(default)s)")
     p.add_argument("--json", metavar="PATH", help="write the results and parameters as JSON")
     p.add_argument("--csv", metavar="PATH", help="write the node displacement field as CSV")
     p.set_defaults(func=_run)

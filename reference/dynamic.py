@@ -60,6 +60,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rom.checks import finite, integer, positive
+from rom.interrupts import foreign_call
 from rom.metrics import CycleMetrics, analysed_cycle, cycle_metrics
 from rom.params import Case, ParameterError
 
@@ -397,11 +398,23 @@ class DynamicModel:
         ss.show.statistics = False
         if self.settings_hook is not None:  # for diagnostics: e.g. verbose output, solver statistics
             self.settings_hook(ss)
+        import exudyn.solver as exu_solver
+
+        # the pre-step user function allocates a few numpy arrays every step by design (the strip loads);
+        # Exudyn's "large amount of memory allocations" warning about it is expected here, so it is not shown
+        threshold = exu_solver.solverCheckMemoryAllocationsThreshold
+        exu_solver.solverCheckMemoryAllocationsThreshold = 1 << 62
         try:
-            ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+            with foreign_call():  # a Ctrl-C inside Exudyn stays a KeyboardInterrupt, never a solver failure
+                ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha, showHints=False,
+                                      showCausingItems=False)
         except Exception as err:  # Exudyn raises a generic error on Newton failure
             raise RuntimeError(f"reference dynamic solve failed at step {k_step[0] - 1} of {nsteps} "
-                               f"(t = {(k_step[0] - 1) * h:.6g} s): {err}") from err
+                               f"(t = {(k_step[0] - 1) * h:.6g} s): {err}. (The 'SOLVER FAILED' box Exudyn printed "
+                               "above is its generic notice; its 'showHints' refers to Exudyn's Python API.) Try more "
+                               "steps per cycle, a finer mesh or a stiffer wing") from err
+        finally:
+            exu_solver.solverCheckMemoryAllocationsThreshold = threshold
         if not ok or k_step[0] < nsteps:
             raise RuntimeError(f"reference dynamic solve stopped at step {k_step[0] - 1} of {nsteps} "
                                f"(t = {(k_step[0] - 1) * h:.6g} s); try more steps per cycle")

@@ -43,6 +43,7 @@ import numpy as np
 
 from rom.cases import STATIC_CASES, StaticLoadCase, static_case
 from rom.checks import integer
+from rom.interrupts import foreign_call
 from rom.params import ParameterError, WingParams, as_dict
 
 from .plate import (POSITION, SLOPE_CHORD, SLOPE_SPAN, MeshParams, Plate, build_plate,
@@ -218,6 +219,9 @@ def solve_static(wing: WingParams, load_case, mesh=DEFAULT_STATIC_MESH, root: st
         raise ParameterError(f"wing must be a WingParams, got {wing!r}")
     lc = _load_case(load_case)
     mesh = MeshParams.parse(mesh)
+    if mesh.spanwise < 2:
+        raise ParameterError(f"static mesh must have at least 2 spanwise elements (NXxNY with NX >= 2: one element "
+                             f"cannot resolve the twist along the span), got {mesh.label}")
     if root not in ROOT_CONDITIONS:
         raise ParameterError(f"root must be one of {ROOT_CONDITIONS}, got {root!r}")
     if not isinstance(follower, (bool, np.bool_)):
@@ -236,7 +240,8 @@ def solve_static(wing: WingParams, load_case, mesh=DEFAULT_STATIC_MESH, root: st
     what = (f"static load case {lc.name!r} (A0={lc.A0} N/m, B0={lc.B0} N/m^2), E={wing.young_modulus} Pa, "
             f"mesh {mesh.label}, {root} root, {'follower' if follower else 'fixed'} loads")
     try:
-        ok = mbs.SolveStatic(ss, showHints=False, showCausingItems=False)
+        with foreign_call():  # a Ctrl-C inside Exudyn stays a KeyboardInterrupt, never a solver failure
+            ok = mbs.SolveStatic(ss, showHints=False, showCausingItems=False)
     except Exception as exc:  # Exudyn raises its SolverError on failure
         raise StaticSolveError(f"Exudyn SolveStatic failed for {what}: {exc}") from None
     solver = mbs.sys.get("staticSolver")

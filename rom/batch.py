@@ -75,27 +75,64 @@ def _workers_of(executor) -> int:
     return DEFAULT_WORKERS
 
 
+def check_workers(workers, owner: str = "workers") -> int:
+    """``workers`` as an int >= 1 (1: in this process), else ParameterError."""
+    from .checks import integer
+
+    return integer(owner, "workers", workers, 1, 1024)
+
+
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """Kill the pool's worker processes at once (on Ctrl-C or an error: running chunks are not waited for)."""
+    for proc in list((getattr(pool, "_processes", None) or {}).values()):
+        with contextlib.suppress(Exception):
+            proc.kill()
+    pool.shutdown(wait=False, cancel_futures=True)
+
+
 @contextlib.contextmanager
 def local_executor(workers: int = DEFAULT_WORKERS):
-    """A process pool for many batched calls (``workers`` <= 1 gives None: run in this process)."""
-    if workers is None or workers <= 1:
+    """A process pool for many batched calls (``workers`` == 1 gives None: run in this process).
+
+    The workers ignore Ctrl-C and die with this process (:func:`rom.interrupts.worker_initializer`); on Ctrl-C
+    or an error in the caller they are killed at once instead of finishing their chunks.
+    """
+    import os
+
+    from .interrupts import worker_initializer
+
+    workers = check_workers(workers, "local_executor")
+    if workers == 1:
         yield None
         return
-    pool = ProcessPoolExecutor(max_workers=int(workers))
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=worker_initializer, initargs=(os.getpid(),))
     try:
         yield pool
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+    except BaseException:
+        _stop_workers(pool)
+        raise
+    pool.shutdown(wait=True, cancel_futures=True)
+
+
+#: seconds to wait for a Dask scheduler before giving up
+SCHEDULER_TIMEOUT_S = 10.0
 
 
 @contextlib.contextmanager
-def dask_executor(address: str):
-    """Connect to a Dask distributed scheduler at ``address`` and yield its executor (needs ``dask[distributed]``)."""
+def dask_executor(address: str, timeout: float = SCHEDULER_TIMEOUT_S):
+    """Connect to a Dask distributed scheduler at ``address`` and yield its executor (needs ``dask[distributed]``).
+
+    An unreachable scheduler gives a ParameterError after ``timeout`` seconds.
+    """
     try:
         from distributed import Client
     except ImportError as exc:  # pragma: no cover - depends on the installation
         raise ParameterError(f"--scheduler {address!r} needs dask: pip install 'twistwing[dist]' ({exc})") from None
-    client = Client(address)
+    try:
+        client = Client(address, timeout=f"{timeout}s")
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        raise ParameterError(f"--scheduler {address!r}: no Dask scheduler reachable there within {timeout:g} s "
+                             f"({type(exc).__name__}: {exc})") from None
     try:
         yield client.get_executor()
     finally:

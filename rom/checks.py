@@ -15,12 +15,19 @@ class ParameterError(ValueError):
     """A parameter has a non-physical or unsupported value."""
 
 
+def _is_real(value) -> bool:
+    """An int or float (Python or numpy, also a 0-d numpy array of them); not a bool, str or Decimal."""
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        return value.dtype.kind in "iuf"
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
+
+
 def finite(owner: str, name: str, value) -> float:
-    """``value`` as a finite float."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{owner}.{name} must be a number, got {value!r}") from None
+    """``value`` as a finite float; it must be an int or a float (a str, Decimal or bool is refused)."""
+    if not _is_real(value):
+        raise ParameterError(f"{owner}.{name} must be a number (int or float), got {type(value).__name__} "
+                             f"{value!r}")
+    v = float(value)
     if not math.isfinite(v):
         raise ParameterError(f"{owner}.{name} must be finite, got {value!r}")
     return v
@@ -31,6 +38,14 @@ def positive(owner: str, name: str, value) -> float:
     v = finite(owner, name, value)
     if v <= 0.0:
         raise ParameterError(f"{owner}.{name} must be > 0, got {value!r}")
+    return v
+
+
+def at_most(owner: str, name: str, value, hi: float, why: str = "") -> float:
+    """``value`` (already checked finite) must be <= hi; ``why`` says where the bound comes from."""
+    v = float(value)
+    if v > hi:
+        raise ParameterError(f"{owner}.{name} must be <= {hi:g}{f' ({why})' if why else ''}, got {value!r}")
     return v
 
 

@@ -8,6 +8,7 @@ returning an exit code). This module knows no command and no package by name.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from importlib import metadata
 
@@ -38,8 +39,45 @@ def _unavailable(name: str, target: str, err: BaseException):
     return run
 
 
+#: exit codes (also in README): 2 bad input, 3 a solver failed, 4 an optimisation found no feasible design,
+#: 130 interrupted (Ctrl-C)
+EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INFEASIBLE, EXIT_INTERRUPTED = 2, 3, 4, 130
+
+# a negative number in any notation (-1, -.5, -1e-3, -2.5E+4): a value, not an option
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """Defaults in help texts printed with 12 significant digits (60, not 59.99999999999999)."""
+
+    def _expand_help(self, action):
+        if isinstance(action.default, float):
+            action = argparse.Namespace(**{**vars(action), "default": float(f"{action.default:.12g}")})
+            action.default = int(action.default) if action.default.is_integer() else action.default
+        return super()._expand_help(action)
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse with negative numbers in e-notation taken as values (``--thickness -1e-3``) and clean
+    defaults in help; the subcommands' parsers are of this class too (argparse's ``parser_class``)."""
+
+    def __init__(self, *args, **kw):
+        kw.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kw)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
+
+
+def _message(command: str, exc: BaseException) -> str:
+    """The error's text without a repeated 'twistwing COMMAND:' prefix."""
+    text = str(exc)
+    for prefix in (f"{PROG} {command}:", f"{PROG}:"):
+        if text.startswith(prefix):
+            text = text[len(prefix):].lstrip()
+    return text
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], allow_abbrev=False)
+    parser = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], allow_abbrev=False)
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     eps = sorted(metadata.entry_points(group=COMMANDS_GROUP), key=lambda ep: ep.name)
@@ -61,13 +99,22 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except KeyboardInterrupt:
+        sys.stderr.write(f"{PROG}: interrupted\n")
+        return EXIT_INTERRUPTED
     try:
         return int(args.func(args) or 0)
+    except KeyboardInterrupt:  # never a failure: stop at once, no success report (see rom.interrupts)
+        sys.stderr.write(f"\n{PROG} {args.command}: interrupted (Ctrl-C); results are incomplete\n")
+        return EXIT_INTERRUPTED
     except ParameterError as exc:
-        parser.exit(2, f"{PROG} {args.command}: error: {exc}\n")
-    except RuntimeError as exc:  # e.g. Newton did not converge
-        parser.exit(3, f"{PROG} {args.command}: failed: {exc}\n")
+        parser.exit(EXIT_BAD_INPUT, f"{PROG} {args.command}: error: {_message(args.command, exc)}\n")
+    except OSError as exc:  # a result file could not be written after all (disk full, removed folder)
+        parser.exit(EXIT_FAILED, f"{PROG} {args.command}: failed to write: {exc}\n")
+    except (RuntimeError, MemoryError) as exc:  # e.g. Newton did not converge
+        parser.exit(EXIT_FAILED, f"{PROG} {args.command}: failed: {_message(args.command, exc)}\n")
 
 
 if __name__ == "__main__":  # pragma: no cover

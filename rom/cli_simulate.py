@@ -2,9 +2,11 @@
 from __future__ import annotations
 
 import math
+import sys
 import time
 
 from .io import write_csv, write_json
+from .outputs import check_outputs
 from .params import Case, FluidParams, Kinematics, ModelParams, SolverSettings, WingParams
 
 _W, _K, _S = WingParams(), Kinematics(), SolverSettings()
@@ -22,11 +24,13 @@ def add_case_arguments(p) -> None:
     m.add_argument("--mass", type=float, default=None, metavar="KG", help="wing mass [kg] (instead of --density)")
     g.add_argument("--young-modulus", type=float, default=_W.young_modulus, metavar="PA",
                    help="Young's modulus E [Pa] (%(default)s)")
-    g.add_argument("--poisson-ratio", type=float, default=_W.poisson_ratio, metavar="NU", help="(%(default)s)")
+    g.add_argument("--poisson-ratio", type=float, default=_W.poisson_ratio, metavar="NU",
+                   help="Poisson's ratio nu [-], in (-1, 0.5) (%(default)s)")
     g.add_argument("--root-stiffness", type=float, default=_W.root_stiffness, metavar="NM_PER_RAD",
                    help="root torsional stiffness k_eta [N m/rad] (%(default)s)")
     g = p.add_argument_group("kinematics and fluid")
-    g.add_argument("--frequency", type=float, default=_K.frequency, metavar="HZ", help="flapping frequency (%(default)s)")
+    g.add_argument("--frequency", type=float, default=_K.frequency, metavar="HZ",
+                   help="flapping frequency f [Hz] (%(default)s)")
     g.add_argument("--sweep-amplitude", type=float, default=math.degrees(_K.sweep_amplitude), metavar="DEG",
                    help="sweep amplitude phi_m [deg] (%(default)s)")
     g.add_argument("--heave-amplitude", type=float, default=0.0, metavar="DEG", help="heave amplitude [deg] (0)")
@@ -38,15 +42,22 @@ def add_case_arguments(p) -> None:
     g = p.add_argument_group("model and discretisation")
     g.add_argument("--order", type=int, default=ModelParams().order, metavar="N", help="twist order 1..5 (%(default)s)")
     g.add_argument("--rigid", action="store_true", help="rigid wing (no twist, no shortening)")
-    g.add_argument("--strips", type=int, default=_S.strips, metavar="N", help="aerodynamic strips (%(default)s)")
+    g.add_argument("--strips", type=int, default=_S.strips, metavar="N",
+                   help="aerodynamic strips, 1..10000 (%(default)s)")
     g.add_argument("--gauss-points", type=int, default=_S.gauss_points, metavar="N",
                    help="spanwise Gauss points of the structural integrals (default: 2 x order + 4)")
-    g.add_argument("--steps-per-cycle", type=int, default=_S.steps_per_cycle, metavar="N", help="(%(default)s)")
-    g.add_argument("--cycles", type=int, default=_S.cycles, metavar="N", help="simulated cycles; the last is analysed (%(default)s)")
-    g.add_argument("--newton-tol", type=float, default=_S.newton_tol, metavar="TOL", help="(%(default)s)")
-    g.add_argument("--newton-max-iter", type=int, default=_S.newton_max_iter, metavar="N", help="(%(default)s)")
-    g.add_argument("--newmark-gamma", type=float, default=_S.newmark_gamma, help="(%(default)s)")
-    g.add_argument("--newmark-beta", type=float, default=_S.newmark_beta, help="(%(default)s)")
+    g.add_argument("--steps-per-cycle", type=int, default=_S.steps_per_cycle, metavar="N",
+                   help="Newmark time steps per flapping cycle, >= 20 (%(default)s)")
+    g.add_argument("--cycles", type=int, default=_S.cycles, metavar="N",
+                   help="simulated cycles; the last is analysed, so use >= 2 (%(default)s)")
+    g.add_argument("--newton-tol", type=float, default=_S.newton_tol, metavar="TOL",
+                   help="Newton tolerance on the coordinate update [rad], <= 1e-2 (%(default)s)")
+    g.add_argument("--newton-max-iter", type=int, default=_S.newton_max_iter, metavar="N",
+                   help="Newton iterations per step, 2..1000 (%(default)s)")
+    g.add_argument("--newmark-gamma", type=float, default=_S.newmark_gamma, metavar="GAMMA",
+                   help="Newmark gamma, >= 1/2 (%(default)s)")
+    g.add_argument("--newmark-beta", type=float, default=_S.newmark_beta, metavar="BETA",
+                   help="Newmark beta, >= (gamma + 1/2)^2 / 4 (%(default)s)")
     g.add_argument("--start", choices=("relaxed", "undeformed"), default=_S.start,
                    help="initial elastic state (%(default)s; see rom.params.SolverSettings)")
 
@@ -73,7 +84,19 @@ def case_from_args(a) -> Case:
 def add_output_arguments(p) -> None:
     p.add_argument("--json", metavar="PATH", help="write the cycle metrics and parameters as JSON")
     p.add_argument("--csv", metavar="PATH", help="write the time histories as CSV")
-    p.add_argument("--plot", metavar="PATH", help="write a PNG of pitch, twist, lift, drag and power")
+    p.add_argument("--plot", metavar="PATH",
+                   help="write a figure of pitch, twist, lift, drag and power (format by suffix: .png, .pdf, ...)")
+
+
+def check_output_arguments(a) -> None:
+    """Check --json, --csv and --plot before the run (rom.outputs: exit 2 for a path that cannot be written)."""
+    check_outputs({"--json": a.json, "--csv": a.csv}, figures={"--plot": a.plot})
+
+
+def warn(warnings) -> None:
+    """Warnings of a run on stderr, one line each."""
+    for w in warnings:
+        sys.stderr.write(f"warning: {w}\n")
 
 
 def metrics_record(metrics, case: Case, wall_time_s: float, model: str) -> dict:
@@ -94,6 +117,7 @@ def metrics_record(metrics, case: Case, wall_time_s: float, model: str) -> dict:
         "twist_amplitude_deg": math.degrees(metrics.twist_amplitude),
         "tip_pitch_amplitude_deg": math.degrees(metrics.tip_pitch_amplitude),
         "wall_time_s": wall_time_s,
+        "warnings": [],
         "parameters": case.as_dict(),
     }
 
@@ -125,19 +149,32 @@ def summary_text(rec: dict) -> str:
 
 
 def _run(a) -> int:
+    from .plausibility import settings_warnings
     from .simulation import simulate
 
     case = case_from_args(a)
+    check_output_arguments(a)
+    pre = settings_warnings(case)
+    warn(pre)
     t0 = time.perf_counter()
     res = simulate(case)
     wall = time.perf_counter() - t0
     rec = metrics_record(res.metrics(), case, wall, "rom-rigid" if case.model.rigid else f"rom-order{case.model.order}")
-    write_outputs(a, rec, res, history_columns(res))
+    write_outputs(a, rec, res, history_columns(res), pre, res.pitch[res.analysed])
     return 0
 
 
-def write_outputs(a, rec: dict, res, columns: dict) -> None:
-    """Print the summary and write what --json, --csv and --plot ask for (rom and reference alike)."""
+def write_outputs(a, rec: dict, res, columns: dict, warnings=(), pitch=None) -> None:
+    """Print the summary and write what --json, --csv and --plot ask for (rom and reference alike).
+
+    ``warnings``: those of the settings (already printed); the result's own (rom.plausibility) are added here,
+    printed on stderr and listed under ``warnings`` in the JSON.
+    """
+    from .plausibility import result_warnings
+
+    post = result_warnings(res.case, res.metrics(), pitch)
+    warn(post)
+    rec["warnings"] = [*warnings, *post]
     print(summary_text(rec))
     if a.json:
         write_json(a.json, rec)

@@ -1,4 +1,9 @@
-"""Result files: atomic writes (temp file, then rename), JSON and CSV. No physics here."""
+"""Result files: atomic writes (temp file, then rename), JSON and CSV. No physics here.
+
+The path rules (checked before a run by :mod:`rom.outputs`): a symbolic link is written through (its target
+replaced, the link kept), anything but a regular file is refused, and the new file gets the mode ``open()``
+would give it (0666 minus the umask; a bare temporary file would be 0600).
+"""
 from __future__ import annotations
 
 import csv
@@ -13,14 +18,23 @@ import numpy as np
 
 
 def atomic_write_bytes(path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` through a temporary file in the same directory and a rename."""
+    """Write ``data`` to ``path`` through a temporary file in the same directory and a rename.
+
+    Returns ``path``. A symlink is written through to its target; a FIFO/device/socket is refused.
+    """
+    from .outputs import OutputPathError, file_mode, write_target
+
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    target = write_target(path)
+    if target.exists() and not target.is_file():
+        raise OutputPathError(f"{str(path)!r} is not a regular file; only regular files are written")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     try:
+        os.fchmod(fd, file_mode())  # mkstemp makes 0600; a result file gets the umask's mode
         with os.fdopen(fd, "wb") as f:
             f.write(data)
-        os.replace(tmp, path)
+        os.replace(tmp, target)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)

@@ -12,9 +12,16 @@ from typing import Callable, Protocol
 
 import numpy as np
 
-from .checks import ParameterError, finite, integer, nonnegative, positive  # noqa: F401
+from .checks import ParameterError, at_most, finite, integer, nonnegative, positive  # noqa: F401
 
 G0 = 9.80665  # standard gravity [m/s^2], used to express lift in grams and power per kg of lift
+
+#: plausible bounds of the wing's sizes [m]: beyond them the integrals overflow long before the physics matters
+MAX_WING_SIZE = 10.0
+#: fewest Newmark steps per flapping cycle (fewer cannot follow a harmonic sweep; < 50 gives a warning)
+MIN_STEPS_PER_CYCLE = 20
+#: largest number of time steps of one run (cycles x steps_per_cycle): every step's state is kept in memory
+MAX_TOTAL_STEPS = 1_000_000
 
 
 # the validators live in rom.checks (ParameterError stays importable from here); the private names are kept
@@ -110,10 +117,18 @@ class WingParams:
         nu = finite("WingParams", "poisson_ratio", self.poisson_ratio)
         if not (-1.0 < nu < 0.5):
             raise ParameterError(f"WingParams.poisson_ratio must be in (-1, 0.5), got {self.poisson_ratio!r}")
+        for name in ("span", "chord"):
+            at_most("WingParams", name, getattr(self, name), MAX_WING_SIZE, "a wing, in metres")
+        if not self.thickness < min(self.span, self.chord):
+            raise ParameterError(f"WingParams.thickness must be < the chord and the span (a plate: "
+                                 f"< {min(self.span, self.chord):g} m here), got {self.thickness!r}")
 
     @classmethod
     def from_mass(cls, mass: float, **kw) -> "WingParams":
-        """Wing with a given total mass [kg] instead of a density."""
+        """Wing with a given total mass [kg] instead of a density (giving both is refused)."""
+        if "density" in kw:
+            raise ParameterError(f"WingParams.from_mass: give the mass or the density, not both "
+                                 f"(mass={mass!r}, density={kw['density']!r})")
         base = cls(**kw)
         m = positive("WingParams", "mass", mass)
         return cls(**{**kw, "density": m / (base.span * base.chord * base.thickness)})
@@ -244,24 +259,29 @@ class SolverSettings:
     never decays and does not vanish as E grows; the relaxed start does not excite it.
     """
 
-    strips: int = 50  # number of blade-element strips (midpoint rule over the span)
+    strips: int = 50  # number of blade-element strips (midpoint rule over the span), 1..10000
     gauss_points: int | None = None  # spanwise Gauss-Legendre points of the structural integrals; None: 2 n + 4
-    steps_per_cycle: int = 500  # Newmark steps per flapping cycle
+    steps_per_cycle: int = 500  # Newmark steps per flapping cycle, >= MIN_STEPS_PER_CYCLE
     cycles: int = 3  # simulated cycles; the last one is analysed
     newmark_gamma: float = 0.5  # [-]
     newmark_beta: float = 0.25  # [-]
     newton_tol: float = 1e-10  # on the update of the coordinates (angles in rad, u_tip/R) [-]
-    newton_max_iter: int = 30
+    newton_max_iter: int = 30  # 2..1000 (the last iteration confirms convergence, so 1 cannot converge)
     start: str = "relaxed"  # "relaxed" or "undeformed": how the elastic coordinates start (see below)
 
     def __post_init__(self):
-        integer("SolverSettings", "strips", self.strips, 1)
         if self.gauss_points is not None:
             integer("SolverSettings", "gauss_points", self.gauss_points, 2, 64)
-        integer("SolverSettings", "steps_per_cycle", self.steps_per_cycle, 4)
-        integer("SolverSettings", "cycles", self.cycles, 1)
-        integer("SolverSettings", "newton_max_iter", self.newton_max_iter, 1)
+        integer("SolverSettings", "strips", self.strips, 1, 10_000)
+        integer("SolverSettings", "steps_per_cycle", self.steps_per_cycle, MIN_STEPS_PER_CYCLE)
+        integer("SolverSettings", "cycles", self.cycles, 1, MAX_TOTAL_STEPS // MIN_STEPS_PER_CYCLE)
+        if self.cycles * self.steps_per_cycle > MAX_TOTAL_STEPS:
+            raise ParameterError(f"SolverSettings: cycles x steps_per_cycle must be <= {MAX_TOTAL_STEPS} (every "
+                                 f"step is kept in memory), got {self.cycles} x {self.steps_per_cycle}")
+        integer("SolverSettings", "newton_max_iter", self.newton_max_iter, 2, 1000)
         positive("SolverSettings", "newton_tol", self.newton_tol)
+        at_most("SolverSettings", "newton_tol", self.newton_tol, 1e-2,
+                "on angles in rad; default 1e-10, looser than 1e-6 gives a warning")
         if self.start not in ("relaxed", "undeformed"):
             raise ParameterError(f"SolverSettings.start must be 'relaxed' or 'undeformed', got {self.start!r}")
         g = positive("SolverSettings", "newmark_gamma", self.newmark_gamma)

@@ -89,6 +89,37 @@ def prescribed_motion(case: Case, t: np.ndarray) -> np.ndarray:
     return pres
 
 
+_MOTION_COLUMNS = ("sweep_law", "heave_law", "prescribed_pitch")
+_MOTION_PARTS = ("angle", "rate", "acceleration")
+
+
+def check_prescribed_motion(case: Case, t: np.ndarray, pres: np.ndarray) -> None:
+    """Refuse prescribed laws that are not finite at some step (Kinematics checks only a few sample times)."""
+    bad = ~np.isfinite(pres)
+    if not bad.any():
+        return
+    k, col = np.argwhere(bad)[0]
+    part, which = divmod(int(col), 3)
+    owner = "ModelParams" if which == 2 else "Kinematics"
+    raise ParameterError(f"{owner}.{_MOTION_COLUMNS[which]}: its {_MOTION_PARTS[part]} is not finite at "
+                         f"t = {t[k]:.6g} s (step {k}); a prescribed law must be finite at every time step")
+
+
+def newton_failure_message(case: Case, t: np.ndarray, k: int, res: float, finite_update: bool) -> str:
+    """Why Newton failed at step k, with the hint that fits the cause."""
+    s = case.solver
+    where = f"Newton did not converge at t = {t[k]:.6g} s (step {k} of {t.size - 1}); free-residual norm {res:.3e}"
+    if not (np.isfinite(res) and finite_update):
+        return (f"{where}: the residual or the update became non-finite (NaN or inf). The time step may be far "
+                f"too large for this wing (steps_per_cycle={s.steps_per_cycle}; try more), or a parameter "
+                "drives the model out of range (a very soft or very light wing, a huge frequency)")
+    if np.isfinite(res) and res < 1e-8 and s.newton_max_iter < 5:
+        return (f"{where} after {s.newton_max_iter} iterations: the residual is small but newton_max_iter="
+                f"{s.newton_max_iter} leaves no iteration to confirm convergence; raise it (default 30)")
+    return (f"{where} after newton_max_iter={s.newton_max_iter} iterations. Try more steps per cycle "
+            f"(steps_per_cycle={s.steps_per_cycle}) or more iterations, or check the parameters")
+
+
 def relaxed_start(case: Case, M: ModelArrays, pres0: np.ndarray, z: np.ndarray, zd: np.ndarray) -> np.ndarray:
     """Elastic coordinates in quasi-static equilibrium with the loads at t = 0 (SolverSettings.start = 'relaxed').
 
@@ -139,6 +170,7 @@ def simulate(case: Case | None = None, z0=None, zd0=None, model: ModelArrays | N
     M = model if model is not None else build_model(case)
     t = time_grid(case)
     pres = prescribed_motion(case, t)
+    check_prescribed_motion(case, t, pres)
     nt, nz = t.size, M.nz
     z = np.zeros((nt, nz))
     zd = np.zeros((nt, nz))
@@ -160,10 +192,7 @@ def simulate(case: Case | None = None, z0=None, zd0=None, model: ModelArrays | N
     status, k, res = nm.integrate(M, pres, free0, h, s.newmark_gamma, s.newmark_beta, s.newton_tol,
                                   s.newton_max_iter, z, zd, zdd, hist)
     if status != 0:
-        raise nm.NewtonError(
-            f"Newton did not converge at t = {t[k]:.6g} s (step {k} of {nt - 1}); free-residual norm {res:.3e} "
-            f"after {s.newton_max_iter} iterations or a non-finite update. Try more steps per cycle "
-            f"(steps_per_cycle={s.steps_per_cycle}) or check the parameters.")
+        raise nm.NewtonError(newton_failure_message(case, t, k, res, np.all(np.isfinite(zdd[k]))))
     q = np.concatenate([pres[:, [0, 1]], z], axis=1)
     qd = np.concatenate([pres[:, [3, 4]], zd], axis=1)
     qdd = np.concatenate([pres[:, [6, 7]], zdd], axis=1)

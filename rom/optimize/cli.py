@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import sys
 import time
 from pathlib import Path
 
@@ -17,7 +18,11 @@ from ..batch import dask_executor, local_executor, print_progress
 from ..checks import integer
 from ..cli_simulate import add_case_arguments, case_from_args
 from ..io import write_csv, write_json
+from ..outputs import OutputLock, check_outputs
 from ..params import G0, ParameterError
+
+#: exit code of an optimisation whose best design violates a constraint (README: exit codes)
+EXIT_INFEASIBLE = 4
 
 
 def _add_common(p) -> None:
@@ -33,9 +38,11 @@ def _add_common(p) -> None:
     g.add_argument("--E-bounds", type=float, nargs=2, default=None, metavar=("LO", "HI"), help="E [Pa]")
     g.add_argument("--f-bounds", type=float, nargs=2, default=None, metavar=("LO", "HI"), help="f [Hz]")
     g = p.add_argument_group("execution")
-    g.add_argument("--workers", type=int, default=2, metavar="N", help="local worker processes (2; 1 = in-process)")
+    g.add_argument("--workers", type=int, default=2, metavar="N",
+                   help="local worker processes, >= 1 (2; 1 = in this process)")
     g.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                   help="run the batches on a Dask distributed cluster (e.g. tcp://host:8786); needs dask")
+                   help="run the batches on a Dask distributed cluster (e.g. tcp://host:8786); needs dask; an "
+                        "unreachable scheduler is an error after 10 s")
     g.add_argument("--quiet", action="store_true", help="no progress lines")
     add_case_arguments(p)
 
@@ -43,10 +50,13 @@ def _add_common(p) -> None:
 def _problem_kw(a) -> dict:
     from .problem import Bounds
 
+    from ..batch import check_workers
+
     if a.rigid:
         raise ParameterError("use --wing rigid instead of --rigid")
-    if not a.lift_g > 0:
-        raise ParameterError(f"--lift-g must be > 0, got {a.lift_g!r}")
+    if not (a.lift_g > 0 and math.isfinite(a.lift_g)):
+        raise ParameterError(f"--lift-g must be a finite number > 0, got {a.lift_g!r}")
+    check_workers(a.workers, "--workers")
     b = {}
     for opt, name in (("k_bounds", "root_stiffness"), ("E_bounds", "young_modulus"), ("f_bounds", "frequency")):
         if getattr(a, opt) is not None:
@@ -98,6 +108,12 @@ def _case1(a, kw, ex, say) -> int:
                 rigid_opt = r
     recs = [results[(w, d)].record() for d in drives for w in wings]
     for r in recs:
+        if not r["feasible"]:
+            print(f"case 1 {r['wing']}/{r['drive']}: INFEASIBLE: no design meets the constraints (lift >= "
+                  f"{r['lift_required_g']:g} g, pitch <= {r['pitch_limit_deg']:g} deg); the best one found makes "
+                  f"{r['lift_mean_g']:.4g} g at {r['power_W_per_kg']:.4g} W/kg, pitch {r['pitch_amplitude_deg']:.1f} "
+                  f"deg; {r['n_evaluations']} simulations, {r['wall_time_s']:.1f} s")
+            continue
         print(f"case 1 {r['wing']}/{r['drive']}: {r['power_W_per_kg']:.4f} W/kg at f = {r['f_Hz']:.3f} Hz, "
               f"k_eta = {r['k_eta_Nm_per_rad']:.4g} N m/rad" + (f", E = {r['E_Pa']:.4g} Pa" if "E_Pa" in r else "") +
               f"; lift {r['lift_mean_g']:.4f} g, pitch {r['pitch_amplitude_deg']:.1f} deg, twist "
@@ -156,6 +172,17 @@ def _case1(a, kw, ex, say) -> int:
         write_json(out / "case1_smoothness.json", {
             "roughness_rms_second_difference_rel": rough, "fd_step": fd,
             "line": "x = x_opt + s e_E, unit box (log10 E over 4 decades), 81 points, |s| <= 0.01"})
+    return _infeasible_exit(recs)
+
+
+def _infeasible_exit(recs) -> int:
+    """Exit code 4 with a message on stderr if any optimum is infeasible, else 0."""
+    bad = [f"{r['wing']}/{r['drive']}" + (f" at {r['fixed']}" if r.get("fixed") else "")
+           for r in recs if not r.get("feasible")]
+    if bad:
+        sys.stderr.write(f"twistwing optimize: infeasible: no design meets the constraints for {', '.join(bad)}; "
+                         f"the JSON says feasible: false (exit code {EXIT_INFEASIBLE})\n")
+        return EXIT_INFEASIBLE
     return 0
 
 
@@ -201,41 +228,39 @@ def _sweep(a, kw, ex, say) -> int:
         write_json(out / f"case{a.case}_optima.json", doc)
         write_csv(out / f"case{a.case}_optima.csv", flat)
         op.plot_sweep(tables, a.case, out / f"case{a.case}_curves.png", title=title)
-    return 0
+    return _infeasible_exit(allrecs)
 
 
 def _run_optimize(a) -> int:
     kw = _problem_kw(a)
     if a.values is not None and a.case == 1:
         raise ParameterError("--values is for --case 2 (frequencies [Hz]) or 3 (root stiffnesses [N m/rad])")
+    check_outputs({"--json": a.json, "--csv": a.csv}, figures={"--plot": a.plot}, dirs={"--out": a.out})
     say = _say(a)
-    with _executor(a) as ex:
+    with contextlib.ExitStack() as stack:
+        if a.out:
+            stack.enter_context(OutputLock(a.out, "twistwing optimize"))
+        ex = stack.enter_context(_executor(a))
         return _case1(a, kw, ex, say) if a.case == 1 else _sweep(a, kw, ex, say)
 
 
 def _run_map(a) -> int:
-    import json
-
     from . import plots as op
     from .maps import stiffness_map
     from .problem import OptimizationProblem
 
+    check_outputs({"--json": a.json, "--csv": a.csv}, figures={"--plot": a.plot})
     optimum = None
     if a.optimum:
-        rec = json.loads(Path(a.optimum).read_text())
-        if "results" in rec:
-            rec = next((r for r in rec["results"] if r.get("wing") == "twistable" and r.get("drive") == a.optimum_drive),
-                       rec["results"][0])
-        if "E_Pa" not in rec:
-            raise ParameterError(f"--optimum {a.optimum}: needs a twistable optimum (with E_Pa)")
+        rec = _read_optimum(a.optimum, a.optimum_drive)
         optimum = {"k_eta_Nm_per_rad": rec["k_eta_Nm_per_rad"], "E_Pa": rec["E_Pa"],
                    "label": f"optimum ({rec.get('drive', '?')}): {rec['power_W_per_kg']:.2f} W/kg"}
         freq = a.frequency if a.frequency is not None else rec["f_Hz"]
     elif a.frequency is None:
-        raise ParameterError("twistwing map: give --frequency HZ or --optimum PATH (a case-1 JSON)")
+        raise ParameterError("give --frequency HZ or --optimum PATH (a case-1 JSON)")
     else:
         freq = a.frequency
-    integer("twistwing map", "--grid", a.grid, 2)
+    integer("twistwing map", "--grid", a.grid, 2, 1000)
     a.frequency = freq
     prob = OptimizationProblem(**_problem_kw(a))
     t0 = time.perf_counter()
@@ -256,20 +281,45 @@ def _run_map(a) -> int:
     return 0
 
 
+def _read_optimum(path, drive: str) -> dict:
+    """The twistable optimum of a case-1 JSON (``twistwing optimize --case 1 --json``), checked before the map."""
+    import json
+
+    p = Path(path)
+    try:
+        rec = json.loads(p.read_text())
+    except FileNotFoundError:
+        raise ParameterError(f"--optimum {path!r}: no such file") from None
+    except IsADirectoryError:
+        raise ParameterError(f"--optimum {path!r} is a folder; give a case-1 JSON file") from None
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise ParameterError(f"--optimum {path!r}: not a readable JSON file ({type(exc).__name__}: {exc})") from None
+    if isinstance(rec, dict) and isinstance(rec.get("results"), list) and rec["results"]:
+        rec = next((r for r in rec["results"] if isinstance(r, dict) and r.get("wing") == "twistable"
+                    and r.get("drive") == drive), rec["results"][0])
+    keys = ("k_eta_Nm_per_rad", "E_Pa", "f_Hz", "power_W_per_kg")
+    if not isinstance(rec, dict) or not all(isinstance(rec.get(k), (int, float)) for k in keys):
+        raise ParameterError(f"--optimum {path!r}: needs a twistable case-1 optimum with numbers for "
+                             f"{', '.join(keys)} (the JSON of twistwing optimize --case 1 --wing twistable)")
+    return rec
+
+
 def register(sub) -> None:
     p = sub.add_parser("optimize", help="minimum power per kg of lift: the paper's Cases 1-3 (Sec. 4.1)",
                        allow_abbrev=False)
     p.add_argument("--case", type=int, choices=(1, 2, 3), required=True,
                    help="1: k_eta, E, f free; 2: f prescribed (--values, 20..30 Hz); 3: k_eta prescribed (3e-4..1e-3)")
-    p.add_argument("--wing", choices=("twistable", "rigid", "both"), default="twistable")
+    p.add_argument("--wing", choices=("twistable", "rigid", "both"), default="twistable",
+                   help="twistable (k_eta, E, f free) or rigid wing (k_eta, f free), or both (%(default)s)")
     p.add_argument("--drive", choices=("kers", "nonkers", "both"), default="kers",
-                   help="power measure: KERS (Eq. 36) or non-KERS (Eq. 37)")
+                   help="power measure: KERS (Eq. 36) or non-KERS (Eq. 37), or both (%(default)s)")
     p.add_argument("--values", type=float, nargs="+", default=None, metavar="V",
                    help="prescribed f [Hz] (case 2) or k_eta [N m/rad] (case 3); default the paper's ranges")
     p.add_argument("--json", metavar="PATH", help="the optimum (case 1, one wing and drive) or a list of optima")
     p.add_argument("--csv", metavar="PATH", help="table of optima")
     p.add_argument("--plot", metavar="PATH", help="case 1: histories of the optima; cases 2/3: curves of the optima")
-    p.add_argument("--out", metavar="DIR", help="write all tables and figures of the case to DIR")
+    p.add_argument("--out", metavar="DIR", help="write all tables and figures of the case to DIR (locked while "
+                                                "written)")
     _add_common(p)
     p.set_defaults(func=_run_optimize)
 
@@ -278,8 +328,8 @@ def register(sub) -> None:
     m.add_argument("--optimum", metavar="PATH", help="case-1 JSON: mark its twistable optimum, use its frequency")
     m.add_argument("--optimum-drive", choices=("kers", "nonkers"), default="kers",
                    help="which optimum of a multi-result --optimum file (kers)")
-    m.add_argument("--json", metavar="PATH")
-    m.add_argument("--csv", metavar="PATH")
-    m.add_argument("--plot", metavar="PATH")
+    m.add_argument("--json", metavar="PATH", help="write the map's arrays as JSON")
+    m.add_argument("--csv", metavar="PATH", help="write the map as a table (one row per design)")
+    m.add_argument("--plot", metavar="PATH", help="write a figure of the map (format by suffix: .png, .pdf, ...)")
     _add_common(m)
     m.set_defaults(func=_run_map, frequency=None)  # --frequency HZ: the map's frequency (default: the optimum's)
