@@ -404,16 +404,19 @@ class DynamicModel:
         # Exudyn's "large amount of memory allocations" warning about it is expected here, so it is not shown
         threshold = exu_solver.solverCheckMemoryAllocationsThreshold
         exu_solver.solverCheckMemoryAllocationsThreshold = 1 << 62
+        # Exudyn's generic "DYNAMIC SOLVER FAILED ... use showHints=True" box (also printed on Ctrl-C) is
+        # replaced by the error raised below, which names the step and the hint that fits
+        exu.config.printToConsole = False
         try:
             with foreign_call():  # a Ctrl-C inside Exudyn stays a KeyboardInterrupt, never a solver failure
                 ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha, showHints=False,
                                       showCausingItems=False)
         except Exception as err:  # Exudyn raises a generic error on Newton failure
             raise RuntimeError(f"reference dynamic solve failed at step {k_step[0] - 1} of {nsteps} "
-                               f"(t = {(k_step[0] - 1) * h:.6g} s): {err}. (The 'SOLVER FAILED' box Exudyn printed "
-                               "above is its generic notice; its 'showHints' refers to Exudyn's Python API.) Try more "
-                               "steps per cycle, a finer mesh or a stiffer wing") from err
+                               f"(t = {(k_step[0] - 1) * h:.6g} s): {err}. Try more steps per cycle, a finer mesh "
+                               "or a stiffer wing") from err
         finally:
+            exu.config.printToConsole = True
             exu_solver.solverCheckMemoryAllocationsThreshold = threshold
         if not ok or k_step[0] < nsteps:
             raise RuntimeError(f"reference dynamic solve stopped at step {k_step[0] - 1} of {nsteps} "
