@@ -28,8 +28,8 @@ def _note(text: str) -> None:
 def _fallback_cache_dir() -> str | None:
     """A writable per-user cache folder under the temporary directory, or None."""
     uid = os.getuid() if hasattr(os, "getuid") else os.getpid()
-    path = os.path.join(tempfile.gettempdir(), f"twistwing-numba-cache-{uid}")
     try:
+        path = os.path.join(tempfile.gettempdir(), f"twistwing-numba-cache-{uid}")  # raises if none is usable
         os.makedirs(path, mode=0o700, exist_ok=True)
         fd, probe = tempfile.mkstemp(dir=path)
         os.close(fd)

@@ -150,7 +150,7 @@ def test_prescribed_pitch_drive_power_balance():
 def test_newton_failure_is_reported_clearly():
     """A far too large time step with a very soft wing fails with time, step and residual in the message."""
     case = Case(wing=WingParams(young_modulus=1e2, root_stiffness=1e-6),
-                solver=SolverSettings(steps_per_cycle=8, newton_max_iter=3))
+                solver=SolverSettings(steps_per_cycle=20, newton_max_iter=3))
     with pytest.raises(rom.newmark.NewtonError, match=r"t = .* s \(step \d+ of \d+\); free-residual norm"):
         rom.simulate(case)
 

@@ -19,7 +19,7 @@ from rom.batch import evaluate_cases, simulate_metrics
 from rom.metrics import CycleMetrics
 from rom.optimize import (Bounds, OptimizationProblem, OptimizerSettings, objective_line, optimize, roughness,
                           stiffness_map)
-from rom.params import G0, Case, ParameterError, SolverSettings
+from rom.params import G0, Case, ParameterError, SolverSettings, WingParams
 from rom.simulation import simulate
 
 COARSE = Case(solver=SolverSettings(steps_per_cycle=100, strips=10, gauss_points=6))
@@ -188,7 +188,9 @@ def test_batched_and_one_by_one_evaluation_agree_exactly():
 
 
 def test_failed_design_gives_nan_metrics_not_an_exception():
-    bad = dataclasses.replace(COARSE, solver=dataclasses.replace(COARSE.solver, newton_max_iter=1))
+    # a very soft wing at a far too large time step: Newton fails (see test_dynamics)
+    bad = dataclasses.replace(COARSE, wing=WingParams(young_modulus=1e2, root_stiffness=1e-6),
+                              solver=dataclasses.replace(COARSE.solver, steps_per_cycle=20, newton_max_iter=3))
     (m,) = evaluate_cases([bad], None)
     assert math.isnan(m.lift_mean_N)
     prob = OptimizationProblem(base=COARSE)

@@ -67,7 +67,7 @@ def test_harmonic_law_derivatives():
     (["simulate", "--young-modulus", "-1"], "young_modulus must be > 0"),
     (["simulate", "--frequency", "nan"], "frequency must be finite"),
     (["simulate", "--order", "9"], "order must be in 1..5"),
-    (["simulate", "--strips", "0"], "strips must be >= 1"),
+    (["simulate", "--strips", "0"], "strips must be in 1..10000"),
     (["simulate", "--root-stiffness", "0"], "root_stiffness must be > 0"),
 ])
 def test_cli_refuses_bad_values(argv, needle, capsys):
