@@ -391,15 +391,30 @@ def test_failures_name_their_cause(make, needle, not_needle):
     assert needle in str(e.value) and not_needle not in str(e.value)
 
 
-def test_the_reference_hides_exudyns_generic_banners(tmp_path, capfd):
-    """A reference run prints neither Exudyn's 'memory allocations' warning nor its generic failure box."""
+@pytest.mark.parametrize("what", ["allocation-warning", "failure-box"])
+def test_the_reference_hides_exudyns_generic_banners(capfd, monkeypatch, what):
+    """Exudyn's 'large amount of memory allocations' warning (our pre-step loads allocate by design; here its
+    threshold is set to 0 so that it would fire) and its generic 'SOLVER FAILED ... use showHints=True' box
+    do not reach the user; a failure is one error with the step and a hint."""
     pytest.importorskip("exudyn")
+    import exudyn
+    import exudyn.solver
     from reference.dynamic import simulate_reference
 
-    case = Case(wing=WingParams(young_modulus=1e6), solver=SolverSettings(steps_per_cycle=100, cycles=1, strips=6))
-    simulate_reference(case, "2x1")
+    if what == "allocation-warning":
+        monkeypatch.setattr(exudyn.solver, "solverCheckMemoryAllocationsThreshold", 0)
+        case = Case(solver=SolverSettings(steps_per_cycle=100, cycles=1, strips=6))
+        simulate_reference(case, "2x1")
+        assert exudyn.solver.solverCheckMemoryAllocationsThreshold == 0  # restored after the solve
+    else:
+        case = Case(wing=WingParams(young_modulus=1e2, root_stiffness=1e-6),
+                    solver=SolverSettings(steps_per_cycle=20, cycles=1, strips=6))
+        with pytest.raises(RuntimeError, match=r"failed at step \d+ of 20 .*Try more steps per cycle"):
+            simulate_reference(case, "2x1")
+    assert exudyn.config.printToConsole  # restored
     out = capfd.readouterr()
-    assert "memory allocations" not in out.out + out.err and "showHints" not in out.out + out.err
+    text = out.out + out.err
+    assert "memory allocations" not in text and "showHints" not in text and "SOLVER FAILED" not in text
 
 
 # --------------------------------------------------------------------------------------------------
