@@ -125,6 +125,7 @@ def test_workers_die_with_their_parent(tmp_path, argv):
     """kill -9 of the main process: no worker process is left after 5 s."""
     p = subprocess.Popen([TWISTWING, *argv, "--json", str(tmp_path / "o.json")], stdout=subprocess.DEVNULL,
                          stderr=subprocess.DEVNULL)
+    workers = []
     try:
         assert _wait_for(lambda: len(_children(p.pid)) >= 2, 120), "the pool never started"
         time.sleep(1.0)
@@ -136,8 +137,9 @@ def test_workers_die_with_their_parent(tmp_path, argv):
     finally:
         if p.poll() is None:
             p.kill()
-        for w in _children(p.pid):
-            os.kill(w, signal.SIGKILL)
+        for w in workers:  # orphans are no longer children of p: kill them by their recorded pids
+            if _alive(w):
+                os.kill(w, signal.SIGKILL)
 
 
 # --------------------------------------------------------------------------------------------------
