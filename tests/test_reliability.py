@@ -528,7 +528,8 @@ def _help(argv, capsys) -> str:
 
 
 @pytest.mark.parametrize("check", ["negative-e-notation", "clean-defaults", "no-doubled-defaults",
-                                   "no-doubled-prefix", "every-option-has-help", "version", "readme-example"])
+                                   "no-doubled-prefix", "every-option-has-help", "version", "readme-example",
+                                   "quick-report-no-boilerplate"])
 def test_first_use_polish(tmp_path, capsys, check):
     if check == "negative-e-notation":  # a value, refused by the model's check, not by argparse
         code, out, err = _cli(["simulate", "--thickness", "-1e-3"], capsys)
@@ -560,3 +561,11 @@ def test_first_use_polish(tmp_path, capsys, check):
         assert code == 0 and printed[0] == block[0]
         assert printed[1].split("; wall time")[0] == block[1].split("; wall time")[0]
         assert "NUMBA_CACHE_DIR" in readme
+    elif check == "quick-report-no-boilerplate":  # no sentences about the parts the quick set skips
+        from comparison.report import run
+
+        summ = run(tmp_path / "v", quick=True, reference=False, quiet=True)
+        text = (tmp_path / "v" / "report.md").read_text()
+        assert summ["complete"] is True and json.loads((tmp_path / "v" / "summary.json").read_text())["complete"]
+        for skipped in ("vs None", "Rigid limit", "(no mesh check)", "(no scaled-load solves)"):
+            assert skipped not in text, skipped
