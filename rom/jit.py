@@ -44,14 +44,9 @@ def _use_cache_dir(path: str) -> None:
     numba.config.CACHE_DIR = path  # numba read the environment at import
 
 
-def njit(fn=None, **kw):
-    """``numba.njit(cache=True)`` that falls back to another cache folder, or to no cache, instead of failing.
-
-    Use as ``@njit`` or ``@njit(...)`` (extra numba options).
-    """
-    if fn is None:
-        return lambda f: njit(f, **kw)
-    opts = {**_OPTIONS, **kw}
+def _compile(fn, opts: dict):
+    """``numba.njit(cache=True, **opts)(fn)``, falling back to another cache folder, or to no cache, instead of
+    failing when numba finds no place for the cache."""
     try:
         return numba.njit(cache=True, **opts)(fn)
     except RuntimeError as exc:
@@ -71,3 +66,18 @@ def njit(fn=None, **kw):
     _note("no writable folder for numba's cache: the kernels are compiled in memory on every run (about 20 s); "
           "set NUMBA_CACHE_DIR to a writable folder to keep them")
     return numba.njit(cache=False, **opts)(fn)
+
+
+def jit_decorator(**opts):
+    """A decorator like ``numba.njit(cache=True, **opts)`` with the cache fallback of the module docstring; use
+    as ``@dec`` or ``@dec(...)`` (more numba options)."""
+    def dec(fn=None, **kw):
+        if fn is None:
+            return lambda f: _compile(f, {**opts, **kw})
+        return _compile(fn, {**opts, **kw})
+
+    return dec
+
+
+#: the kernels' decorator: ``@njit``
+njit = jit_decorator(**_OPTIONS)
