@@ -63,6 +63,7 @@ from rom.checks import finite, integer, positive
 from rom.interrupts import foreign_call
 from rom.metrics import CycleMetrics, analysed_cycle, cycle_metrics
 from rom.params import Case, ParameterError
+from rom.simulation import check_prescribed_motion, prescribed_motion, time_grid
 
 from .attachment import NodeConstraint, frame_A
 from .plate import MeshParams, build_plate
@@ -181,6 +182,8 @@ class DynamicModel:
             raise ParameterError(f"simulate_reference: case must be a rom.params.Case, got {case!r}")
         if case.model.prescribed_pitch is not None:
             raise ParameterError("the reference does not support a prescribed pitch (ModelParams.prescribed_pitch)")
+        t_grid = time_grid(case)  # the sweep and heave laws finite at every step, before Exudyn calls them
+        check_prescribed_motion(case, t_grid, prescribed_motion(case, t_grid))
         self.settings = settings = settings or DynamicSettings()
         if not isinstance(settings, DynamicSettings):
             raise ParameterError(f"settings must be a DynamicSettings, got {settings!r}")

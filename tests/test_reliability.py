@@ -433,6 +433,9 @@ def test_the_reference_hides_exudyns_generic_banners(capfd, monkeypatch, what):
     (lambda: WingParams.from_mass(5e-5, density=50.0), "density"),
     (lambda: rom.simulate(Case(kinematics=Kinematics(sweep_law=lambda t: tuple(
         np.where(np.abs(np.asarray(t) - 0.1) < 1e-3, np.nan, v) for v in Harmonic(1.0, 25.0)(t))))), "sweep_law"),
+    (lambda: __import__("reference.dynamic", fromlist=["x"]).simulate_reference(Case(kinematics=Kinematics(
+        heave_law=lambda t: tuple(np.where(np.abs(np.asarray(t) - 0.1) < 1e-3, np.nan, v)
+                                  for v in Harmonic(0.1, 50.0)(t)))), "2x1"), "heave_law"),
 ])
 def test_api_types_are_refused_by_name(make, name):
     with pytest.raises(ParameterError, match=name):
