@@ -239,15 +239,20 @@ def solve_static(wing: WingParams, load_case, mesh=DEFAULT_STATIC_MESH, root: st
 
     what = (f"static load case {lc.name!r} (A0={lc.A0} N/m, B0={lc.B0} N/m^2), E={wing.young_modulus} Pa, "
             f"mesh {mesh.label}, {root} root, {'follower' if follower else 'fixed'} loads")
+    exu.config.printToConsole = False  # Exudyn's generic "STATIC SOLVER FAILED" box: our error says what failed
     try:
         with foreign_call():  # a Ctrl-C inside Exudyn stays a KeyboardInterrupt, never a solver failure
             ok = mbs.SolveStatic(ss, showHints=False, showCausingItems=False)
     except Exception as exc:  # Exudyn raises its SolverError on failure
-        raise StaticSolveError(f"Exudyn SolveStatic failed for {what}: {exc}") from None
+        raise StaticSolveError(f"Exudyn SolveStatic failed for {what}: {exc}; try more load steps "
+                               "(--load-steps) or a finer mesh") from None
+    finally:
+        exu.config.printToConsole = True
     solver = mbs.sys.get("staticSolver")
     iterations = int(solver.it.newtonStepsCount) if solver is not None else -1
     if not ok:
-        raise StaticSolveError(f"Exudyn SolveStatic did not converge for {what}")
+        raise StaticSolveError(f"Exudyn SolveStatic did not converge for {what}; try more load steps "
+                               "(--load-steps) or a finer mesh")
 
     R = wing.span
     pA, pB = plate.position(*plate.point_A), plate.position(*plate.point_B)

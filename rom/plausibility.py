@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 #: Newton tolerances above this are loose (the default is 1e-10)
 LOOSE_NEWTON_TOL = 1e-6
 #: fewer Newmark steps than this per period of a resolved mode is too coarse
@@ -75,8 +77,9 @@ def result_warnings(case, metrics, pitch=None) -> list[str]:
             out.append(f"{label} amplitude {math.degrees(amp):.0f} deg is beyond 180 deg: the wing flips over "
                        "(check the stiffnesses, the thickness and the frequency)")
     if pitch is not None and len(pitch) > 2 and case.solver.cycles >= 2:
-        amp = max(float(max(abs(p) for p in pitch)), 1e-12)
-        drift = abs(float(pitch[-1]) - float(pitch[0]))
+        pitch = np.asarray(pitch, dtype=float)
+        amp = max(float(np.max(np.abs(pitch))), 1e-12)
+        drift = abs(float(pitch[-1] - pitch[0]))
         if drift > PERIODICITY_TOL * amp:
             out.append(f"the analysed cycle is not periodic yet: root pitch differs by {math.degrees(drift):.2g} "
                        f"deg ({100 * drift / amp:.0f} % of its amplitude) between its start and end; simulate "

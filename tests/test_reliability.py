@@ -393,7 +393,7 @@ def test_failures_name_their_cause(make, needle, not_needle):
     assert needle in str(e.value) and not_needle not in str(e.value)
 
 
-@pytest.mark.parametrize("what", ["allocation-warning", "failure-box"])
+@pytest.mark.parametrize("what", ["allocation-warning", "failure-box", "static-failure-box"])
 def test_the_reference_hides_exudyns_generic_banners(capfd, monkeypatch, what):
     """Exudyn's 'large amount of memory allocations' warning (our pre-step loads allocate by design; here its
     threshold is set to 0 so that it would fire) and its generic 'SOLVER FAILED ... use showHints=True' box
@@ -408,6 +408,12 @@ def test_the_reference_hides_exudyns_generic_banners(capfd, monkeypatch, what):
         case = Case(solver=SolverSettings(steps_per_cycle=100, cycles=1, strips=6))
         simulate_reference(case, "2x1")
         assert exudyn.solver.solverCheckMemoryAllocationsThreshold == 0  # restored after the solve
+    elif what == "static-failure-box":
+        from reference.static import StaticSettings, StaticSolveError, solve_static
+
+        with pytest.raises(StaticSolveError, match="try more load steps"):
+            solve_static(WingParams(young_modulus=1e4), "a", "2x1",
+                         settings=StaticSettings(load_steps=1, newton_max_iterations=1, min_load_step=0.5))
     else:
         case = Case(wing=WingParams(young_modulus=1e2, root_stiffness=1e-6),
                     solver=SolverSettings(steps_per_cycle=20, cycles=1, strips=6))
