@@ -98,8 +98,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    parser = build_parser()
     try:
+        parser = build_parser()  # imports the commands' modules (numba loads its kernels): Ctrl-C possible
         args = parser.parse_args(argv)
     except KeyboardInterrupt:
         sys.stderr.write(f"{PROG}: interrupted\n")
