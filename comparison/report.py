@@ -87,10 +87,11 @@ def run(outdir, quick: bool = False, settings: RunSettings | None = None, refere
                                           "run until this file says complete: true"})
         try:
             return _run(out, st, reference, quiet)
-        except KeyboardInterrupt:
-            write_json(out / "summary.json", {"complete": False, "status": "interrupted (Ctrl-C)",
-                                              "quick": st.quick, "note": "report.md, if present, is from an "
-                                              "earlier run"})
+        except BaseException as exc:
+            status = ("interrupted (Ctrl-C)" if isinstance(exc, KeyboardInterrupt)
+                      else f"failed: {type(exc).__name__}: {exc}")
+            write_json(out / "summary.json", {"complete": False, "status": status, "quick": st.quick,
+                                              "note": "report.md, if present, is from an earlier run"})
             raise
 
 
