@@ -101,14 +101,17 @@ def test_ctrl_c_exits_130_without_a_success_report(tmp_path, name):
     try:
         assert _wait_for(lambda: marker in log.read_text() or p.poll() is not None, 240, 0.2), log.read_text()
         assert p.poll() is None, f"finished before the interrupt: {log.read_text()}"
+        workers = _children(p.pid)
         p.send_signal(signal.SIGINT)
         code = p.wait(timeout=10)  # "at once": the step or chunk under way, not the rest of the run
+        assert _wait_for(lambda: not any(_alive(w) for w in workers), 5.0), "pool workers left running"
     finally:
         if p.poll() is None:
             p.kill()
     text = log.read_text()
     assert code == 130, text
-    assert "interrupted" in text and "Traceback" not in text and "failed" not in text.split("interrupted")[-1]
+    assert "interrupted" in text and "Traceback" not in text
+    assert "reference failed" not in text and "SolveStatic failed" not in text and "done in" not in text
     assert not (tmp_path / product).exists()
     if name.startswith("validate"):
         summ = json.loads((tmp_path / "v" / "summary.json").read_text())
