@@ -1,7 +1,15 @@
 """The one place that chooses how physics kernels are compiled.
 
-numba compiles the scalar kernels to machine code, cached on disk so that only the first run pays the compile
-time. ``NUMBA_DISABLE_JIT=1`` runs the very same code as plain Python, for debugging.
+numba compiles the scalar kernels to machine code (cached on disk, so only the first run pays the compile
+time). ``NUMBA_DISABLE_JIT=1`` runs the very same code as plain Python, for debugging.
+
+fastmath: only the flags that reorder or fuse arithmetic (reassociation, fused multiply-add, no signed zeros,
+reciprocal instead of division): they change results by round-off only. ``nnan``/``ninf`` stay off, so that
+``math.isfinite`` and the NaN checks of the Newton loops keep working.
+
+numba's cache checks only the source file of the cached function, not of the functions it calls or inlines:
+after editing a kernel, delete ``rom/__pycache__/*.nbi`` and ``*.nbc`` (or set ``TWISTWING_NO_CACHE=1``, which
+also lets ``inspect_asm`` show the generated code).
 
 Where the cache goes: numba's own choice first (``NUMBA_CACHE_DIR`` if set, else ``__pycache__`` next to the
 sources, else the user's cache folder). In a read-only installation with no writable home, numba finds no
@@ -15,7 +23,13 @@ import tempfile
 
 import numba
 
-_OPTIONS = dict(fastmath=False, error_model="numpy")
+FASTMATH = {"reassoc", "contract", "nsz", "arcp"}
+
+# numba's own thread pool for the prange kernels: fork-safe (the batch's process pools fork after threaded runs;
+# GNU OpenMP aborts a forked child), not thread-safe, so rom.threaded lets one kernel run at a time per process
+numba.config.THREADING_LAYER = "workqueue"
+_CACHE = not os.environ.get("TWISTWING_NO_CACHE")
+
 _noted = []
 
 
@@ -47,6 +61,8 @@ def _use_cache_dir(path: str) -> None:
 def _compile(fn, opts: dict):
     """``numba.njit(cache=True, **opts)(fn)``, falling back to another cache folder, or to no cache, instead of
     failing when numba finds no place for the cache."""
+    if not _CACHE:
+        return numba.njit(cache=False, **opts)(fn)
     try:
         return numba.njit(cache=True, **opts)(fn)
     except RuntimeError as exc:
@@ -79,5 +95,15 @@ def jit_decorator(**opts):
     return dec
 
 
-#: the kernels' decorator: ``@njit``
-njit = jit_decorator(**_OPTIONS)
+njit = jit_decorator(fastmath=FASTMATH, error_model="numpy")
+
+#: for the small per-point kernels called in the inner loops: inlined into the caller (numba IR), so that the
+#: compiler sees the whole loop body (no calls: vectorisable, no tuples passed through memory)
+njit_inline = jit_decorator(fastmath=FASTMATH, error_model="numpy", inline="always")
+
+#: for kernels that run a ``numba.prange`` loop over independent designs on threads
+njit_parallel = jit_decorator(fastmath=FASTMATH, error_model="numpy", parallel=True)
+
+#: without fastmath: for sums whose order must not depend on how the compiler vectorises (the cycle metrics are
+#: computed by one such kernel for rom.simulate and rom.simulate_many, so that both agree bitwise)
+njit_strict = jit_decorator(error_model="numpy")
