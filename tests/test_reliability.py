@@ -259,6 +259,8 @@ def _bad_paths(d: Path) -> dict:
         "reference-json-is-dir": (["reference", "simulate", "--json", str(d / "adir")], "--json"),
         "static-json-is-dir": (["reference", "static", "--case", "a", "--young-modulus", "1e6", "--json",
                                 str(d / "adir")], "--json"),
+        "rom-static-json-is-dir": (["static", "--case", "a", "--young-modulus", "1e6", "--json", str(d / "adir")],
+                                   "--json"),
         "validate-out-is-file": (["validate", "--quick", "--out", str(d / "afile")], "--out"),
         "optimize-out-is-file": (["optimize", "--case", "1", "--out", str(d / "afile")], "--out"),
         "optimize-plot-format": (["optimize", "--case", "1", "--plot", str(d / "o.xyz")], "--plot"),
@@ -269,8 +271,9 @@ def _bad_paths(d: Path) -> dict:
 
 
 BAD_PATH_CASES = ["json-is-dir", "parent-is-file", "empty", "unknown-format", "same-twice", "fifo", "unwritable",
-                  "reference-json-is-dir", "static-json-is-dir", "validate-out-is-file", "optimize-out-is-file",
-                  "optimize-plot-format", "map-optimum-missing", "map-optimum-malformed", "map-json-is-dir"]
+                  "reference-json-is-dir", "static-json-is-dir", "rom-static-json-is-dir", "validate-out-is-file",
+                  "optimize-out-is-file", "optimize-plot-format", "map-optimum-missing", "map-optimum-malformed",
+                  "map-json-is-dir"]
 
 
 @pytest.mark.parametrize("case", BAD_PATH_CASES)
@@ -282,12 +285,14 @@ def test_bad_output_paths_are_refused_before_the_run(tmp_path, capsys, monkeypat
     import reference.static
     import rom.batch
     import rom.simulation
+    import rom.statics
 
     def trap(*a, **k):
         raise AssertionError("computed before the outputs were checked")
 
     for mod, name in ((rom.simulation, "simulate"), (rom.batch, "evaluate_cases"), (reference.static, "solve_static"),
-                      (reference.dynamic, "simulate_reference"), (comparison.report, "_run")):
+                      (reference.dynamic, "simulate_reference"), (comparison.report, "_run"),
+                      (rom.statics, "solve_static")):
         monkeypatch.setattr(mod, name, trap)
     argv, needle = _bad_paths(tmp_path)[case]
     before = sorted(p.name for p in tmp_path.rglob("*"))
