@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rom.aero import strip_loads
-from rom.jit import njit
+from rom.jit import njit, njit_inline
 from rom.params import Case
 
 from .plate import Plate
@@ -142,34 +142,60 @@ class PlateMap:
         return Q
 
 
+@njit_inline
+def _point_shape(elem_nodes, dx, ds, R, c, x, z0, S):
+    """:meth:`PlateMap.locate` and :func:`_shape12` of one undeformed point (x, z0) into S (12,); returns the
+    element's (i, j)."""
+    nx, ny = elem_nodes.shape[0], elem_nodes.shape[1]
+    xp = min(max(x, 0.0), R)
+    sc = min(max(-z0, 0.0), c)
+    i = min(int(xp / dx), nx - 1)
+    j = min(int(sc / ds), ny - 1)
+    xi = 2.0 * (xp - i * dx) / dx - 1.0
+    eta = 2.0 * (sc - j * ds) / ds - 1.0
+    Lx1, Lx2, Ly1, Ly2 = 0.5 * (1 - xi), 0.5 * (1 + xi), 0.5 * (1 - eta), 0.5 * (1 + eta)
+    hx1, hx2 = 0.25 * (2 - 3 * xi + xi**3), 0.25 * (2 + 3 * xi - xi**3)
+    hy1, hy2 = 0.25 * (2 - 3 * eta + eta**3), 0.25 * (2 + 3 * eta - eta**3)
+    gx1, gx2 = 0.125 * (1 - xi - xi**2 + xi**3), 0.125 * (-1 - xi + xi**2 + xi**3)
+    gy1, gy2 = 0.125 * (1 - eta - eta**2 + eta**3), 0.125 * (-1 - eta + eta**2 + eta**3)
+    S[0], S[1], S[2] = hx1 * Ly1 + hy1 * Lx1 - Lx1 * Ly1, gx1 * Ly1 * dx, gy1 * Lx1 * ds
+    S[3], S[4], S[5] = hx2 * Ly1 + hy1 * Lx2 - Lx2 * Ly1, gx2 * Ly1 * dx, gy1 * Lx2 * ds
+    S[6], S[7], S[8] = hx2 * Ly2 + hy2 * Lx2 - Lx2 * Ly2, gx2 * Ly2 * dx, gy2 * Lx2 * ds
+    S[9], S[10], S[11] = hx1 * Ly2 + hy2 * Lx1 - Lx1 * Ly2, gx1 * Ly2 * dx, gy2 * Lx1 * ds
+    return i, j
+
+
 @njit
 def _scatter_kernel(elem_nodes, dx, ds, R, c, x, z0, forces, Q):
     """Q += S^T f for point forces f at undeformed (x, z0): :meth:`PlateMap.locate` and :func:`_shape12` per point,
     compiled (the reference's pre-step scatters ~300 load points every step)."""
-    nx, ny = elem_nodes.shape[0], elem_nodes.shape[1]
     S = np.empty(12)
     for p in range(x.shape[0]):
-        xp = min(max(x[p], 0.0), R)
-        sc = min(max(-z0[p], 0.0), c)
-        i = min(int(xp / dx), nx - 1)
-        j = min(int(sc / ds), ny - 1)
-        xi = 2.0 * (xp - i * dx) / dx - 1.0
-        eta = 2.0 * (sc - j * ds) / ds - 1.0
-        Lx1, Lx2, Ly1, Ly2 = 0.5 * (1 - xi), 0.5 * (1 + xi), 0.5 * (1 - eta), 0.5 * (1 + eta)
-        hx1, hx2 = 0.25 * (2 - 3 * xi + xi**3), 0.25 * (2 + 3 * xi - xi**3)
-        hy1, hy2 = 0.25 * (2 - 3 * eta + eta**3), 0.25 * (2 + 3 * eta - eta**3)
-        gx1, gx2 = 0.125 * (1 - xi - xi**2 + xi**3), 0.125 * (-1 - xi + xi**2 + xi**3)
-        gy1, gy2 = 0.125 * (1 - eta - eta**2 + eta**3), 0.125 * (-1 - eta + eta**2 + eta**3)
-        S[0], S[1], S[2] = hx1 * Ly1 + hy1 * Lx1 - Lx1 * Ly1, gx1 * Ly1 * dx, gy1 * Lx1 * ds
-        S[3], S[4], S[5] = hx2 * Ly1 + hy1 * Lx2 - Lx2 * Ly1, gx2 * Ly1 * dx, gy1 * Lx2 * ds
-        S[6], S[7], S[8] = hx2 * Ly2 + hy2 * Lx2 - Lx2 * Ly2, gx2 * Ly2 * dx, gy2 * Lx2 * ds
-        S[9], S[10], S[11] = hx1 * Ly2 + hy2 * Lx1 - Lx1 * Ly2, gx1 * Ly2 * dx, gy2 * Lx1 * ds
+        i, j = _point_shape(elem_nodes, dx, ds, R, c, x[p], z0[p], S)
         for a in range(4):
             r = 3 * elem_nodes[i, j, a]
             for slot in range(3):
                 w = S[3 * a + slot]
                 for col in range(3):
                     Q[r + slot, col] += w * forces[p, col]
+
+
+@njit
+def _point_power_kernel(elem_nodes, dx, ds, R, c, x, z0, forces, state, Qd, out):
+    """out[state[p]] += f_p . v(x_p, z0_p) with v = S Qd[state[p]] (the power of point forces on their points'
+    velocities; the same shape functions as :func:`_scatter_kernel`, so it equals Q_aero . q')."""
+    S = np.empty(12)
+    for p in range(x.shape[0]):
+        i, j = _point_shape(elem_nodes, dx, ds, R, c, x[p], z0[p], S)
+        s = state[p]
+        acc = 0.0
+        for a in range(4):
+            r = 3 * elem_nodes[i, j, a]
+            for slot in range(3):
+                w = S[3 * a + slot]
+                for col in range(3):
+                    acc += w * Qd[s, r + slot, col] * forces[p, col]
+        out[s] += acc
 
 
 # --------------------------------------------------------------------------------------------------
@@ -216,7 +242,9 @@ def strip_frame(t, td, b, bd):
     part of b normal to e_x, normalised; e_y = e_z x e_x; omega = 1/2 sum_i e_i x de_i/dt (reference's own
     modelling of the elastic frame of Eq. 6 on a deformed plate).
     """
-    arrs = [np.ascontiguousarray(np.broadcast_to(np.asarray(v, float), np.shape(t))) for v in (t, td, b, bd)]
+    shape = np.shape(t)
+    arrs = [v if isinstance(v, np.ndarray) and v.dtype == np.float64 and v.shape == shape and v.flags.c_contiguous
+            else np.ascontiguousarray(np.broadcast_to(np.asarray(v, float), shape)) for v in (t, td, b, bd)]
     n = arrs[0].shape[0]
     E = np.empty((n, 3, 3))
     om = np.empty((n, 3))
@@ -358,8 +386,8 @@ class StripLoads:
         E, om, al, t, b = self._lines(Q, Qd, Qdd)
         # every line's kinematics in its own frame (rows: line-major), then the loads of all lines in one call
         loc = lambda v: np.einsum("lnji,lnj->lni", E, v).reshape(L * ns, 3)  # noqa: E731
-        rep = lambda v: np.broadcast_to(v, (L, ns, 3))  # noqa: E731
-        v_e, om_e, a_e, al_e = loc(rep(pd)), loc(om), loc(rep(pdd)), loc(al)
+        loc1 = lambda v: np.einsum("lnji,nj->lni", E, v).reshape(L * ns, 3)  # noqa: E731  (the same v on every line)
+        v_e, om_e, a_e, al_e = loc1(pd), loc(om), loc1(pdd), loc(al)
         if self.active:
             F_all, d_all = strip_loads(v_e, om_e, a_e, al_e, w.chord, w.aspect_ratio, f.density)
         else:
@@ -442,11 +470,13 @@ class StripLoads:
         forces = (F[..., None] * self.width) * ey  # (S, ns, 6, 3), as point_forces
         xs = np.broadcast_to(np.repeat(self.x, 6)[None], (S, ns * 6)).ravel()
         zs = -w.chord * np.clip(d, 0.0, 1.0).ravel()
-        rows, Sh = self.pmap.weights(xs, zs)  # (P, 12)
         state = np.repeat(np.arange(S), ns * 6)
-        v = np.einsum("pi,pic->pc", Sh, Qd[state[:, None], rows])  # velocities of the load points
-        fr = forces.reshape(-1, 3)
-        power = -np.bincount(state, weights=np.einsum("pc,pc->p", fr, v), minlength=S)
+        power = np.zeros(S)
+        pm = self.pmap
+        _point_power_kernel(pm.elem_nodes, pm.dx, pm.ds, pm.R, pm.c, np.ascontiguousarray(xs),
+                            np.ascontiguousarray(zs), np.ascontiguousarray(forces.reshape(-1, 3)), state,
+                            np.ascontiguousarray(Qd, dtype=float), power)
+        power = -power
         return forces.sum(axis=(1, 2)), power
 
     def _dense_maps(self):
@@ -454,19 +484,21 @@ class StripLoads:
             self._dense = (self.W_le.toarray(), self.W_tan.toarray(), self.W_B.toarray())
         return self._dense
 
-    def split(self, Q, Qd):
-        """Loads of a state split into a force vector and an added-mass matrix (reference's own modelling).
+    def added_mass_pattern(self) -> np.ndarray:
+        """Boolean mask of the entries of :meth:`split`'s M_block that can be nonzero: node-slot pairs (row, col)
+        that share a strip (a load point's shape function times a read point's one), each a full 3 x 3 block.
+        The other entries are exact zeros for every state (sums of products with a zero factor)."""
+        Wle, Wtan, Wb, Sa, Sal = (np.abs(X) > 0 for X in self._blocks)
+        slots = (Sa.T.astype(float) @ Wle + Sal.T.astype(float) @ (Wtan | Wb)) > 0
+        return np.kron(slots, np.ones((3, 3), bool)).astype(bool)
 
-        Returns (Q_rest (3 n_nodes, 3), rows, cols, M_block): the generalised forces at zero accelerations (all
-        but the acceleration-proportional parts of am_I and am_II; alpha's velocity part stays in), and the
-        block M_block (3 len(rows) x 3 len(cols); flat index 3 node-slot + xyz) of the matrix M_a with
-        Q_am = -M_a q'' on the plate coordinates, exact for the frames of the given state.
-        """
+    def _split_parts(self, Q, Qd):
+        """Q_rest and the state-dependent factors of the added-mass block (see :meth:`split`)."""
         F, d, ey, _, E, t, b_all = self._loads_all_lines(Q, Qd, None)
         forces, xs, zs = self.point_forces(F, d, ey)
         Q_rest = self.pmap.scatter_forces(xs, zs, forces)
         if not self.active:
-            return Q_rest, self._rows, self._cols, None
+            return Q_rest, None
         la, lal = self._fixed_line[4], self._fixed_line[5]
         ey_a, ex_al, ey_al = E[la, :, :, 1], E[lal, :, :, 0], E[lal, :, :, 1]
         b = b_all[lal]
@@ -483,6 +515,22 @@ class StripLoads:
         B = np.transpose(om[1], (1, 2, 0))
         gA = np.einsum("ni,nij->nj", ex_al, A)
         gB = np.einsum("ni,nij->nj", ex_al, B)
+        return Q_rest, (ey_a, ey_al, gA, gB)
+
+    def split(self, Q, Qd):
+        """Loads of a state split into a force vector and an added-mass matrix (reference's own modelling).
+
+        Returns (Q_rest (3 n_nodes, 3), rows, cols, M_block): the generalised forces at zero accelerations (all
+        but the acceleration-proportional parts of am_I and am_II; alpha's velocity part stays in), and the
+        block M_block (3 len(rows) x 3 len(cols); flat index 3 node-slot + xyz) of the matrix M_a with
+        Q_am = -M_a q'' on the plate coordinates, exact for the frames of the given state:
+        M_a = -(Ua^T diag(w c_a) H + Ual^T diag(w c_al) G) with a_ye = H q'', alpha_xe's acceleration part G q''
+        and the load points' virtual displacements Ua, Ual along e_y.
+        """
+        Q_rest, parts = self._split_parts(Q, Qd)
+        if parts is None:
+            return Q_rest, self._rows, self._cols, None
+        ey_a, ey_al, gA, gB = parts
         r, c, w = self._rows, self._cols, self.width
         Wle, Wtan, Wb, Sa, Sal = self._blocks
         H = (Wle[:, :, None] * ey_a[:, None, :]).reshape(self.ns, -1)  # a_ye = H q''
@@ -491,3 +539,71 @@ class StripLoads:
         Ual = (Sal[:, :, None] * ey_al[:, None, :]).reshape(self.ns, -1)
         M_block = -(Ua.T @ ((w * self.c_a)[:, None] * H) + Ual.T @ ((w * self.c_al)[:, None] * G))
         return Q_rest, r, c, M_block
+
+    def added_mass_triplets(self):
+        """Flat plate indices (rows, cols) of the entries of M_a that can be nonzero (:meth:`added_mass_pattern`),
+        in the order of the values of :meth:`split_sparse`: node-slot pairs, each as 9 entries (a, b) row-major."""
+        if getattr(self, "_sparse", None) is None:
+            slots = self.added_mass_pattern()[::3, ::3]  # node-slot pairs
+            pos = np.full(slots.shape, -1, np.int64)
+            pr, pc = np.nonzero(slots)
+            pos[pr, pc] = 9 * np.arange(pr.size)
+            a, b = np.divmod(np.arange(9), 3)
+            fr = (3 * self._rows[pr][:, None] + a).ravel()
+            fc = (3 * self._cols[pc][:, None] + b).ravel()
+            Wle, Wtan, Wb, Sa, Sal = self._blocks
+            nz = lambda M: [np.flatnonzero(row) for row in M]  # noqa: E731
+            csr = lambda lists: (np.cumsum([0] + [len(x) for x in lists]).astype(np.int64),  # noqa: E731
+                                 np.concatenate(lists).astype(np.int64))
+            self._sparse = (fr, fc, pos, csr(nz(Sa)), csr(nz(Sal)), csr(nz(Wle)),
+                            csr(nz(np.abs(Wtan) + np.abs(Wb))))
+        return self._sparse[0], self._sparse[1]
+
+    def split_sparse(self, Q, Qd, values):
+        """:meth:`split` with M_a written as its possibly nonzero entries into ``values`` (in the order of
+        :meth:`added_mass_triplets`; the same numbers as M_block, summed in another order) by a compiled kernel
+        that visits, strip by strip, only the node slots the strip touches. Returns Q_rest, or (if the loads are
+        inactive) Q_rest with ``values`` zeroed."""
+        Q_rest, parts = self._split_parts(Q, Qd)
+        values[:] = 0.0
+        if parts is None:
+            return Q_rest
+        self.added_mass_triplets()
+        _, _, pos, (ra_p, ra_i), (ral_p, ral_i), (ca_p, ca_i), (cal_p, cal_i) = self._sparse
+        Wle, Wtan, Wb, Sa, Sal = self._blocks
+        ey_a, ey_al, gA, gB = parts
+        _added_mass_kernel(self.width * self.c_a, self.width * self.c_al, ey_a, ey_al, gA, gB, Sa, Sal, Wle,
+                           Wtan, Wb, ra_p, ra_i, ral_p, ral_i, ca_p, ca_i, cal_p, cal_i, pos, values)
+        return Q_rest
+
+
+@njit
+def _added_mass_kernel(wca, wcal, ey_a, ey_al, gA, gB, Sa, Sal, Wle, Wtan, Wb, ra_p, ra_i, ral_p, ral_i, ca_p,
+                       ca_i, cal_p, cal_i, pos, out):
+    """out[pos[r, c] + 3 a + b] += M_a entries of every strip n (see StripLoads.split):
+    am_I  -w c_a[n]  Sa[n, r]  ey_a[n, a]  Wle[n, c] ey_a[n, b],
+    am_II -w c_al[n] Sal[n, r] ey_al[n, a] (Wtan[n, c] gA[n, b] + Wb[n, c] gB[n, b]);
+    the loops run over the strip's nonzero slots only (CSR lists), which is exact: the others add zeros."""
+    for n in range(ey_a.shape[0]):
+        for i in range(ra_p[n], ra_p[n + 1]):
+            r = ra_i[i]
+            fr = -wca[n] * Sa[n, r]
+            for j in range(ca_p[n], ca_p[n + 1]):
+                c = ca_i[j]
+                f = fr * Wle[n, c]
+                k = pos[r, c]
+                for a in range(3):
+                    fa = f * ey_a[n, a]
+                    for b in range(3):
+                        out[k + 3 * a + b] += fa * ey_a[n, b]
+        for i in range(ral_p[n], ral_p[n + 1]):
+            r = ral_i[i]
+            fr = -wcal[n] * Sal[n, r]
+            for j in range(cal_p[n], cal_p[n + 1]):
+                c = cal_i[j]
+                wt, wb = Wtan[n, c], Wb[n, c]
+                k = pos[r, c]
+                for a in range(3):
+                    fa = fr * ey_al[n, a]
+                    for b in range(3):
+                        out[k + 3 * a + b] += fa * (wt * gA[n, b] + wb * gB[n, b])
