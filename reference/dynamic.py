@@ -881,6 +881,9 @@ def simulate_reference(case: Case, mesh=DEFAULT_MESH, settings: DynamicSettings 
     ``settings`` (DynamicSettings) overrides the mesh if given. progress: None, True (print to stderr) or a
     callable(text) called once per cycle.
     """
+    if case.solver.steady != "transient":
+        raise ParameterError(f"simulate_reference: SolverSettings.steady must be 'transient' for the reference "
+                             f"(it runs the paper's transient cycles), got {case.solver.steady!r}")
     if settings is None:
         settings = DynamicSettings.with_mesh(mesh)
     if progress is True:

@@ -51,6 +51,13 @@ def add_case_arguments(p) -> None:
                    help="initial elastic state (%(default)s; see rom.params.SolverSettings)")
 
 
+def add_steady_argument(p) -> None:
+    """``--steady``: only for the reduced model (the Exudyn reference always runs the paper's transient cycles)."""
+    p.add_argument("--steady", choices=("transient", "periodic"), default=_S.steady,
+                   help="transient: analyse the last of --cycles cycles (the paper's); periodic: one cycle from the "
+                        "periodic state found by shooting (rom.periodic) (%(default)s)")
+
+
 def case_from_args(a) -> Case:
     """Build (and so validate) the Case named by the options of :func:`add_case_arguments`."""
     wkw = dict(span=a.span, chord=a.chord, thickness=a.thickness, young_modulus=a.young_modulus,
@@ -67,7 +74,8 @@ def case_from_args(a) -> Case:
                 solver=SolverSettings(strips=a.strips, gauss_points=a.gauss_points,
                                       steps_per_cycle=a.steps_per_cycle, cycles=a.cycles, newton_tol=a.newton_tol,
                                       newton_max_iter=a.newton_max_iter, newmark_gamma=a.newmark_gamma,
-                                      newmark_beta=a.newmark_beta, start=a.start))
+                                      newmark_beta=a.newmark_beta, start=a.start,
+                                      steady=getattr(a, "steady", _S.steady)))
 
 
 def add_output_arguments(p) -> None:
@@ -77,9 +85,11 @@ def add_output_arguments(p) -> None:
 
 
 def metrics_record(metrics, case: Case, wall_time_s: float, model: str) -> dict:
-    """The JSON object of ``twistwing simulate`` (and ``twistwing reference simulate``): same keys for both."""
-    return {
+    """The JSON object of ``twistwing simulate`` (and ``twistwing reference simulate``): same keys for both, plus
+    ``periodicity_residual`` for a periodic run (largest scaled change of the state over the cycle, rom.periodic)."""
+    rec = {
         "model": model,
+        "steady": case.solver.steady,
         "lift_mean_N": metrics.lift_mean_N,
         "lift_mean_g": metrics.lift_mean_g,
         "drag_mean_N": metrics.drag_mean_N,
@@ -96,6 +106,9 @@ def metrics_record(metrics, case: Case, wall_time_s: float, model: str) -> dict:
         "wall_time_s": wall_time_s,
         "parameters": case.as_dict(),
     }
+    if case.solver.steady == "periodic":
+        rec["periodicity_residual"] = metrics.periodicity_residual
+    return rec
 
 
 def history_columns(res) -> dict:
@@ -121,7 +134,9 @@ def summary_text(rec: dict) -> str:
             f"non-KERS {rec['power_nonkers_W'] * 1e3:.4g} mW ({rec['power_nonkers_W_per_kg']:.4g} W/kg)\n"
             f"  amplitudes: root pitch {rec['pitch_amplitude_deg']:.2f} deg, tip twist "
             f"{rec['twist_amplitude_deg']:.2f} deg, tip pitch {rec['tip_pitch_amplitude_deg']:.2f} deg; "
-            f"wall time {rec['wall_time_s']:.3g} s")
+            f"wall time {rec['wall_time_s']:.3g} s"
+            + (f"\n  periodic state: residual {rec['periodicity_residual']:.2e}" if "periodicity_residual" in rec
+               else ""))
 
 
 def _run(a) -> int:
@@ -152,5 +167,6 @@ def write_outputs(a, rec: dict, res, columns: dict) -> None:
 def register(sub) -> None:
     p = sub.add_parser("simulate", help="simulate the reduced model for one wing", allow_abbrev=False)
     add_case_arguments(p)
+    add_steady_argument(p)
     add_output_arguments(p)
     p.set_defaults(func=_run)

@@ -28,6 +28,7 @@ class CycleMetrics:
     tip_pitch_amplitude: float  # max |eta + eta_ela(R)| [rad]
     lift_first_half_N: float  # mean lift over the first half of the cycle [N]
     lift_second_half_N: float  # mean lift over the second half [N]
+    periodicity_residual: float = math.nan  # largest scaled change of the state over the cycle (rom.periodic) [-]
 
     @property
     def lift_mean_g(self) -> float:
@@ -54,7 +55,10 @@ class CycleMetrics:
 
 
 def analysed_cycle(solver) -> slice:
-    """Samples of the analysed (last) cycle of a run with these SolverSettings, both ends included."""
+    """Samples of the analysed cycle of a run with these SolverSettings, both ends included: the last one of a
+    transient run, the only one of a periodic run (``steady == "periodic"``)."""
+    if getattr(solver, "steady", "transient") == "periodic":
+        return slice(0, solver.steps_per_cycle + 1)
     k0 = (solver.cycles - 1) * solver.steps_per_cycle
     return slice(k0, k0 + solver.steps_per_cycle + 1)
 
@@ -84,4 +88,5 @@ def cycle_metrics(res) -> CycleMetrics:
         tip_pitch_amplitude=float(np.max(np.abs(res.tip_pitch[sl]))),
         lift_first_half_N=cycle_mean(lift[sl.start:half + 1]),
         lift_second_half_N=cycle_mean(lift[half:sl.stop]),
+        periodicity_residual=float(getattr(res, "periodicity_residual", math.nan)),
     )

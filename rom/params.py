@@ -272,6 +272,10 @@ class SolverSettings:
     start of an undeformed wing kicks the elastic modes, and Newmark's trapezoidal rule keeps the modes it cannot
     resolve (omega h >> 1: stiff wings, the shortening mode) as a period-2 oscillation of the accelerations that
     never decays and does not vanish as E grows; the relaxed start does not excite it.
+
+    ``steady``: "transient" (default, the paper's Sec. 4) analyses the last of ``cycles`` cycles from the start;
+    "periodic" (beyond the paper, :mod:`rom.periodic`) finds the periodic state of the same discrete system by
+    shooting from the end of those cycles and analyses one cycle from it.
     """
 
     strips: int = 50  # number of blade-element strips (midpoint rule over the span)
@@ -283,6 +287,9 @@ class SolverSettings:
     newton_tol: float = 1e-10  # on the update of the coordinates (angles in rad, u_tip/R) [-]
     newton_max_iter: int = 30
     start: str = "relaxed"  # "relaxed" or "undeformed": how the elastic coordinates start (see below)
+    steady: str = "transient"  # "transient": analyse the last of `cycles`; "periodic": shoot for the periodic state
+    periodic_tol: float = 1e-8  # periodicity residual of the shooting (scaled as in rom.periodic) [-]
+    periodic_max_iter: int = 10  # Newton iterations of the shooting
 
     def __post_init__(self):
         _integer("SolverSettings", "strips", self.strips, 1)
@@ -294,6 +301,10 @@ class SolverSettings:
         _positive("SolverSettings", "newton_tol", self.newton_tol)
         if self.start not in ("relaxed", "undeformed"):
             raise ParameterError(f"SolverSettings.start must be 'relaxed' or 'undeformed', got {self.start!r}")
+        if self.steady not in ("transient", "periodic"):
+            raise ParameterError(f"SolverSettings.steady must be 'transient' or 'periodic', got {self.steady!r}")
+        _positive("SolverSettings", "periodic_tol", self.periodic_tol)
+        _integer("SolverSettings", "periodic_max_iter", self.periodic_max_iter, 1)
         g = _positive("SolverSettings", "newmark_gamma", self.newmark_gamma)
         b = _positive("SolverSettings", "newmark_beta", self.newmark_beta)
         if g < 0.5 or b < 0.25 * (g + 0.5) ** 2 - 1e-12:

@@ -65,6 +65,14 @@ class SimulationResult:
         """Samples of the analysed (last) cycle, both ends included."""
         return analysed_cycle(self.case.solver)
 
+    @property
+    def periodicity_residual(self) -> float:
+        """Largest scaled change of the state (z, z') over the analysed cycle (scaling: rom.periodic) [-]."""
+        from .periodic import periodicity_residual
+
+        sl = self.analysed
+        return periodicity_residual(self.case, self.q[sl, 2:], self.qd[sl, 2:])
+
     def metrics(self) -> CycleMetrics:
         return cycle_metrics(self)
 
@@ -135,6 +143,12 @@ def simulate(case: Case | None = None, z0=None, zd0=None, model: ModelArrays | N
     case = case or Case()
     if not isinstance(case, Case):
         raise ParameterError(f"simulate: case must be a rom.params.Case, got {case!r}")
+    if case.solver.steady == "periodic":  # one cycle from the periodic state (rom.periodic)
+        if z0 is not None or zd0 is not None:
+            raise ParameterError("simulate: z0/zd0 are for steady='transient'; the periodic state is found by shooting")
+        from .periodic import simulate_periodic
+
+        return simulate_periodic(case, model=model)
     t0 = time.perf_counter()
     M = model if model is not None else build_model(case)
     t = time_grid(case)
