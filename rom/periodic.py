@@ -56,7 +56,7 @@ def shoot(cycle_map: Callable[[np.ndarray], np.ndarray], x0, scale, *, tol: floa
     cycle_map: x -> state one cycle later (may raise; any error becomes a :class:`PeriodicError`);
     x0: starting state; scale: positive scale of each component (the residual and the FD steps are measured in
     it); tol: on the scaled residual; fd_step: forward-difference step in scaled units. The Jacobian dF/dx =
-    dPhi/dx - I is reused while a step reduces the residual by at least 2x and rebuilt otherwise; a step that
+    dPhi/dx - I is reused while a step reduces the residual by at least 4x and rebuilt otherwise; a step that
     does not reduce it with a fresh Jacobian is halved (up to 5 times). Raises :class:`PeriodicError` naming
     ``name`` and the residual when it does not converge in ``max_iter`` iterations.
     """
@@ -110,7 +110,7 @@ def shoot(cycle_map: Callable[[np.ndarray], np.ndarray], x0, scale, *, tol: floa
             xn = x + dx
             yn = phi(xn)
             rn = res_of(yn, xn)
-            if rn < (0.5 if not fresh else 1.0) * r:
+            if rn < r:
                 accepted = True
                 break
             if not fresh:
@@ -124,6 +124,8 @@ def shoot(cycle_map: Callable[[np.ndarray], np.ndarray], x0, scale, *, tol: floa
                 continue
             raise PeriodicError(f"shooting for the periodic state of {name}: no Newton step reduces the periodicity "
                                 f"residual {r:.3e} (tolerance {tol:.1e})")
+        if rn > 0.25 * r:
+            J = None  # weak contraction: rebuild the Jacobian at the new point
         x, y, r = xn, yn, rn
         hist.append(r)
         fresh = False

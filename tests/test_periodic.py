@@ -44,7 +44,7 @@ def test_forced_linear_oscillator_matches_closed_form(c):
     """x(t) = Re(X e^{i Omega t}), X = F / (k - m Omega^2 + i c Omega): x(0) = Re X, x'(0) = -Omega Im X.
 
     omega_n = 3 Omega, 2000 steps per period: Newmark's frequency error (omega h)^2 / 12 = 7e-6 shifts X by about
-    that times omega_n^2 / (omega_n^2 - Omega^2) ~ 1e-5 relative; 1e-4 leaves room. Undamped (c = 0) the transient
+    that times omega_n^2 / (omega_n^2 - Omega^2) ~ 1e-5 relative at most (measured 2e-7): 1e-5. Undamped (c = 0) the transient
     never settles, and shooting still finds the periodic solution; the map is linear, so Newton converges at once.
     """
     m, k, F, Omega = 1.0, (3.0 * 2 * math.pi) ** 2, 2.0, 2 * math.pi
@@ -53,7 +53,7 @@ def test_forced_linear_oscillator_matches_closed_form(c):
     sh = shoot(oscillator_cycle_map(m, c, k, F, Omega, 2000), [0.0, 0.0], [abs(X), Omega * abs(X)], tol=1e-10)
     assert sh.residual < 1e-10
     assert sh.iterations <= 2
-    assert np.all(np.abs(sh.x - exact) < 1e-4 * abs(X) * np.array([1.0, Omega])), (sh.x, exact)
+    assert np.all(np.abs(sh.x - exact) < 1e-5 * abs(X) * np.array([1.0, Omega])), (sh.x, exact)
 
 
 def test_shooting_without_fixed_point_raises():
