@@ -29,7 +29,8 @@ import numpy as np
 
 from .cases import StaticLoadCase
 from .model import ModelArrays, build_model
-from .params import Case, ModelParams, ParameterError, SolverSettings, WingParams, _integer, _positive
+from .checks import integer, positive
+from .params import Case, ModelParams, ParameterError, SolverSettings, WingParams
 from .structure import assemble_strain_energy
 
 
@@ -48,11 +49,11 @@ class StaticSettings:
     max_iter: int = 40  # Newton iterations per load step [-]
 
     def __post_init__(self):
-        _integer("StaticSettings", "gauss_points", self.gauss_points, 2, 64)
-        _integer("StaticSettings", "initial_steps", self.initial_steps, 1)
-        _integer("StaticSettings", "max_halvings", self.max_halvings, 0)
-        _positive("StaticSettings", "tol", self.tol)
-        _integer("StaticSettings", "max_iter", self.max_iter, 1)
+        integer("StaticSettings", "gauss_points", self.gauss_points, 2, 64)
+        integer("StaticSettings", "initial_steps", self.initial_steps, 1)
+        integer("StaticSettings", "max_halvings", self.max_halvings, 0)
+        positive("StaticSettings", "tol", self.tol)
+        integer("StaticSettings", "max_iter", self.max_iter, 1)
 
 
 @dataclass(frozen=True)
@@ -96,7 +97,8 @@ def load_density(load: StaticLoadCase, wing: WingParams, x) -> np.ndarray:
     return load.A0 * xi**2 * load.chord_fraction * c + load.B0 * xi * 0.5 * c * c
 
 
-def _model(wing: WingParams, order: int, gauss_points: int) -> ModelArrays:
+def static_model(wing: WingParams, order: int, gauss_points: int) -> ModelArrays:
+    """Model arrays (quadrature, shape functions) of a static solution: ``wing``, twist order, Gauss points."""
     case = Case(wing=wing, model=ModelParams(order=order), solver=SolverSettings(gauss_points=gauss_points))
     return build_model(case)
 
@@ -170,9 +172,9 @@ def solve_static(load: StaticLoadCase, wing: WingParams, order: int = 2,
         raise ParameterError(f"solve_static: load must be a rom.cases.StaticLoadCase, got {load!r}")
     if not isinstance(wing, WingParams):
         raise ParameterError(f"solve_static: wing must be a rom.params.WingParams, got {wing!r}")
-    _integer("solve_static", "order", order, 1, 5)
+    integer("solve_static", "order", order, 1, 5)
     st = settings or StaticSettings()
-    M = _model(wing, order, st.gauss_points)
+    M = static_model(wing, order, st.gauss_points)
     n = M.n
     mload = load_density(load, wing, M.xg)
     scale = np.ones(n + 1)
