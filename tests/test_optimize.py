@@ -63,6 +63,89 @@ def test_optimizer_finds_the_known_optimum_of_a_surrogate():
     assert rn.best.power_W_per_kg == pytest.approx(1.1 * C * F0, rel=1e-5)
 
 
+# A surrogate where the two objectives differ: the power has a fixed part, so the power per kg of produced lift
+# falls with f until F_RATIO, while the power itself only grows with f.
+F_LIFT, F_RATIO, A3 = 20.0, 30.0, 1.86e-6  # 1 g at F_LIFT [Hz]; ratio optimum [Hz]; P = A3 (f^3 + F_RATIO^3 / 2) [W]
+
+
+def surrogate2(case: Case) -> CycleMetrics:
+    """lift = 1 g (f/F_LIFT)^2; P = A3 (f^3 + F_RATIO^3/2)(1 + u^2 + v^2/2), u, v as in :func:`surrogate`;
+    root pitch 0.5 + 0.03 f [rad] (f in Hz), tip pitch 0.1 rad more.
+
+    Hover (min P, lift >= 1 g): u = v = 0, f = F_LIFT, P / 1 g = A3 (8000 + 13500) / 1e-3 = 39.99 W/kg.
+    Ratio (min P / L): d/df (f^3 + F_RATIO^3/2) / f^2 = 0 at f = F_RATIO, where the lift is 2.25 g (inactive).
+    """
+    k, E, f = case.wing.root_stiffness, case.wing.young_modulus, case.kinematics.frequency
+    u, v = math.log10(k / K0), (0.0 if case.model.rigid else math.log10(E / E0))
+    lift = 1e-3 * G0 * (f / F_LIFT) ** 2
+    p = A3 * (f**3 + 0.5 * F_RATIO**3) * (1.0 + u * u + 0.5 * v * v)
+    pitch = 0.5 + 0.03 * f
+    return CycleMetrics(lift_mean_N=lift, drag_mean_N=0.0, power_kers_W=p, power_nonkers_W=1.1 * p, power_aero_W=p,
+                        power_inertial_W=0.0, power_elastic_W=0.0, pitch_amplitude=pitch, twist_amplitude=0.1,
+                        tip_pitch_amplitude=pitch + 0.1, lift_first_half_N=lift, lift_second_half_N=lift)
+
+
+def test_hover_and_ratio_objectives_have_their_own_optima():
+    """Each objective finds its analytic optimum (objective within 1e-5: SLSQP at ftol 1e-6 on a smooth problem;
+    k and E within 3e-3 decades and the ratio's f within 1e-3 relative, where the objective is flat to second order;
+    the hover f on the constraint within 1e-4), the hover one on the lift constraint."""
+    wide = Bounds(frequency=(10.0, 40.0))
+    hover = optimize(OptimizationProblem(base=COARSE, bounds=wide, pitch_limit=math.radians(89.0)),
+                     OptimizerSettings(flipped=False), executor=None, evaluate=surrogate2)
+    ratio = optimize(OptimizationProblem(base=COARSE, bounds=wide, objective="ratio", pitch_limit=math.radians(89.0)),
+                     OptimizerSettings(flipped=False), executor=None, evaluate=surrogate2)
+    for r, f_opt, tol in ((hover, F_LIFT, 1e-4), (ratio, F_RATIO, 1e-3)):
+        v = r.best.values
+        assert v["frequency"] == pytest.approx(f_opt, rel=tol)
+        assert abs(math.log10(v["root_stiffness"] / K0)) < 3e-3
+        assert abs(math.log10(v["young_modulus"] / E0)) < 3e-3
+    p_hover = A3 * (F_LIFT**3 + 0.5 * F_RATIO**3) / 1e-3
+    p_ratio = A3 * 1.5 * F_RATIO**3 / (1e-3 * (F_RATIO / F_LIFT) ** 2)
+    assert hover.best.power_W_per_kg == pytest.approx(p_hover, rel=1e-5)
+    assert ratio.best.power_W_per_kg == pytest.approx(p_ratio, rel=1e-5)
+    rh, rr = hover.record(), ratio.record()
+    assert rh["lift_constraint_active"] and rh["active_constraints"] == ["lift"]
+    assert not rr["lift_constraint_active"] and rr["active_constraints"] == []
+    assert rh["objective"] == "hover" and rh["per_kg_of"] == "required lift"
+    assert rh["tip_pitch_limit_deg"] is None  # off by default
+
+
+def test_pitch_limits_are_reported_when_they_decide_the_optimum():
+    """Ratio objective on surrogate2: a root guard at 75 deg stops f at (75 deg - 0.5) / 0.03; with the tip limit
+    switched on at 70 deg, the tip stops it at (70 deg - 0.6) / 0.03 instead. Each is reported as the active one."""
+    wide = Bounds(frequency=(10.0, 40.0))
+    base = OptimizationProblem(base=COARSE, bounds=wide, objective="ratio", pitch_limit=math.radians(75.0))
+    root = optimize(base, OptimizerSettings(flipped=False), executor=None, evaluate=surrogate2)
+    assert root.best.values["frequency"] == pytest.approx((math.radians(75.0) - 0.5) / 0.03, rel=1e-4)
+    assert root.record()["active_constraints"] == ["root_pitch"]
+    tip = optimize(dataclasses.replace(base, tip_pitch_limit=math.radians(70.0)), OptimizerSettings(flipped=False),
+                   executor=None, evaluate=surrogate2)
+    assert tip.best.values["frequency"] == pytest.approx((math.radians(70.0) - 0.6) / 0.03, rel=1e-4)
+    assert tip.record()["active_constraints"] == ["tip_pitch"]
+    assert tip.record()["tip_pitch_limit_deg"] == pytest.approx(70.0)
+
+
+def test_hover_objective_makes_the_lift_constraint_active_in_case2_at_30hz():
+    """Coarse base case, Case 2 at 30 Hz: the hover optimum lifts exactly 1 g (|margin| < ACTIVE_TOL), where the
+    ratio objective lifts more (today's finding: 1.5 g at paper resolution) at a higher power."""
+    from rom.optimize import case_problem, default_settings
+
+    hover = case_problem(2, "twistable", "kers", 30.0, base=COARSE)
+    rh = optimize(hover, default_settings(hover), executor=None)
+    ratio = dataclasses.replace(hover, objective="ratio")
+    rr = optimize(ratio, default_settings(ratio), executor=None)
+    assert rh.feasible and rh.record()["lift_constraint_active"]
+    assert abs(rh.best.constraints[0]) < 1e-4
+    assert rr.best.metrics.lift_mean_g > 1.05  # the ratio optimum buys a lower ratio with more lift...
+    assert rr.best.metrics.power_kers_W > 1.2 * rh.best.metrics.power_kers_W  # ...at a higher power
+    # re-evaluations at the optimum: the paper's exact procedure and the periodic state, all within 2 %
+    rec = rh.record()
+    for key in ("paper_integrator", "periodic_state", "periodic_state_fine"):
+        assert rec[key]["power_W_per_kg"] == pytest.approx(rec["power_W_per_kg"], rel=2e-2), key
+    assert rec["periodic_state"]["periodicity_residual"] < 1e-8
+    assert rec["periodic_state_fine"]["steps_per_cycle"] == 4 * COARSE.solver.steps_per_cycle
+
+
 def test_problem_validation():
     with pytest.raises(ParameterError, match="pitch_limit"):
         OptimizationProblem(pitch_limit=math.radians(95))
@@ -70,6 +153,8 @@ def test_problem_validation():
         OptimizationProblem(tip_pitch_limit=math.radians(90))
     with pytest.raises(ParameterError, match="drive"):
         OptimizationProblem(drive="electric")
+    with pytest.raises(ParameterError, match="objective must be one of"):
+        OptimizationProblem(objective="speed")
     with pytest.raises(ParameterError, match="frequency"):
         Bounds(frequency=(30.0, 10.0))
     with pytest.raises(ParameterError, match="nothing to optimise"):

@@ -44,8 +44,9 @@ def test_forced_linear_oscillator_matches_closed_form(c):
     """x(t) = Re(X e^{i Omega t}), X = F / (k - m Omega^2 + i c Omega): x(0) = Re X, x'(0) = -Omega Im X.
 
     omega_n = 3 Omega, 2000 steps per period: Newmark's frequency error (omega h)^2 / 12 = 7e-6 shifts X by about
-    that times omega_n^2 / (omega_n^2 - Omega^2) ~ 1e-5 relative at most (measured 2e-7): 1e-5. Undamped (c = 0) the transient
-    never settles, and shooting still finds the periodic solution; the map is linear, so Newton converges at once.
+    that times omega_n^2 / (omega_n^2 - Omega^2) ~ 1e-5 relative at most (measured 2e-7): 1e-5. Undamped (c = 0)
+    the transient never settles, and shooting still finds the periodic solution; the map is linear, so Newton
+    converges at once.
     """
     m, k, F, Omega = 1.0, (3.0 * 2 * math.pi) ** 2, 2.0, 2 * math.pi
     X = F / (k - m * Omega**2 + 1j * c * Omega)
@@ -73,7 +74,8 @@ def wing_case(wing, steps=500, start="relaxed", steady="periodic", **solver):
 
 @pytest.fixture(scope="module")
 def stiff_runs():
-    return {(n, st): rom.simulate(wing_case(STIFF_WING, n, st)) for n in (500, 2000) for st in ("relaxed", "undeformed")}
+    return {(n, st): rom.simulate(wing_case(STIFF_WING, n, st))
+            for n in (500, 2000) for st in ("relaxed", "undeformed")}
 
 
 def test_periodic_residual_below_tolerance(stiff_runs):

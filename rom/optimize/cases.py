@@ -71,7 +71,8 @@ def sweep(case: int, wing: str, drive: str, values: Sequence[float] | None = Non
         out.append(r)
         say(f"[case {case} {wing}/{drive}] {i + 1}/{len(values)}: "
             f"{'f' if case == 2 else 'k_eta'} = {v:.4g}: {r.best.power_W_per_kg:.5g} W/kg, lift "
-            f"{r.best.metrics.lift_mean_g:.4f} g, {'feasible' if r.feasible else 'INFEASIBLE'}, "
+            f"{r.best.metrics.lift_mean_g:.4f} g, {'feasible' if r.feasible else 'INFEASIBLE'}, active: "
+            f"{', '.join(k for k, a in r.problem.active(r.best.constraints).items() if a) or 'none'}, "
             f"{r.n_evaluations} sims, {r.wall_time_s:.1f} s")
     return out
 
@@ -80,12 +81,17 @@ def sweep_table(results: Sequence[OptimizationResult]) -> dict[str, list]:
     """Columns of a Case 2/3 table of optima (one row per prescribed value)."""
     keys = ["f_Hz", "k_eta_Nm_per_rad", "E_Pa", "power_W_per_kg", "power_kers_W_per_kg", "power_nonkers_W_per_kg",
             "lift_mean_g", "pitch_amplitude_deg", "twist_amplitude_deg", "tip_pitch_amplitude_deg", "feasible",
-            "check_passed", "n_evaluations", "wall_time_s"]
+            "check_passed", "n_evaluations", "wall_time_s", "lift_constraint_active", "root_pitch_limit_active",
+            "tip_pitch_limit_active", "paper_power_W_per_kg", "periodic_power_W_per_kg",
+            "periodic_fine_power_W_per_kg"]
     cols: dict[str, list] = {k: [] for k in keys}
     for r in results:
         rec = r.record()
         rec.setdefault("E_Pa", math.nan)
         rec["check_passed"] = rec.get("convergence_check", {}).get("passed", None)
+        for key, sub in (("paper_power_W_per_kg", "paper_integrator"), ("periodic_power_W_per_kg", "periodic_state"),
+                         ("periodic_fine_power_W_per_kg", "periodic_state_fine")):
+            rec[key] = (rec.get(sub) or {}).get("power_W_per_kg", math.nan)
         for k in keys:
             cols[k].append(rec[k])
     return cols

@@ -23,10 +23,13 @@ from ..params import G0, ParameterError
 def _add_common(p) -> None:
     g = p.add_argument_group("optimisation problem")
     g.add_argument("--lift-g", type=float, default=1.0, metavar="G", help="required mean lift per wing [g] (1)")
+    g.add_argument("--objective", choices=("hover", "ratio"), default="hover",
+                   help="hover: minimum power for the required lift, reported per kg of the required lift (the "
+                        "paper's); ratio: minimum power per kg of the produced lift, lift >= required (hover)")
     g.add_argument("--pitch-limit-deg", type=float, default=85.0, metavar="DEG",
-                   help="root-pitch amplitude limit [deg], below 90 (85)")
+                   help="root-pitch amplitude guard against flipped wings [deg], below 90 (85)")
     g.add_argument("--tip-pitch-limit-deg", type=float, default=None, metavar="DEG",
-                   help="tip-pitch amplitude limit [deg], below 90 (default: the root's)")
+                   help="tip-pitch amplitude limit [deg], below 90 (default: none)")
     g.add_argument("--newmark-damping", type=float, default=0.1, metavar="ALPHA",
                    help="gamma = 1/2 + alpha, beta = (1 + alpha)^2/4 for a smooth objective; 0 = paper's Newmark (0.1)")
     g.add_argument("--k-bounds", type=float, nargs=2, default=None, metavar=("LO", "HI"), help="k_eta [N m/rad]")
@@ -52,7 +55,7 @@ def _problem_kw(a) -> dict:
         if getattr(a, opt) is not None:
             b[name] = tuple(getattr(a, opt))
     return dict(base=case_from_args(a), bounds=Bounds(**b), lift_required_N=a.lift_g * 1e-3 * G0,
-                pitch_limit=math.radians(a.pitch_limit_deg), newmark_damping=a.newmark_damping,
+                pitch_limit=math.radians(a.pitch_limit_deg), newmark_damping=a.newmark_damping, objective=a.objective,
                 tip_pitch_limit=None if a.tip_pitch_limit_deg is None else math.radians(a.tip_pitch_limit_deg))
 
 
@@ -75,6 +78,14 @@ def _both(value: str, options: tuple) -> tuple:
 
 
 # --------------------------------------------------------------------------------------------------
+def _reeval_text(r: dict) -> str:
+    parts = [f"{lab} {r[k]['power_W_per_kg']:.4f}" for k, lab in (("paper_integrator", "paper's procedure"),
+                                                                  ("periodic_state", "periodic"),
+                                                                  ("periodic_state_fine", "periodic fine"))
+             if r.get(k)]
+    return ("\n  re-evaluated [W/kg]: " + ", ".join(parts)) if parts else ""
+
+
 def _case1(a, kw, ex, say) -> int:
     from ..simulation import simulate
     from . import plots as op
@@ -101,12 +112,20 @@ def _case1(a, kw, ex, say) -> int:
         print(f"case 1 {r['wing']}/{r['drive']}: {r['power_W_per_kg']:.4f} W/kg at f = {r['f_Hz']:.3f} Hz, "
               f"k_eta = {r['k_eta_Nm_per_rad']:.4g} N m/rad" + (f", E = {r['E_Pa']:.4g} Pa" if "E_Pa" in r else "") +
               f"; lift {r['lift_mean_g']:.4f} g, pitch {r['pitch_amplitude_deg']:.1f} deg, twist "
-              f"{r['twist_amplitude_deg']:.1f} deg; {r['n_evaluations']} simulations, {r['wall_time_s']:.1f} s; "
-              f"check {'passed' if r.get('convergence_check', {}).get('passed') else 'FAILED'}")
+              f"{r['twist_amplitude_deg']:.1f} deg; active: {', '.join(r['active_constraints']) or 'none'}; "
+              f"{r['n_evaluations']} simulations, {r['wall_time_s']:.1f} s; "
+              f"check {'passed' if r.get('convergence_check', {}).get('passed') else 'FAILED'}" + _reeval_text(r))
+    for r in recs:
+        for key, sub in (("paper_power_W_per_kg", "paper_integrator"), ("periodic_power_W_per_kg", "periodic_state"),
+                         ("periodic_fine_power_W_per_kg", "periodic_state_fine")):
+            r_sub = r.get(sub) or {}
+            r.setdefault(key, r_sub.get("power_W_per_kg", math.nan))
     table = {k: [r.get(k, math.nan) for r in recs] for k in
              ("wing", "drive", "f_Hz", "k_eta_Nm_per_rad", "E_Pa", "power_W_per_kg", "power_kers_W_per_kg",
               "power_nonkers_W_per_kg", "lift_mean_g", "pitch_amplitude_deg", "twist_amplitude_deg",
-              "tip_pitch_amplitude_deg", "feasible", "n_evaluations", "wall_time_s")}
+              "tip_pitch_amplitude_deg", "feasible", "n_evaluations", "wall_time_s", "lift_constraint_active",
+              "root_pitch_limit_active", "tip_pitch_limit_active", "paper_power_W_per_kg", "periodic_power_W_per_kg",
+              "periodic_fine_power_W_per_kg")}
     doc = recs[0] if len(recs) == 1 else {"results": recs}
     out = Path(a.out) if a.out else None
     if a.json:
@@ -183,9 +202,9 @@ def _sweep(a, kw, ex, say) -> int:
         for k, v in t.items():
             flat.setdefault(k, []).extend(v)
     for (wing, drive), t in tables.items():
-        print(f"case {a.case} {wing}/{drive}: " + ", ".join(
-            f"{x:.4g}->{p:.2f}{'' if ok else '(infeasible)'}" for x, p, ok in zip(t[key], t["power_W_per_kg"],
-                                                                                   t["feasible"])) + " W/kg")
+        print(f"case {a.case} {wing}/{drive} [W/kg (lift g; active constraints)]: " + ", ".join(
+            f"{x:.4g}->{p:.2f} ({lg:.3f} g; {_active_text(t, i)}){'' if ok else ' INFEASIBLE'}"
+            for i, (x, p, lg, ok) in enumerate(zip(t[key], t["power_W_per_kg"], t["lift_mean_g"], t["feasible"]))))
     print(f"case {a.case}: {len(allrecs)} optimisations in {time.perf_counter() - t0:.1f} s")
     doc = {"case": a.case, "results": allrecs}
     if a.json:
@@ -201,7 +220,18 @@ def _sweep(a, kw, ex, say) -> int:
         write_json(out / f"case{a.case}_optima.json", doc)
         write_csv(out / f"case{a.case}_optima.csv", flat)
         op.plot_sweep(tables, a.case, out / f"case{a.case}_curves.png", title=title)
+        if len(drives) == 2:
+            op.plot_drive_comparison(tables, a.case, out / f"case{a.case}_kers_vs_nonkers.png",
+                                     out / f"case{a.case}_kers_vs_nonkers.csv",
+                                     title=f"Case {a.case}: KERS- vs non-KERS-optimal wings, both power measures "
+                                           "(paper Fig. 16)")
     return 0
+
+
+def _active_text(t: dict, i: int) -> str:
+    act = [name for name, key in (("lift", "lift_constraint_active"), ("root pitch", "root_pitch_limit_active"),
+                                  ("tip pitch", "tip_pitch_limit_active")) if t[key][i]]
+    return ", ".join(act) or "none"
 
 
 def _run_optimize(a) -> int:
@@ -257,7 +287,7 @@ def _run_map(a) -> int:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("optimize", help="minimum power per kg of lift: the paper's Cases 1-3 (Sec. 4.1)",
+    p = sub.add_parser("optimize", help="minimum hovering power for the required lift: the paper's Cases 1-3",
                        allow_abbrev=False)
     p.add_argument("--case", type=int, choices=(1, 2, 3), required=True,
                    help="1: k_eta, E, f free; 2: f prescribed (--values, 20..30 Hz); 3: k_eta prescribed (3e-4..1e-3)")

@@ -17,8 +17,9 @@ def stiffness_map(problem: OptimizationProblem, n: int, frequency: float, execut
                   progress=None, evaluate=simulate_metrics) -> dict[str, np.ndarray]:
     """N x N metrics over (k_eta, E) (log-spaced over the problem's bounds) at ``frequency`` [Hz], twistable wing.
 
-    Returns arrays [i_k, i_E]: k_eta_Nm_per_rad, E_Pa, lift_mean_g, power_kers_W_per_kg, power_nonkers_W_per_kg,
-    pitch_amplitude_deg, twist_amplitude_deg.
+    Returns arrays [i_k, i_E]: k_eta_Nm_per_rad, E_Pa, lift_mean_g, power_kers_W_per_kg, power_nonkers_W_per_kg
+    (per kg of the problem's lift: the required one for the hover objective, the produced one for ratio),
+    power_kers_mW, power_nonkers_mW, pitch_amplitude_deg, twist_amplitude_deg, tip_pitch_amplitude_deg.
     """
     integer("stiffness_map", "n", n, 2)
     positive("stiffness_map", "frequency", frequency)
@@ -34,10 +35,17 @@ def stiffness_map(problem: OptimizationProblem, n: int, frequency: float, execut
 
     return {"k_eta_Nm_per_rad": arr(lambda v, m: v["root_stiffness"]), "E_Pa": arr(lambda v, m: v["young_modulus"]),
             "lift_mean_g": arr(lambda v, m: m.lift_mean_g),
-            "power_kers_W_per_kg": arr(lambda v, m: m.power_kers_W_per_kg if m.lift_mean_N > 0 else math.nan),
-            "power_nonkers_W_per_kg": arr(lambda v, m: m.power_nonkers_W_per_kg if m.lift_mean_N > 0 else math.nan),
+            "power_kers_W_per_kg": arr(lambda v, m: _finite_or_nan(prob.per_kg(m.power_kers_W, m))),
+            "power_nonkers_W_per_kg": arr(lambda v, m: _finite_or_nan(prob.per_kg(m.power_nonkers_W, m))),
+            "power_kers_mW": arr(lambda v, m: m.power_kers_W * 1e3),
+            "power_nonkers_mW": arr(lambda v, m: m.power_nonkers_W * 1e3),
             "pitch_amplitude_deg": arr(lambda v, m: math.degrees(m.pitch_amplitude)),
-            "twist_amplitude_deg": arr(lambda v, m: math.degrees(m.twist_amplitude))}
+            "twist_amplitude_deg": arr(lambda v, m: math.degrees(m.twist_amplitude)),
+            "tip_pitch_amplitude_deg": arr(lambda v, m: math.degrees(m.tip_pitch_amplitude))}
+
+
+def _finite_or_nan(x: float) -> float:
+    return x if math.isfinite(x) else math.nan
 
 
 def objective_line(problem: OptimizationProblem, x0, direction, half_width: float, n: int, executor="local", *,
@@ -64,7 +72,8 @@ def roughness(y: np.ndarray) -> float:
 
 def frequency_sensitivity(result: OptimizationResult, rel: Sequence[float] = tuple(np.linspace(0.85, 1.15, 13)),
                           executor="local", *, workers: int = 2, evaluate=simulate_metrics) -> dict[str, np.ndarray]:
-    """Power per kg and lift of the optimum's wing (k_eta, E fixed) at f = f_opt * rel."""
+    """Power per kg (of the problem's lift, as its objective) and lift of the optimum's wing (k_eta, E fixed) at
+    f = f_opt * rel."""
     p = result.problem
     v = result.best.values
     prob = dataclasses.replace(p, fixed=(("root_stiffness", v["root_stiffness"]),
@@ -74,7 +83,7 @@ def frequency_sensitivity(result: OptimizationResult, rel: Sequence[float] = tup
     fs = np.array([v["frequency"] * r for r in rel])
     ms = evaluate_cases([prob.case(prob.to_unit({"frequency": f})) for f in fs], executor, workers=workers,
                         evaluate=evaluate)
-    return {"f_Hz": fs, "power_kers_W_per_kg": np.array([m.power_kers_W_per_kg for m in ms]),
-            "power_nonkers_W_per_kg": np.array([m.power_nonkers_W_per_kg for m in ms]),
+    return {"f_Hz": fs, "power_kers_W_per_kg": np.array([p.per_kg(m.power_kers_W, m) for m in ms]),
+            "power_nonkers_W_per_kg": np.array([p.per_kg(m.power_nonkers_W, m) for m in ms]),
             "lift_mean_g": np.array([m.lift_mean_g for m in ms]),
             "pitch_amplitude_deg": np.degrees([m.pitch_amplitude for m in ms])}

@@ -90,7 +90,7 @@ def plot_frequency_sensitivity(data: dict, lift_required_g: float, png, csv=None
         for a in ax:
             a.axvline(d["f_opt"], color=c, lw=0.8, ls=":")
     ax[1].axhline(lift_required_g, color="k", lw=1, ls="--", label="required lift")
-    for a, yl in zip(ax, ("power per kg of lift [W/kg]", "mean lift [g]", "root pitch amplitude [deg]")):
+    for a, yl in zip(ax, ("power per kg of the required lift [W/kg]", "mean lift [g]", "root pitch amplitude [deg]")):
         a.set_xlabel("f [Hz]")
         a.set_ylabel(yl)
         a.grid(True, alpha=0.3)
@@ -123,13 +123,54 @@ def plot_sweep(tables: dict, case: int, png, title: str = ""):
         ax[1, 1].plot(x, np.where(feas, np.asarray(t["twist_amplitude_deg"], dtype=float), np.nan), st, marker="o",
                       ms=3, label=lab)
         ax[1, 2].plot(x, np.asarray(t["lift_mean_g"], dtype=float), st, marker="o", ms=3, label=lab)
-    labels = ("power per kg of lift [W/kg] (feasible optima)", other[1], "optimal E [Pa] (twistable)",
+    labels = ("power per kg of the required lift [W/kg] (feasible optima)", other[1], "optimal E [Pa] (twistable)",
               "root pitch amplitude [deg]", "tip twist amplitude [deg]", "mean lift at the optimum [g]")
     for a, yl in zip(ax.flat, labels):
         a.set_xlabel(xlab)
         a.set_ylabel(yl)
         a.grid(True, alpha=0.3)
         a.legend(fontsize=7)
+    if title:
+        fig.suptitle(title)
+    return save_figure(fig, png)
+
+
+def plot_drive_comparison(tables: dict, case: int, png, csv=None, title: str = ""):
+    """The paper's Fig. 16: at each prescribed f (Case 2) or k_eta (Case 3), the KERS-optimal and the
+    non-KERS-optimal wing, each measured by both drives (KERS Eq. 36, non-KERS Eq. 37).
+    ``tables``: {(wing, drive): columns of :func:`rom.optimize.sweep_table`}."""
+    xkey, xlab = ("f_Hz", "prescribed f [Hz]") if case == 2 else ("k_eta_Nm_per_rad", "prescribed k_eta [1e-4 N m/rad]")
+    xscale = 1.0 if case == 2 else 1e4
+    wings = sorted({w for w, _ in tables}, key=lambda w: w != "twistable")
+    fig, ax = plt.subplots(1, len(wings), figsize=(7 * len(wings), 4.8), squeeze=False)
+    rows = {"wing": [], "optimised_for": [], xkey: [], "power_kers_W_per_kg": [], "power_nonkers_W_per_kg": [],
+            "feasible": []}
+    for j, wing in enumerate(wings):
+        a = ax[0, j]
+        for drive in ("kers", "nonkers"):
+            t = tables.get((wing, drive))
+            if t is None:
+                continue
+            x = np.asarray(t[xkey], dtype=float) * xscale
+            feas = np.asarray(t["feasible"], dtype=bool)
+            for meas, mk in (("kers", "o"), ("nonkers", "s")):
+                y = np.where(feas, np.asarray(t[f"power_{meas}_W_per_kg"], dtype=float), np.nan)
+                a.plot(x, y, _DRIVE_COLOR[drive] + ("-" if meas == drive else ":"), marker=mk, ms=3,
+                       label=f"{drive}-optimal wing, {meas} power")
+            n = len(x)
+            rows["wing"] += [wing] * n
+            rows["optimised_for"] += [drive] * n
+            rows[xkey] += list(t[xkey])
+            rows["power_kers_W_per_kg"] += list(t["power_kers_W_per_kg"])
+            rows["power_nonkers_W_per_kg"] += list(t["power_nonkers_W_per_kg"])
+            rows["feasible"] += list(t["feasible"])
+        a.set_xlabel(xlab)
+        a.set_ylabel("power per kg of the required lift [W/kg]")
+        a.set_title(f"{wing} wing", fontsize=9)
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=7)
+    if csv:
+        write_csv(csv, rows)
     if title:
         fig.suptitle(title)
     return save_figure(fig, png)
@@ -142,14 +183,16 @@ def map_table(data: dict) -> dict:
 
 def plot_map(data: dict, lift_required_g: float, png, optimum: dict | None = None, title: str = ""):
     """Contours of lift and power (KERS, non-KERS) over (k_eta, E), the lift constraint drawn (designs with less lift
-    hatched), the optimum marked. Power colours span [min, 1.5 min] (higher values in the top colour).
+    hatched), the optimum marked. Power colours span [min, 1.5 min] of the designs with enough lift (values outside
+    in the end colours).
     ``optimum``: {'k_eta_Nm_per_rad', 'E_Pa', 'label'} (optional)."""
     from matplotlib.ticker import NullFormatter
 
     K, E = data["k_eta_Nm_per_rad"], data["E_Pa"]
     L = np.asarray(data["lift_mean_g"], dtype=float)
-    panels = (("lift_mean_g", "mean lift [g]"), ("power_kers_W_per_kg", "KERS power per kg of lift [W/kg]"),
-              ("power_nonkers_W_per_kg", "non-KERS power per kg of lift [W/kg]"),
+    panels = (("lift_mean_g", "mean lift [g]"),
+              ("power_kers_W_per_kg", "KERS power per kg of the required lift [W/kg]"),
+              ("power_nonkers_W_per_kg", "non-KERS power per kg of the required lift [W/kg]"),
               ("pitch_amplitude_deg", "root pitch amplitude [deg]"))
     fig, axs = plt.subplots(2, 2, figsize=(14, 11), constrained_layout=True)
     for a, (key, lab) in zip(axs.flat, panels):
@@ -157,7 +200,11 @@ def plot_map(data: dict, lift_required_g: float, png, optimum: dict | None = Non
         finite = Z[np.isfinite(Z)]
         if finite.size:
             if key.startswith("power"):
-                lo = finite[finite > 0].min() if np.any(finite > 0) else finite.min()
+                # colours from the cheapest design that lifts enough (the hover objective is lowest where the
+                # lift, and so the power, is small: those designs are infeasible and hatched)
+                ok = np.isfinite(Z) & (L >= lift_required_g) & (Z > 0)
+                ref = Z[ok] if np.any(ok) else finite[finite > 0] if np.any(finite > 0) else finite
+                lo = ref.min()
                 lo, hi = lo, 1.5 * lo
             else:
                 lo, hi = finite.min(), finite.max()
@@ -199,7 +246,7 @@ def plot_kers_vs_nonkers(records: list, png, csv=None, title: str = ""):
     ax[0].bar(xs - 0.2, rows["power_kers_W_per_kg"], 0.4, label="KERS power (Eq. 36)")
     ax[0].bar(xs + 0.2, rows["power_nonkers_W_per_kg"], 0.4, label="non-KERS power (Eq. 37)")
     ax[0].set_xticks(xs, [f"{w}\n{d}-optimised" for w, d in zip(rows["wing"], rows["drive"])], fontsize=8)
-    ax[0].set_ylabel("power per kg of lift [W/kg]")
+    ax[0].set_ylabel("power per kg of the required lift [W/kg]")
     lo = np.nanmin(rows["power_kers_W_per_kg"] + rows["power_nonkers_W_per_kg"])
     ax[0].set_ylim(0.9 * lo, None)
     ax[0].legend(fontsize=8)

@@ -1,18 +1,22 @@
 """The optimisation problem of the paper's Sec. 4.1: design variables, their bounds, objective and constraints.
 
-Problem (Sec. 4.1). Minimise the cycle-mean drive power per kg of lift, with ideal energy recovery (KERS,
-Eq. 36) or without (non-KERS, Eq. 37), subject to a mean lift of at least ``lift_required_N`` (1 g per wing:
-1e-3 kg * g0), over the root stiffness k_eta, the Young's modulus E and the frequency f (twistable wing) or
-k_eta and f (rigid wing). Case 1 ("full optimisation") frees all of them, Case 2 prescribes f, Case 3
-prescribes k_eta (:class:`OptimizationProblem.fixed`).
+Problem (Sec. 4.1, "the cycle-averaged power consumption during hovering flight"). Minimise the cycle-mean drive
+power itself, with ideal energy recovery (KERS, Eq. 36) or without (non-KERS, Eq. 37), subject to a mean lift of at
+least ``lift_required_N`` (1 g per wing: 1e-3 kg * g0), over the root stiffness k_eta, the Young's modulus E and
+the frequency f (twistable wing) or k_eta and f (rigid wing). Case 1 ("full optimisation") frees all of them,
+Case 2 prescribes f, Case 3 prescribes k_eta (:class:`OptimizationProblem.fixed`). The power is reported per kg of
+the *required* lift, P / (L_req / g0) (``objective="hover"``, default): at an active lift constraint that is the
+power per kg of lift. ``objective="ratio"`` minimises the power per kg of the *produced* lift, P / (L / g0),
+under the same constraint (the previous objective): it may buy a lower ratio by lifting more than required.
 
 Our additions, each a parameter:
 
-* Pitch-amplitude constraints ``max|eta| <= pitch_limit`` and ``max|eta + eta_ela(R)| <= tip_pitch_limit`` (root
-  and tip, default 85 deg both): the model also admits 'flipped' wings (root pitch beyond 90 deg) with low KERS power
-  but high non-KERS power, and very soft wings whose twist alone turns the tip beyond 90 deg (far outside the
-  twist range the model was validated for); the search stays in the conventional regime and the best flipped
-  design (root pitch above the limit) is reported separately (:attr:`OptimizationResult.flipped`).
+* A guard against flipped wings, ``max|eta| <= pitch_limit`` (root-pitch amplitude, default 85 deg, below 90 deg):
+  the model also admits 'flipped' wings (root pitch beyond 90 deg) with low KERS power but high non-KERS power;
+  the search stays in the conventional regime and the best flipped design (root pitch above the limit) is
+  reported separately (:attr:`OptimizationResult.flipped`).
+* An optional tip-pitch limit ``max|eta + eta_ela(R)| <= tip_pitch_limit`` (off by default, None): the paper has
+  none. Every optimum reports which constraints are active (:meth:`OptimizationProblem.active`).
 * Smooth objective. With the paper's Newmark (gamma = 1/2, beta = 1/4) the almost undamped, very fast spanwise
   shortening mode leaves a ripple on the cycle-3 mean power that oscillates in the design variables (period of a
   few % in E). At k_eta = 5e-4, E = 1e6 Pa, f = 25 Hz, over +-3 % in E, the RMS of the second differences of the
@@ -20,8 +24,12 @@ Our additions, each a parameter:
   gradients see it. The optimiser therefore evaluates designs with the numerically damped Newmark
   gamma = 1/2 + alpha, beta = (1 + alpha)^2 / 4 (``newmark_damping`` alpha, default 0.1): 3e-7 there, with either
   start. It changes the power by <= 0.15 % and the lift by <= 0.3 % at E = 1e5, 1e6, 1e7 Pa (against the
-  paper's Newmark at 2000 steps per cycle). The optimum is re-evaluated with the paper's integrator
-  (:attr:`OptimizationResult.paper_metrics`). ``newmark_damping=0`` optimises the paper's objective as is.
+  paper's Newmark at 2000 steps per cycle). The damped 3-cycle power is start- and cycle-independent and smooth in
+  the design, where the periodic state of the paper's Newmark is not smooth in non-KERS power (resonances of the
+  undamped shortening mode with high harmonics of the flapping; ``docs/optimisation/periodic.md``), so it stays the
+  objective. The optimum is re-evaluated with the paper's exact procedure (:attr:`OptimizationResult.paper_metrics`)
+  and in the periodic state of the paper's Newmark at the base and at 4x the steps per cycle
+  (:attr:`OptimizationResult.periodic_metrics`). ``newmark_damping=0`` optimises the paper's objective as is.
 * Scaled variables: log10 k_eta, log10 E and f, mapped to the unit box of the bounds.
 """
 from __future__ import annotations
@@ -44,6 +52,10 @@ UNITS = {"root_stiffness": "N m/rad", "young_modulus": "Pa", "frequency": "Hz"}
 LOG_SCALED = {"root_stiffness": True, "young_modulus": True, "frequency": False}
 #: constraint tolerance of a feasible design (relative lift and pitch margins) [-]
 FEAS_TOL = 1e-6
+#: a constraint is reported active when its relative margin is below this [-] (1e-4: lift within 0.01 % of the
+#: requirement, pitch within 0.009 deg of an 85 deg limit); SLSQP ends on active constraints to ~1e-7
+ACTIVE_TOL = 1e-4
+OBJECTIVES = ("hover", "ratio")
 #: 1 g per wing [N] (paper Sec. 4.1)
 ONE_GRAM_N = 1e-3 * G0
 
@@ -84,8 +96,9 @@ class OptimizationProblem:
     drive: str = "kers"  # 'kers' (Eq. 36) or 'nonkers' (Eq. 37)
     wing: str = "twistable"  # 'twistable' (k_eta, E, f) or 'rigid' (k_eta, f)
     lift_required_N: float = ONE_GRAM_N  # minimum mean lift per wing [N]
-    pitch_limit: float = math.radians(85.0)  # maximum root-pitch amplitude of a conventional wing [rad], < pi/2
-    tip_pitch_limit: float | None = None  # maximum tip-pitch amplitude [rad], < pi/2; None: the same as pitch_limit
+    pitch_limit: float = math.radians(85.0)  # guard: maximum root-pitch amplitude of a conventional wing [rad], < pi/2
+    tip_pitch_limit: float | None = None  # maximum tip-pitch amplitude [rad], < pi/2; None: no tip limit (default)
+    objective: str = "hover"  # 'hover': power per kg of the required lift; 'ratio': per kg of the produced lift
     bounds: Bounds = field(default_factory=Bounds)
     fixed: tuple[tuple[str, float], ...] = ()  # ((name, value [SI]), ...) of prescribed variables
     base: Case = field(default_factory=default_base_case)  # everything else (wing geometry, sweep, solver, order)
@@ -97,6 +110,8 @@ class OptimizationProblem:
             raise ParameterError(f"OptimizationProblem.drive must be one of {DRIVES}, got {self.drive!r}")
         if self.wing not in WINGS:
             raise ParameterError(f"OptimizationProblem.wing must be one of {WINGS}, got {self.wing!r}")
+        if self.objective not in OBJECTIVES:
+            raise ParameterError(f"OptimizationProblem.objective must be one of {OBJECTIVES}, got {self.objective!r}")
         positive("OptimizationProblem", "lift_required_N", self.lift_required_N)
         p = positive("OptimizationProblem", "pitch_limit", self.pitch_limit)
         if p >= math.pi / 2:
@@ -134,8 +149,8 @@ class OptimizationProblem:
 
     @property
     def tip_limit(self) -> float:
-        """The tip-pitch amplitude limit in force [rad]."""
-        return self.pitch_limit if self.tip_pitch_limit is None else self.tip_pitch_limit
+        """The tip-pitch amplitude limit in force [rad] (inf: none)."""
+        return math.inf if self.tip_pitch_limit is None else self.tip_pitch_limit
 
     @property
     def free(self) -> tuple[str, ...]:
@@ -183,17 +198,34 @@ class OptimizationProblem:
         """Mean drive power of the chosen drive [W] (Eq. 36 or 37)."""
         return m.power_kers_W if self.drive == "kers" else m.power_nonkers_W
 
-    def power_per_kg(self, m: CycleMetrics) -> float:
-        """Objective: mean power per kg of lift [W/kg] (NaN for a failed design, inf without positive lift)."""
-        if not math.isfinite(m.lift_mean_N):
+    def per_kg_lift_N(self, m: CycleMetrics) -> float:
+        """The lift [N] the power is divided by: the required one (hover) or the produced one (ratio)."""
+        return self.lift_required_N if self.objective == "hover" else m.lift_mean_N
+
+    def per_kg(self, power_W: float, m: CycleMetrics) -> float:
+        """power_W per kg of :meth:`per_kg_lift_N` [W/kg] (NaN for a failed design, inf without positive lift)."""
+        if not (math.isfinite(m.lift_mean_N) and math.isfinite(power_W)):
             return math.nan
-        return self.power_W(m) / (m.lift_mean_N / G0) if m.lift_mean_N > 0 else math.inf
+        lift = self.per_kg_lift_N(m)
+        return power_W / (lift / G0) if lift > 0 else math.inf
+
+    def power_per_kg(self, m: CycleMetrics) -> float:
+        """Objective [W/kg]: mean power of the drive per kg of the required lift (hover, i.e. the power itself up to
+        a constant) or of the produced lift (ratio); NaN for a failed design, inf without positive lift (ratio)."""
+        return self.per_kg(self.power_W(m), m)
 
     def constraints(self, m: CycleMetrics) -> np.ndarray:
         """[lift / required - 1, 1 - root-pitch amplitude / limit, 1 - tip-pitch amplitude / limit]: feasible when
-        all >= 0 (the tip-pitch limit keeps out wings whose twist alone turns the tip beyond 90 deg)."""
+        all >= 0 (the last is 1 when there is no tip-pitch limit)."""
         return np.array([m.lift_mean_N / self.lift_required_N - 1.0, 1.0 - m.pitch_amplitude / self.pitch_limit,
                          1.0 - m.tip_pitch_amplitude / self.tip_limit])
+
+    def active(self, constraints) -> dict[str, bool]:
+        """Which constraints are active (relative margin below ACTIVE_TOL): 'lift', 'root_pitch', 'tip_pitch'."""
+        c = np.asarray(constraints, dtype=float)
+        act = {"lift": bool(c[0] < ACTIVE_TOL), "root_pitch": bool(c[1] < ACTIVE_TOL),
+               "tip_pitch": bool(self.tip_pitch_limit is not None and c[2] < ACTIVE_TOL)}
+        return act
 
 
 @dataclass(frozen=True)
@@ -213,6 +245,8 @@ class OptimizerSettings:
     check_tol_x: float = 0.02  # the optimum must not move more than this (max norm, unit box)...
     check_tol_power: float = 1e-3  # ...nor its power change by more than this (relative)
     flipped: bool = True  # also look for (and refine) the best flipped design (pitch > limit)
+    reevaluate_periodic: bool = True  # re-evaluate the optimum in the periodic state (paper's Newmark, rom.periodic)
+    periodic_fine_factor: int = 4  # ... also at this many times the base case's steps per cycle (0: not)
 
     def __post_init__(self):
         g = tuple(self.grid.items()) if isinstance(self.grid, dict) else tuple(self.grid)
@@ -225,6 +259,7 @@ class OptimizerSettings:
         integer("OptimizerSettings", "maxiter", self.maxiter, 1)
         integer("OptimizerSettings", "check_maxiter", self.check_maxiter, 1)
         integer("OptimizerSettings", "stall_iterations", self.stall_iterations, 2)
+        integer("OptimizerSettings", "periodic_fine_factor", self.periodic_fine_factor, 0, 64)
         for name in ("start_separation", "fd_step", "ftol", "check_ftol_factor", "check_tol_x", "check_tol_power"):
             positive("OptimizerSettings", name, getattr(self, name))
         if self.fd_step > 0.05:

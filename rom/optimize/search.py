@@ -9,6 +9,7 @@ See :mod:`rom.optimize.problem` for the problem itself.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -41,14 +42,21 @@ class Design:
         d = {"f_Hz": self.values["frequency"], "k_eta_Nm_per_rad": self.values["root_stiffness"]}
         if not problem.rigid:
             d["E_Pa"] = self.values["young_modulus"]
+        act = problem.active(self.constraints)
         d.update(power_W_per_kg=self.power_W_per_kg, power_W=problem.power_W(m),
-                 power_kers_W_per_kg=m.power_kers_W_per_kg, power_nonkers_W_per_kg=m.power_nonkers_W_per_kg,
+                 power_kers_W_per_kg=problem.per_kg(m.power_kers_W, m),
+                 power_nonkers_W_per_kg=problem.per_kg(m.power_nonkers_W, m),
+                 power_kers_W=m.power_kers_W, power_nonkers_W=m.power_nonkers_W,
+                 per_kg_of="required lift" if problem.objective == "hover" else "produced lift",
                  lift_mean_g=m.lift_mean_g, lift_mean_N=m.lift_mean_N,
                  pitch_amplitude_deg=math.degrees(m.pitch_amplitude),
                  twist_amplitude_deg=math.degrees(m.twist_amplitude),
                  tip_pitch_amplitude_deg=math.degrees(m.tip_pitch_amplitude),
                  lift_margin=self.constraints[0], pitch_margin=self.constraints[1],
-                 tip_pitch_margin=self.constraints[2])
+                 tip_pitch_margin=self.constraints[2],
+                 lift_constraint_active=act["lift"], root_pitch_limit_active=act["root_pitch"],
+                 tip_pitch_limit_active=act["tip_pitch"], active_constraints=[k for k, v in act.items() if v],
+                 variables_at_bounds=[n for n, xi in zip(problem.free, self.x) if min(xi, 1.0 - xi) < 1e-6])
         return d
 
 
@@ -89,6 +97,8 @@ class OptimizationResult:
     paper_metrics: CycleMetrics | None  # the optimum re-evaluated with the paper's Newmark (gamma 1/2, beta 1/4)
     n_evaluations: int  # simulations run (cache misses)
     wall_time_s: float
+    #: the optimum in the periodic state of the paper's Newmark: {steps per cycle: metrics} (rom.periodic)
+    periodic_metrics: dict | None = None
 
     def record(self) -> dict:
         """The JSON/CSV record (CLI keys: f_Hz, k_eta_Nm_per_rad, E_Pa, power_W_per_kg, lift_mean_g, ...)."""
@@ -96,14 +106,25 @@ class OptimizationResult:
         d = {"wing": p.wing, "drive": p.drive, "free": list(p.free), "fixed": dict(p.fixed)}
         d.update(self.best.record(p))
         d.update(feasible=self.feasible, n_evaluations=self.n_evaluations, wall_time_s=self.wall_time_s,
-                 lift_required_g=p.lift_required_N / G0 * 1e3,
-                 pitch_limit_deg=math.degrees(p.pitch_limit), tip_pitch_limit_deg=math.degrees(p.tip_limit),
+                 lift_required_g=p.lift_required_N / G0 * 1e3, objective=p.objective,
+                 pitch_limit_deg=math.degrees(p.pitch_limit),
+                 tip_pitch_limit_deg=None if p.tip_pitch_limit is None else math.degrees(p.tip_pitch_limit),
                  newmark_damping=p.newmark_damping)
+
+        def reeval(pm, **extra):
+            return {"power_W_per_kg": p.power_per_kg(pm), "power_kers_W_per_kg": p.per_kg(pm.power_kers_W, pm),
+                    "power_nonkers_W_per_kg": p.per_kg(pm.power_nonkers_W, pm), "lift_mean_g": pm.lift_mean_g,
+                    "pitch_amplitude_deg": math.degrees(pm.pitch_amplitude),
+                    "twist_amplitude_deg": math.degrees(pm.twist_amplitude),
+                    "tip_pitch_amplitude_deg": math.degrees(pm.tip_pitch_amplitude), **extra}
+
         if self.paper_metrics is not None:
-            pm = self.paper_metrics
-            d["paper_integrator"] = {"power_W_per_kg": p.power_per_kg(pm), "lift_mean_g": pm.lift_mean_g,
-                                     "pitch_amplitude_deg": math.degrees(pm.pitch_amplitude),
-                                     "twist_amplitude_deg": math.degrees(pm.twist_amplitude)}
+            d["paper_integrator"] = reeval(self.paper_metrics, steps_per_cycle=p.base.solver.steps_per_cycle,
+                                           procedure="3 transient cycles, Newmark 1/2, 1/4 (paper Sec. 4)")
+        for i, (n, pm) in enumerate(sorted((self.periodic_metrics or {}).items())):
+            d["periodic_state" if i == 0 else "periodic_state_fine"] = reeval(
+                pm, steps_per_cycle=n, periodicity_residual=pm.periodicity_residual,
+                procedure="periodic state of Newmark 1/2, 1/4 (rom.periodic)")
         if self.check is not None:
             c = self.check
             d["convergence_check"] = {"passed": c.passed, "moved_x": c.moved_x, "power_change_rel": c.power_change_rel,
@@ -309,16 +330,29 @@ def optimize(problem: OptimizationProblem, settings: OptimizerSettings | None = 
             flipped = min(cand, key=lambda d: d.power_W_per_kg) if cand else f0
             say(f"[{tag}] best flipped design: {flipped.power_W_per_kg:.5g} W/kg, pitch "
                 f"{math.degrees(flipped.metrics.pitch_amplitude):.1f} deg")
-    paper = None
-    if problem.newmark_damping > 0:
-        paper = evaluate_cases([problem.with_damping(0.0).case(best.x)], None, evaluate=evaluate)[0]
-        ev.n += 1
+    # re-evaluations of the optimum: the paper's exact procedure, the periodic state (base and finer steps)
+    paper_case = problem.with_damping(0.0).case(best.x)
+    cases, steps = [], []
+    if problem.newmark_damping > 0 or paper_case.solver.steady != "transient":
+        cases.append(dataclasses.replace(paper_case, solver=dataclasses.replace(paper_case.solver, steady="transient")))
+    if settings.reevaluate_periodic:
+        n0 = paper_case.solver.steps_per_cycle
+        for n in ([n0] + ([n0 * settings.periodic_fine_factor] if settings.periodic_fine_factor > 1 else [])):
+            steps.append(n)
+            cases.append(dataclasses.replace(paper_case, solver=dataclasses.replace(
+                paper_case.solver, steady="periodic", steps_per_cycle=n)))
+    ms_re = evaluate_cases(cases, executor, evaluate=evaluate) if cases else []
+    ev.n += len(cases)
+    paper = ms_re[0] if len(ms_re) > len(steps) else None
+    periodic = dict(zip(steps, ms_re[len(ms_re) - len(steps):])) if steps else None
     res = OptimizationResult(problem=problem, best=best, feasible=_feasible(best), runs=tuple(runs),
                              grid_best=min(conv, key=lambda d: d.power_W_per_kg) if conv else None, check=check,
                              flipped=flipped, paper_metrics=paper, n_evaluations=ev.n,
-                             wall_time_s=time.perf_counter() - t0)
+                             wall_time_s=time.perf_counter() - t0, periodic_metrics=periodic)
     say(f"[{tag}] optimum {best.power_W_per_kg:.6g} W/kg at " + ", ".join(
         f"{n}={best.values[n]:.5g} {UNITS[n]}" for n in problem.free) +
-        f"; lift {best.metrics.lift_mean_g:.4f} g; {ev.n} simulations, {res.wall_time_s:.1f} s")
+        f"; lift {best.metrics.lift_mean_g:.4f} g; active: "
+        f"{', '.join(k for k, v in problem.active(best.constraints).items() if v) or 'none'}"
+        f"; {ev.n} simulations, {res.wall_time_s:.1f} s")
     return res
 

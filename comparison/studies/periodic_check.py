@@ -20,7 +20,7 @@ from rom.params import Case, Kinematics, SolverSettings, WingParams
 from rom.periodic import periodic_state
 from rom.simulation import simulate
 
-from .common import outdir_path, plt, progress
+from ..common import outdir_path, plt, progress
 
 WINGS = {"stiff": (2.8e-4, 2.5e8, 25.3), "second": (3.8e-4, 4.1e6, 29.7), "fig4_E1e6": (5e-4, 1e6, 25.0)}
 #: damped Newmark of the previous optimiser: gamma = 1/2 + alpha, beta = (1 + alpha)^2 / 4, alpha = 0.1
@@ -74,7 +74,8 @@ def run(outdir, cycles: int = 12, quiet: bool = False) -> dict:
                         rows["power_kers_mW"].append(pc["power_kers_W"][i] * 1e3)
                         rows["power_nonkers_mW"].append(pc["power_nonkers_W"][i] * 1e3)
                         rows["lift_mean_g"].append(pc["lift_mean_N"][i] / 9.80665 * 1e3)
-        for integ, nmk, steps in (("paper", (0.5, 0.25), (250, 500, 1000, 2000, 4000, 8000)), ("damped", DAMPED, (500,))):
+        for integ, nmk, steps in (("paper", (0.5, 0.25), (250, 500, 1000, 2000, 4000, 8000)),
+                                  ("damped", DAMPED, (500,))):
             for n in steps:
                 for st in ("relaxed", "undeformed"):
                     case = wing_case(wing, n, st, steady="periodic", newmark=nmk)
@@ -157,7 +158,8 @@ def _plot(results, path, cycles):
                 col, sty = styles[lab]
                 ax.plot(pc["cycle"], np.array(pc[key]) * 1e3, sty, color=col, ms=3, lw=1, label=f"transient {lab}")
             for lab, col in (("paper/500/relaxed", "C0"), ("paper/2000/relaxed", "C1"), ("damped/500/relaxed", "C2")):
-                ax.axhline(rw["periodic"][lab][key] * 1e3, color=col, lw=2, alpha=0.5, label=f"periodic {lab.rsplit('/', 1)[0]}")
+                ax.axhline(rw["periodic"][lab][key] * 1e3, color=col, lw=2, alpha=0.5,
+                           label=f"periodic {lab.rsplit('/', 1)[0]}")
             ax.axvline(3, color="k", lw=0.8, ls=":")
             ax.set_xlabel("cycle")
             ax.set_ylabel(("non-KERS" if i == 0 else "KERS") + " power of the cycle [mW]")
@@ -167,7 +169,19 @@ def _plot(results, path, cycles):
     save_figure(fig, path)
 
 
-if __name__ == "__main__":  # pragma: no cover
-    import sys
+def main(argv=None) -> int:
+    """``python -m comparison.studies.periodic_check --out DIR`` (about 1.5 min on 2 cores)."""
+    import argparse
 
-    run(sys.argv[1] if len(sys.argv) > 1 else "docs/optimisation")
+    p = argparse.ArgumentParser(prog="python -m comparison.studies.periodic_check",
+                                description=__doc__.splitlines()[0], allow_abbrev=False)
+    p.add_argument("--out", metavar="DIR", default="docs/optimisation",
+                   help="output directory of the JSON, CSV and PNG files (docs/optimisation)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    a = p.parse_args(argv)
+    run(a.out, quiet=a.quiet)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
