@@ -180,6 +180,9 @@ class DynamicModel:
             raise ParameterError(f"simulate_reference: case must be a rom.params.Case, got {case!r}")
         if case.model.prescribed_pitch is not None:
             raise ParameterError("the reference does not support a prescribed pitch (ModelParams.prescribed_pitch)")
+        if case.solver.steady != "transient":
+            raise ParameterError(f"the reference runs the paper's transient cycles only: SolverSettings.steady must be "
+                                 f"'transient', got {case.solver.steady!r}")
         self.settings = settings = settings or DynamicSettings()
         if not isinstance(settings, DynamicSettings):
             raise ParameterError(f"settings must be a DynamicSettings, got {settings!r}")
@@ -428,9 +431,6 @@ def simulate_reference(case: Case, mesh=DEFAULT_MESH, settings: DynamicSettings 
     ``settings`` (DynamicSettings) overrides the mesh if given. progress: None, True (print to stderr) or a
     callable(text) called once per cycle.
     """
-    if case.solver.steady != "transient":
-        raise ParameterError(f"simulate_reference: SolverSettings.steady must be 'transient' for the reference "
-                             f"(it runs the paper's transient cycles), got {case.solver.steady!r}")
     if settings is None:
         settings = DynamicSettings.with_mesh(mesh)
     if progress is True:

@@ -228,6 +228,9 @@ def test_bad_case_refused():
     case = Case(model=ModelParams(prescribed_pitch=lambda t: (np.zeros_like(t),) * 3))
     with pytest.raises(ParameterError, match="prescribed"):
         simulate_reference(case, "2x1")
+    periodic = Case(solver=SolverSettings(steady="periodic"))
+    with pytest.raises(ParameterError, match="steady must be 'transient'"):
+        simulate_reference(periodic, "2x1")
 
 
 def test_cli_refuses_bad_mesh_and_rigid(capsys):
