@@ -28,7 +28,8 @@ class CycleMetrics:
     tip_pitch_amplitude: float  # max |eta + eta_ela(R)| [rad]
     lift_first_half_N: float  # mean lift over the first half of the cycle [N]
     lift_second_half_N: float  # mean lift over the second half [N]
-    periodicity_residual: float = math.nan  # largest scaled change of the state over the cycle (rom.periodic) [-]
+    #: periodic runs only (None otherwise): largest scaled change of the state over the cycle (rom.periodic) [-]
+    periodicity_residual: float | None = None
 
     @property
     def lift_mean_g(self) -> float:
@@ -69,6 +70,10 @@ def cycle_mean(x: np.ndarray) -> float:
     return float(0.5 * (x[0] + x[-1]) + x[1:-1].sum()) / (x.size - 1)
 
 
+def _periodic(res) -> bool:
+    return getattr(res.case.solver, "steady", "transient") == "periodic" and hasattr(res, "periodicity_residual")
+
+
 def cycle_metrics(res) -> CycleMetrics:
     """Metrics of the analysed cycle of a :class:`rom.simulation.SimulationResult` (Eq. 35-37)."""
     sl = res.analysed
@@ -88,5 +93,5 @@ def cycle_metrics(res) -> CycleMetrics:
         tip_pitch_amplitude=float(np.max(np.abs(res.tip_pitch[sl]))),
         lift_first_half_N=cycle_mean(lift[sl.start:half + 1]),
         lift_second_half_N=cycle_mean(lift[half:sl.stop]),
-        periodicity_residual=float(getattr(res, "periodicity_residual", math.nan)),
+        periodicity_residual=float(res.periodicity_residual) if _periodic(res) else None,
     )

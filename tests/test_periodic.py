@@ -85,8 +85,9 @@ def test_periodic_residual_below_tolerance(stiff_runs):
         assert r.t.size == r.case.solver.steps_per_cycle + 1  # one cycle
         assert r.metrics().periodicity_residual < r.case.solver.periodic_tol
     # the paper's 3rd transient cycle is not periodic to that level (this is what shooting removes)
-    tr = rom.simulate(wing_case(STIFF_WING, steady="transient")).metrics()
+    tr = rom.simulate(wing_case(STIFF_WING, steady="transient"))
     assert tr.periodicity_residual > 1e3 * 1e-8
+    assert tr.metrics().periodicity_residual is None  # reported for periodic runs only
 
 
 def test_same_periodic_state_from_both_starts(stiff_runs):
