@@ -8,7 +8,8 @@ constraint.
 * :mod:`rom.optimize.plots` -- figures and tables (no physics);
 * :mod:`rom.optimize.cli` -- ``twistwing optimize`` and ``twistwing map``.
 
-The designs are evaluated in batches by :mod:`rom.batch` (local processes or a Dask cluster).
+The designs are evaluated in batches by :mod:`rom.batch`: by default in this process on the threaded kernel
+of :func:`rom.simulate_many` (every core), or over local processes or a Dask cluster.
 """
 from ..batch import evaluate_cases, local_executor, simulate_metrics
 from ..metrics import CycleMetrics

@@ -268,7 +268,7 @@ def grid_designs(problem: OptimizationProblem, settings: OptimizerSettings) -> n
     return np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")], axis=1)
 
 
-def optimize(problem: OptimizationProblem, settings: OptimizerSettings | None = None, executor="local", *,
+def optimize(problem: OptimizationProblem, settings: OptimizerSettings | None = None, executor=None, *,
              workers: int = 2, evaluate: Callable[[Case], CycleMetrics] = simulate_metrics,
              extra_starts: Sequence[dict] = (), progress: Callable[[str], None] | None = None) -> OptimizationResult:
     """Solve one problem: grid, SLSQP from the best feasible points (and ``extra_starts``, SI value dicts),
