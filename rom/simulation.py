@@ -148,11 +148,20 @@ def simulate(case: Case | None = None, z0=None, zd0=None, model: ModelArrays | N
     if not isinstance(case, Case):
         raise ParameterError(f"simulate: case must be a rom.params.Case, got {case!r}")
     if case.solver.steady == "periodic":  # one cycle from the periodic state (rom.periodic)
+        if case.model.structure != "paper":
+            raise ParameterError(f"simulate: SolverSettings.steady='periodic' is for ModelParams.structure='paper' "
+                                 f"only, got structure={case.model.structure!r}")
         if z0 is not None or zd0 is not None:
             raise ParameterError("simulate: z0/zd0 are for steady='transient'; the periodic state is found by shooting")
         from .periodic import simulate_periodic
 
         return simulate_periodic(case, model=model)
+    if case.model.structure == "enriched":  # its own Newmark loop (rom.enriched.dynamics)
+        if z0 is not None or model is not None:
+            raise ParameterError("simulate: z0 and model apply to structure='paper' only")
+        from .enriched.dynamics import simulate_enriched
+
+        return simulate_enriched(case, zd0=zd0)
     t0 = time.perf_counter()
     M = model if model is not None else build_model(case)
     t = time_grid(case)
