@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import rom
-from rom.params import Case, Kinematics, ParameterError, SolverSettings, WingParams
+from rom.params import Case, Kinematics, ModelParams, ParameterError, SolverSettings, WingParams
 from rom.periodic import PeriodicError, periodic_state, shoot
 
 #: the issue's two wings: (k_eta [N m/rad], E [Pa], f [Hz])
@@ -147,6 +147,9 @@ def test_steady_setting_validated():
         SolverSettings(periodic_tol=0.0)
     with pytest.raises(ParameterError, match="z0/zd0"):
         rom.simulate(wing_case(STIFF_WING), z0=[0.0, 0.0, 0.0, 0.0])
+    enriched = dataclasses.replace(wing_case(STIFF_WING), model=ModelParams(structure="enriched"))
+    with pytest.raises(ParameterError, match="steady='periodic' is for ModelParams.structure='paper' only"):
+        rom.simulate(enriched)
 
 
 def test_cli_simulate_periodic(tmp_path):
