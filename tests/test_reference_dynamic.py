@@ -324,6 +324,9 @@ def test_newton_tolerance_1e4_moves_no_metric_by_1e4():
                 "twist_amplitude", "tip_pitch_amplitude", "lift_first_half_N", "lift_second_half_N")
     for f in dataclasses.fields(old):
         o, n = getattr(old, f.name), getattr(new, f.name)
+        if o is None:  # periodicity_residual: periodic rom runs only
+            assert n is None
+            continue
         scale = abs(o) if f.name in relative else abs(old.lift_mean_N if f.name == "drag_mean_N" else old.power_kers_W)
         assert abs(n - o) <= 1e-4 * scale, f.name
 
