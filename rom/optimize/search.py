@@ -335,7 +335,7 @@ def optimize(problem: OptimizationProblem, settings: OptimizerSettings | None = 
     cases, steps = [], []
     if problem.newmark_damping > 0 or paper_case.solver.steady != "transient":
         cases.append(dataclasses.replace(paper_case, solver=dataclasses.replace(paper_case.solver, steady="transient")))
-    if settings.reevaluate_periodic:
+    if settings.reevaluate_periodic and paper_case.model.structure == "paper":  # rom.periodic: paper model only
         n0 = paper_case.solver.steps_per_cycle
         for n in ([n0] + ([n0 * settings.periodic_fine_factor] if settings.periodic_fine_factor > 1 else [])):
             steps.append(n)
