@@ -198,6 +198,9 @@ class DynamicModel:
             raise ParameterError(f"simulate_reference: case must be a rom.params.Case, got {case!r}")
         if case.model.prescribed_pitch is not None:
             raise ParameterError("the reference does not support a prescribed pitch (ModelParams.prescribed_pitch)")
+        if case.solver.steady != "transient":
+            raise ParameterError(f"the reference runs the paper's transient cycles only: SolverSettings.steady must be "
+                                 f"'transient', got {case.solver.steady!r}")
         t_grid = time_grid(case)  # the sweep and heave laws finite at every step, before Exudyn calls them
         check_prescribed_motion(case, t_grid, prescribed_motion(case, t_grid))
         self.settings = settings = settings or DynamicSettings()

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 import threading
-from dataclasses import fields
 from typing import Iterable
 
 import numba
@@ -22,13 +21,13 @@ from numba.typed import List
 
 from . import newmark as nm
 from .jit import njit_parallel
-from .metrics import CycleMetrics, metrics_kernel
+from .metrics import KERNEL_FIELDS, CycleMetrics, metrics_kernel
 from .model import build_model
 from .params import Case, ParameterError
 from .simulation import motion_of
 
-#: columns of the metrics array, in the order of the CycleMetrics fields
-METRIC_NAMES = tuple(f.name for f in fields(CycleMetrics))
+#: columns of the metrics array, in the order of the CycleMetrics fields (the periodicity residual is not one)
+METRIC_NAMES = KERNEL_FIELDS
 N_METRICS = len(METRIC_NAMES)
 #: numba's default (workqueue) threading layer runs one parallel kernel at a time per process: calls from
 #: several Python threads (e.g. a Dask worker's task threads) take turns; each call uses all the cores anyway
@@ -83,6 +82,9 @@ def simulate_many(cases: Iterable[Case], threads: int | None = None) -> list[Cyc
         raise ParameterError(f"simulate_many: threads must be in 1..{numba.config.NUMBA_NUM_THREADS}, got {threads!r}")
     if not cases:
         return []
+    periodic = [i for i, c in enumerate(cases) if c.solver.steady != "transient"]
+    if periodic:  # the periodic state (rom.periodic) is found by shooting, case by case, through rom.simulate
+        return _with_periodic(cases, periodic, threads)
     models, pres = List(), List()
     ints = np.empty((len(cases), 5), dtype=np.int64)
     reals = np.empty((len(cases), 4))
@@ -104,4 +106,23 @@ def simulate_many(cases: Iterable[Case], threads: int | None = None) -> list[Cyc
                 _run_designs(models, pres, ints, reals, out)
         finally:
             numba.set_num_threads(previous)
-    return [CycleMetrics(*map(float, row)) for row in out]
+    # a failed design (NaN row) is NaN throughout, as rom.batch.nan_metrics; a transient run has no periodicity residual
+    return [CycleMetrics(*map(float, row), periodicity_residual=math.nan if math.isnan(row[0]) else None)
+            for row in out]
+
+
+def _with_periodic(cases: list, periodic: list, threads) -> list[CycleMetrics]:
+    """simulate_many of a list with periodic cases: those through rom.simulate (NaN metrics if they fail), the
+    transient ones through the threaded kernel."""
+    from .simulation import simulate
+
+    out: list = [None] * len(cases)
+    for i in periodic:
+        try:
+            out[i] = simulate(cases[i]).metrics()
+        except (ArithmeticError, RuntimeError, ValueError, ParameterError):
+            out[i] = CycleMetrics(*([math.nan] * N_METRICS), periodicity_residual=math.nan)
+    rest = [i for i in range(len(cases)) if out[i] is None]
+    for i, m in zip(rest, simulate_many([cases[i] for i in rest], threads)):
+        out[i] = m
+    return out

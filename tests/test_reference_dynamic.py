@@ -275,6 +275,9 @@ def test_bad_case_refused():
     case = Case(model=ModelParams(prescribed_pitch=lambda t: (np.zeros_like(t),) * 3))
     with pytest.raises(ParameterError, match="prescribed"):
         simulate_reference(case, "2x1")
+    periodic = Case(solver=SolverSettings(steady="periodic"))
+    with pytest.raises(ParameterError, match="steady must be 'transient'"):
+        simulate_reference(periodic, "2x1")
 
 
 def test_cli_refuses_bad_mesh_and_rigid(capsys):
@@ -321,6 +324,9 @@ def test_newton_tolerance_1e4_moves_no_metric_by_1e4():
                 "twist_amplitude", "tip_pitch_amplitude", "lift_first_half_N", "lift_second_half_N")
     for f in dataclasses.fields(old):
         o, n = getattr(old, f.name), getattr(new, f.name)
+        if o is None:  # periodicity_residual: periodic rom runs only
+            assert n is None
+            continue
         scale = abs(o) if f.name in relative else abs(old.lift_mean_N if f.name == "drag_mean_N" else old.power_kers_W)
         assert abs(n - o) <= 1e-4 * scale, f.name
 

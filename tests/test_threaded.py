@@ -32,7 +32,18 @@ def test_metrics_equal_simulate():
     for c, m in zip(cases, many):
         one = rom.simulate(c).metrics()
         for f in dataclasses.fields(one):
+            if getattr(one, f.name) is None:  # periodicity_residual: periodic runs only
+                assert getattr(m, f.name) is None, f.name
+                continue
             assert getattr(m, f.name) == pytest.approx(getattr(one, f.name), rel=1e-12, abs=1e-15), f.name
+
+
+def test_periodic_cases_go_through_the_shooting():
+    """A periodic case in a batch gets the metrics of rom.simulate (the shooting), not of the transient kernel."""
+    per = Case(solver=dataclasses.replace(FAST, steady="periodic"))
+    tr, p = rom.simulate_many([Case(solver=FAST), per])
+    assert p == rom.simulate(per).metrics() and p.periodicity_residual < 1e-8
+    assert tr.periodicity_residual is None and tr != p
 
 
 def test_deterministic_over_threads():
