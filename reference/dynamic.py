@@ -65,8 +65,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from rom.checks import finite, integer, positive
+from rom.interrupts import foreign_call
 from rom.metrics import CycleMetrics, analysed_cycle, cycle_metrics
 from rom.params import Case, Harmonic, ParameterError
+from rom.simulation import check_prescribed_motion, prescribed_motion, time_grid
 
 from .attachment import NodeConstraint, frame_A
 from .plate import MeshParams, build_plate
@@ -196,6 +198,11 @@ class DynamicModel:
             raise ParameterError(f"simulate_reference: case must be a rom.params.Case, got {case!r}")
         if case.model.prescribed_pitch is not None:
             raise ParameterError("the reference does not support a prescribed pitch (ModelParams.prescribed_pitch)")
+        if case.solver.steady != "transient":
+            raise ParameterError(f"the reference runs the paper's transient cycles only: SolverSettings.steady must be "
+                                 f"'transient', got {case.solver.steady!r}")
+        t_grid = time_grid(case)  # the sweep and heave laws finite at every step, before Exudyn calls them
+        check_prescribed_motion(case, t_grid, prescribed_motion(case, t_grid))
         self.settings = settings = settings or DynamicSettings()
         if not isinstance(settings, DynamicSettings):
             raise ParameterError(f"settings must be a DynamicSettings, got {settings!r}")
@@ -407,11 +414,26 @@ class DynamicModel:
         ss.show.statistics = False
         if self.settings_hook is not None:  # for diagnostics: e.g. verbose output, solver statistics
             self.settings_hook(ss)
+        import exudyn.solver as exu_solver
+
+        # the pre-step user function allocates a few numpy arrays every step by design (the strip loads);
+        # Exudyn's "large amount of memory allocations" warning about it is expected here, so it is not shown
+        threshold = exu_solver.solverCheckMemoryAllocationsThreshold
+        exu_solver.solverCheckMemoryAllocationsThreshold = 1 << 62
+        # Exudyn's generic "DYNAMIC SOLVER FAILED ... use showHints=True" box (also printed on Ctrl-C) is
+        # replaced by the error raised below, which names the step and the hint that fits
+        exu.config.printToConsole = False
         try:
-            ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha, storeSolver=True)
+            with foreign_call():  # a Ctrl-C inside Exudyn stays a KeyboardInterrupt, never a solver failure
+                ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha, storeSolver=True,
+                                      showHints=False, showCausingItems=False)
         except Exception as err:  # Exudyn raises a generic error on Newton failure
             raise RuntimeError(f"reference dynamic solve failed at step {k_step[0] - 1} of {nsteps} "
-                               f"(t = {(k_step[0] - 1) * h:.6g} s): {err}") from err
+                               f"(t = {(k_step[0] - 1) * h:.6g} s): {err}. Try more steps per cycle, a finer mesh "
+                               "or a stiffer wing") from err
+        finally:
+            exu.config.printToConsole = True
+            exu_solver.solverCheckMemoryAllocationsThreshold = threshold
         if not ok or k_step[0] < nsteps:
             raise RuntimeError(f"reference dynamic solve stopped at step {k_step[0] - 1} of {nsteps} "
                                f"(t = {(k_step[0] - 1) * h:.6g} s); try more steps per cycle")

@@ -2,10 +2,12 @@
 from __future__ import annotations
 
 import math
+import sys
 import time
 
 from .io import write_csv, write_json
-from .params import ParameterError, Case, FluidParams, Kinematics, ModelParams, SolverSettings, WingParams
+from .outputs import check_outputs
+from .params import Case, FluidParams, Kinematics, ModelParams, ParameterError, SolverSettings, WingParams
 
 _W, _K, _S = WingParams(), Kinematics(), SolverSettings()
 
@@ -22,11 +24,13 @@ def add_case_arguments(p) -> None:
     m.add_argument("--mass", type=float, default=None, metavar="KG", help="wing mass [kg] (instead of --density)")
     g.add_argument("--young-modulus", type=float, default=_W.young_modulus, metavar="PA",
                    help="Young's modulus E [Pa] (%(default)s)")
-    g.add_argument("--poisson-ratio", type=float, default=_W.poisson_ratio, metavar="NU", help="(%(default)s)")
+    g.add_argument("--poisson-ratio", type=float, default=_W.poisson_ratio, metavar="NU",
+                   help="Poisson's ratio nu [-], in (-1, 0.5) (%(default)s)")
     g.add_argument("--root-stiffness", type=float, default=_W.root_stiffness, metavar="NM_PER_RAD",
                    help="root torsional stiffness k_eta [N m/rad] (%(default)s)")
     g = p.add_argument_group("kinematics and fluid")
-    g.add_argument("--frequency", type=float, default=_K.frequency, metavar="HZ", help="flapping frequency (%(default)s)")
+    g.add_argument("--frequency", type=float, default=_K.frequency, metavar="HZ",
+                   help="flapping frequency f [Hz] (%(default)s)")
     g.add_argument("--sweep-amplitude", type=float, default=math.degrees(_K.sweep_amplitude), metavar="DEG",
                    help="sweep amplitude phi_m [deg] (%(default)s)")
     g.add_argument("--heave-amplitude", type=float, default=0.0, metavar="DEG", help="heave amplitude [deg] (0)")
@@ -39,17 +43,31 @@ def add_case_arguments(p) -> None:
     g.add_argument("--order", type=int, default=None, metavar="N",
                    help=f"twist order 1..5 ({ModelParams().order}; enriched model: rom.enriched.DEFAULT_ENRICHED's)")
     g.add_argument("--rigid", action="store_true", help="rigid wing (no twist, no shortening)")
-    g.add_argument("--strips", type=int, default=_S.strips, metavar="N", help="aerodynamic strips (%(default)s)")
+    g.add_argument("--strips", type=int, default=_S.strips, metavar="N",
+                   help="aerodynamic strips, 1..10000 (%(default)s)")
     g.add_argument("--gauss-points", type=int, default=_S.gauss_points, metavar="N",
                    help="spanwise Gauss points of the structural integrals (default: 2 x order + 4)")
-    g.add_argument("--steps-per-cycle", type=int, default=_S.steps_per_cycle, metavar="N", help="(%(default)s)")
-    g.add_argument("--cycles", type=int, default=_S.cycles, metavar="N", help="simulated cycles; the last is analysed (%(default)s)")
-    g.add_argument("--newton-tol", type=float, default=_S.newton_tol, metavar="TOL", help="(%(default)s)")
-    g.add_argument("--newton-max-iter", type=int, default=_S.newton_max_iter, metavar="N", help="(%(default)s)")
-    g.add_argument("--newmark-gamma", type=float, default=_S.newmark_gamma, help="(%(default)s)")
-    g.add_argument("--newmark-beta", type=float, default=_S.newmark_beta, help="(%(default)s)")
+    g.add_argument("--steps-per-cycle", type=int, default=_S.steps_per_cycle, metavar="N",
+                   help="Newmark time steps per flapping cycle, >= 20 (%(default)s)")
+    g.add_argument("--cycles", type=int, default=_S.cycles, metavar="N",
+                   help="simulated cycles; the last is analysed, so use >= 2 (%(default)s)")
+    g.add_argument("--newton-tol", type=float, default=_S.newton_tol, metavar="TOL",
+                   help="Newton tolerance on the coordinate update [rad], <= 1e-2 (%(default)s)")
+    g.add_argument("--newton-max-iter", type=int, default=_S.newton_max_iter, metavar="N",
+                   help="Newton iterations per step, 2..1000 (%(default)s)")
+    g.add_argument("--newmark-gamma", type=float, default=_S.newmark_gamma, metavar="GAMMA",
+                   help="Newmark gamma, >= 1/2 (%(default)s)")
+    g.add_argument("--newmark-beta", type=float, default=_S.newmark_beta, metavar="BETA",
+                   help="Newmark beta, >= (gamma + 1/2)^2 / 4 (%(default)s)")
     g.add_argument("--start", choices=("relaxed", "undeformed"), default=_S.start,
                    help="initial elastic state (%(default)s; see rom.params.SolverSettings)")
+
+
+def add_steady_argument(p) -> None:
+    """``--steady``: only for the reduced model (the Exudyn reference always runs the paper's transient cycles)."""
+    p.add_argument("--steady", choices=("transient", "periodic"), default=_S.steady,
+                   help="transient: analyse the last of --cycles cycles (the paper's); periodic: one cycle from the "
+                        "periodic state found by shooting (rom.periodic) (%(default)s)")
 
 
 def case_from_args(a) -> Case:
@@ -68,19 +86,34 @@ def case_from_args(a) -> Case:
                 solver=SolverSettings(strips=a.strips, gauss_points=a.gauss_points,
                                       steps_per_cycle=a.steps_per_cycle, cycles=a.cycles, newton_tol=a.newton_tol,
                                       newton_max_iter=a.newton_max_iter, newmark_gamma=a.newmark_gamma,
-                                      newmark_beta=a.newmark_beta, start=a.start))
+                                      newmark_beta=a.newmark_beta, start=a.start,
+                                      steady=getattr(a, "steady", _S.steady)))
 
 
 def add_output_arguments(p) -> None:
     p.add_argument("--json", metavar="PATH", help="write the cycle metrics and parameters as JSON")
     p.add_argument("--csv", metavar="PATH", help="write the time histories as CSV")
-    p.add_argument("--plot", metavar="PATH", help="write a PNG of pitch, twist, lift, drag and power")
+    p.add_argument("--plot", metavar="PATH",
+                   help="write a figure of pitch, twist, lift, drag and power (format by suffix: .png, .pdf, ...)")
+
+
+def check_output_arguments(a) -> None:
+    """Check --json, --csv and --plot before the run (rom.outputs: exit 2 for a path that cannot be written)."""
+    check_outputs({"--json": a.json, "--csv": a.csv}, figures={"--plot": a.plot})
+
+
+def warn(warnings) -> None:
+    """Warnings of a run on stderr, one line each."""
+    for w in warnings:
+        sys.stderr.write(f"warning: {w}\n")
 
 
 def metrics_record(metrics, case: Case, wall_time_s: float, model: str) -> dict:
-    """The JSON object of ``twistwing simulate`` (and ``twistwing reference simulate``): same keys for both."""
-    return {
+    """The JSON object of ``twistwing simulate`` (and ``twistwing reference simulate``): same keys for both, plus
+    ``periodicity_residual`` for a periodic run (largest scaled change of the state over the cycle, rom.periodic)."""
+    rec = {
         "model": model,
+        "steady": case.solver.steady,
         "lift_mean_N": metrics.lift_mean_N,
         "lift_mean_g": metrics.lift_mean_g,
         "drag_mean_N": metrics.drag_mean_N,
@@ -95,8 +128,12 @@ def metrics_record(metrics, case: Case, wall_time_s: float, model: str) -> dict:
         "twist_amplitude_deg": math.degrees(metrics.twist_amplitude),
         "tip_pitch_amplitude_deg": math.degrees(metrics.tip_pitch_amplitude),
         "wall_time_s": wall_time_s,
+        "warnings": [],
         "parameters": case.as_dict(),
     }
+    if case.solver.steady == "periodic":
+        rec["periodicity_residual"] = metrics.periodicity_residual
+    return rec
 
 
 def history_columns(res) -> dict:
@@ -126,10 +163,13 @@ def summary_text(rec: dict) -> str:
             f"non-KERS {rec['power_nonkers_W'] * 1e3:.4g} mW ({rec['power_nonkers_W_per_kg']:.4g} W/kg)\n"
             f"  amplitudes: root pitch {rec['pitch_amplitude_deg']:.2f} deg, tip twist "
             f"{rec['twist_amplitude_deg']:.2f} deg, tip pitch {rec['tip_pitch_amplitude_deg']:.2f} deg; "
-            f"wall time {rec['wall_time_s']:.3g} s")
+            f"wall time {rec['wall_time_s']:.3g} s"
+            + (f"\n  periodic state: residual {rec['periodicity_residual']:.2e}" if "periodicity_residual" in rec
+               else ""))
 
 
 def _run(a) -> int:
+    from .plausibility import settings_warnings
     from .simulation import simulate
 
     case = case_from_args(a)
@@ -144,16 +184,28 @@ def _run(a) -> int:
         order = DEFAULT_ENRICHED.order if a.order is None else a.order
         case = dataclasses.replace(case, model=dataclasses.replace(DEFAULT_ENRICHED, order=order))
         label = f"rom-enriched-order{order}"
+    check_output_arguments(a)
+    pre = settings_warnings(case)
+    warn(pre)
     t0 = time.perf_counter()
     res = simulate(case)
     wall = time.perf_counter() - t0
     rec = metrics_record(res.metrics(), case, wall, label)
-    write_outputs(a, rec, res, history_columns(res))
+    write_outputs(a, rec, res, history_columns(res), pre, res.pitch[res.analysed])
     return 0
 
 
-def write_outputs(a, rec: dict, res, columns: dict) -> None:
-    """Print the summary and write what --json, --csv and --plot ask for (rom and reference alike)."""
+def write_outputs(a, rec: dict, res, columns: dict, warnings=(), pitch=None) -> None:
+    """Print the summary and write what --json, --csv and --plot ask for (rom and reference alike).
+
+    ``warnings``: those of the settings (already printed); the result's own (rom.plausibility) are added here,
+    printed on stderr and listed under ``warnings`` in the JSON.
+    """
+    from .plausibility import result_warnings
+
+    post = result_warnings(res.case, res.metrics(), pitch)
+    warn(post)
+    rec["warnings"] = [*warnings, *post]
     print(summary_text(rec))
     if a.json:
         write_json(a.json, rec)
@@ -170,5 +222,6 @@ def register(sub) -> None:
     p.add_argument("--model", choices=("paper", "enriched"), default="paper",
                    help="structural model: the paper's (Eq. 3, default) or the enriched one (rom.enriched; slow)")
     add_case_arguments(p)
+    add_steady_argument(p)
     add_output_arguments(p)
     p.set_defaults(func=_run)

@@ -1,12 +1,12 @@
 """``twistwing static``: the reduced model (paper or enriched) under a static plate-validation load case (Sec. 3)."""
 from __future__ import annotations
 
-import argparse
 import math
 import time
 
 from .cases import STATIC_CASES, static_case
 from .io import write_json
+from .outputs import check_outputs
 from .checks import positive
 from .params import ENRICHED_ORDER_RANGES, ModelParams, ParameterError, WingParams, as_dict
 
@@ -23,6 +23,7 @@ def _run(a) -> int:
     factor = positive("static", "load_factor", a.load_factor)
     load = static_case(a.case).scaled(factor)
     orders = {name: getattr(a, name) for name, _, _ in ENRICHED_ORDER_RANGES if getattr(a, name) is not None}
+    check_outputs({"--json": a.json})
     if a.model == "paper":
         if orders:
             raise ParameterError(f"static: {sorted(orders)} apply to --model enriched only")
@@ -48,21 +49,25 @@ def _run(a) -> int:
 
 def register(sub) -> None:
     p = sub.add_parser("static", help="reduced model (paper or enriched) under a static load case (paper Sec. 3)",
-                       allow_abbrev=False, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                       allow_abbrev=False)
     p.add_argument("--case", required=True, choices=sorted(STATIC_CASES), help="load case (paper Fig. 6)")
     p.add_argument("--young-modulus", type=float, required=True, metavar="PA", help="Young's modulus E [Pa]")
     p.add_argument("--model", choices=("paper", "enriched"), default="paper",
-                   help="structural model: the paper's (Eq. 3) or the enriched one (rom.enriched)")
-    p.add_argument("--load-factor", type=float, default=1.0, metavar="X", help="multiplies both loads of the case")
+                   help="structural model: the paper's (Eq. 3) or the enriched one (rom.enriched) (%(default)s)")
+    p.add_argument("--load-factor", type=float, default=1.0, metavar="X", help="multiplies both loads of the case (%(default)s)")
     p.add_argument("--order", type=int, default=None, metavar="N",
                    help="twist order 1..5 (default: 2 for paper, rom.enriched.DEFAULT_ENRICHED's for enriched)")
     g = p.add_argument_group("enriched field orders (default: rom.params.ModelParams)")
     for name, lo, hi in ENRICHED_ORDER_RANGES:
-        g.add_argument("--" + name.replace("_", "-"), type=int, default=None, metavar=f"{lo}..{hi}")
+        what, direction = name.split("_")[0], name.split("_")[1]
+        g.add_argument("--" + name.replace("_", "-"), type=int, default=None, metavar=f"{lo}..{hi}",
+                       help=f"enriched field: polynomial order of {what} in the {direction}wise direction, "
+                            f"{lo}..{hi} (default: ModelParams.{name})")
     g = p.add_argument_group("wing")
-    g.add_argument("--span", type=float, default=_W.span, metavar="M", help="span R [m]")
-    g.add_argument("--chord", type=float, default=_W.chord, metavar="M", help="chord c [m]")
-    g.add_argument("--thickness", type=float, default=_W.thickness, metavar="M", help="thickness h [m]")
-    g.add_argument("--poisson-ratio", type=float, default=_W.poisson_ratio, metavar="NU", help="Poisson's ratio")
+    g.add_argument("--span", type=float, default=_W.span, metavar="M", help="span R [m] (%(default)s)")
+    g.add_argument("--chord", type=float, default=_W.chord, metavar="M", help="chord c [m] (%(default)s)")
+    g.add_argument("--thickness", type=float, default=_W.thickness, metavar="M", help="thickness h [m] (%(default)s)")
+    g.add_argument("--poisson-ratio", type=float, default=_W.poisson_ratio, metavar="NU",
+                   help="Poisson's ratio (%(default)s)")
     p.add_argument("--json", metavar="PATH", help="write u_A_m, u_B_m, tip_twist_deg, wall_time_s and the parameters")
     p.set_defaults(func=_run)

@@ -29,6 +29,8 @@ class CycleMetrics:
     tip_pitch_amplitude: float  # max |eta + eta_ela(R)| [rad]
     lift_first_half_N: float  # mean lift over the first half of the cycle [N]
     lift_second_half_N: float  # mean lift over the second half [N]
+    #: periodic runs only (None otherwise): largest scaled change of the state over the cycle (rom.periodic) [-]
+    periodicity_residual: float | None = None
 
     @property
     def lift_mean_g(self) -> float:
@@ -54,8 +56,16 @@ class CycleMetrics:
         return d
 
 
+#: the fields :func:`metrics_kernel` computes, in order (all but periodicity_residual, which periodic runs add)
+KERNEL_FIELDS = tuple(f.name for f in fields(CycleMetrics) if f.name != "periodicity_residual")
+N_METRICS = len(KERNEL_FIELDS)
+
+
 def analysed_cycle(solver) -> slice:
-    """Samples of the analysed (last) cycle of a run with these SolverSettings, both ends included."""
+    """Samples of the analysed cycle of a run with these SolverSettings, both ends included: the last one of a
+    transient run, the only one of a periodic run (``steady == "periodic"``)."""
+    if getattr(solver, "steady", "transient") == "periodic":
+        return slice(0, solver.steps_per_cycle + 1)
     k0 = (solver.cycles - 1) * solver.steps_per_cycle
     return slice(k0, k0 + solver.steps_per_cycle + 1)
 
@@ -105,11 +115,16 @@ def metrics_kernel(lift, drag, p_total, p_aero, p_inertial, p_elastic, pitch, ti
     out[11] = _mean(lift, half, b)
 
 
+def _periodic(res) -> bool:
+    return getattr(res.case.solver, "steady", "transient") == "periodic" and hasattr(res, "periodicity_residual")
+
+
 def cycle_metrics(res) -> CycleMetrics:
     """Metrics of the analysed cycle of a :class:`rom.simulation.SimulationResult` (Eq. 35-37)."""
     sl = res.analysed
-    out = np.empty(len(fields(CycleMetrics)))
+    out = np.empty(N_METRICS)
     arrs = (np.ascontiguousarray(a, dtype=float) for a in (res.lift, res.drag, res.power_total, res.power_aero,
             res.power_inertial, res.power_elastic, res.pitch, res.tip_twist))
     metrics_kernel(*arrs, sl.start, sl.stop - sl.start - 1, out)
-    return CycleMetrics(*map(float, out))
+    return CycleMetrics(*map(float, out),
+                        periodicity_residual=float(res.periodicity_residual) if _periodic(res) else None)

@@ -32,7 +32,18 @@ def test_metrics_equal_simulate():
     for c, m in zip(cases, many):
         one = rom.simulate(c).metrics()
         for f in dataclasses.fields(one):
+            if getattr(one, f.name) is None:  # periodicity_residual: periodic runs only
+                assert getattr(m, f.name) is None, f.name
+                continue
             assert getattr(m, f.name) == pytest.approx(getattr(one, f.name), rel=1e-12, abs=1e-15), f.name
+
+
+def test_periodic_cases_go_through_the_shooting():
+    """A periodic case in a batch gets the metrics of rom.simulate (the shooting), not of the transient kernel."""
+    per = Case(solver=dataclasses.replace(FAST, steady="periodic"))
+    tr, p = rom.simulate_many([Case(solver=FAST), per])
+    assert p == rom.simulate(per).metrics() and p.periodicity_residual < 1e-8
+    assert tr.periodicity_residual is None and tr != p
 
 
 def test_deterministic_over_threads():
@@ -41,7 +52,9 @@ def test_deterministic_over_threads():
 
 
 def test_failed_design_gives_nan_and_the_others_are_unaffected():
-    bad = Case(solver=dataclasses.replace(FAST, newton_max_iter=1))
+    # a very soft wing at a far too large time step: Newton fails (newton_max_iter=1 is refused since issue 9)
+    bad = Case(wing=WingParams(young_modulus=1e2, root_stiffness=1e-6),
+               solver=dataclasses.replace(FAST, steps_per_cycle=20, newton_max_iter=3))
     good = Case(solver=FAST)
     a, b, c = rom.simulate_many([good, bad, good])
     assert all(math.isnan(v) for v in dataclasses.astuple(b))
