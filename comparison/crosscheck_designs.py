@@ -147,7 +147,8 @@ def rom_metrics(design: Design, model: str, solver: SolverSettings) -> tuple[dic
         m = simulate(design.rom_case(model, solver)).metrics()
     except (RuntimeError, ArithmeticError, ValueError) as exc:
         return None, f"{type(exc).__name__}: {exc}"
-    return {f.name: float(getattr(m, f.name)) for f in dataclasses.fields(m)}, ""
+    vals = {f.name: getattr(m, f.name) for f in dataclasses.fields(m)}
+    return {k: float(v) for k, v in vals.items() if isinstance(v, (int, float))}, ""  # numbers only (None: n/a)
 
 
 def per_kg(power_W: float, lift_N: float) -> float:
