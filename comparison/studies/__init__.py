@@ -6,5 +6,20 @@ Each module has ``run(outdir, ...) -> results`` and runs by one command, ``pytho
 * :mod:`comparison.studies.soft_wing_investigation` -- why rom and the plate differ for the soft wings
   (E = 1e5, 1e6 Pa): ``docs/validation/soft_wing_investigation.md``;
 * :mod:`comparison.studies.periodic_check` -- the periodic steady state against the paper's transient cycles, and
-  what the optimiser evaluates: ``docs/optimisation/periodic.md``.
+  what the optimiser evaluates: ``docs/optimisation/periodic.md``;
+* :mod:`comparison.studies.pitch_limits` -- how Cases 2 and 3 move with a tip-pitch limit of 85, 88 and 89.9 deg:
+  ``docs/optimisation/README.md``.
 """
+from __future__ import annotations
+
+
+def study_main(module: str, doc: str, run, default_out: str, out_help: str, argv=None) -> int:
+    """The command line every study shares: ``python -m comparison.studies.<name> [--out DIR] [--quiet]``."""
+    import argparse
+
+    p = argparse.ArgumentParser(prog=f"python -m {module}", description=doc.splitlines()[0], allow_abbrev=False)
+    p.add_argument("--out", metavar="DIR", default=default_out, help=f"{out_help} ({default_out})")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    a = p.parse_args(argv)
+    run(a.out, quiet=a.quiet)
+    return 0

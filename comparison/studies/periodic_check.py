@@ -171,16 +171,10 @@ def _plot(results, path, cycles):
 
 def main(argv=None) -> int:
     """``python -m comparison.studies.periodic_check --out DIR`` (about 1.5 min on 2 cores)."""
-    import argparse
+    from . import study_main
 
-    p = argparse.ArgumentParser(prog="python -m comparison.studies.periodic_check",
-                                description=__doc__.splitlines()[0], allow_abbrev=False)
-    p.add_argument("--out", metavar="DIR", default="docs/optimisation",
-                   help="output directory of the JSON, CSV and PNG files (docs/optimisation)")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
-    a = p.parse_args(argv)
-    run(a.out, quiet=a.quiet)
-    return 0
+    return study_main("comparison.studies.periodic_check", __doc__, run, "docs/optimisation",
+                      "output directory of the JSON, CSV and PNG files", argv)
 
 
 if __name__ == "__main__":

@@ -89,16 +89,10 @@ def _plot(rows, path):
 
 def main(argv=None) -> int:
     """``python -m comparison.studies.pitch_limits --out DIR``."""
-    import argparse
+    from . import study_main
 
-    p = argparse.ArgumentParser(prog="python -m comparison.studies.pitch_limits",
-                                description=__doc__.splitlines()[0], allow_abbrev=False)
-    p.add_argument("--out", metavar="DIR", default="docs/optimisation",
-                   help="directory of the optima JSON files and of the output (docs/optimisation)")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
-    a = p.parse_args(argv)
-    run(a.out, quiet=a.quiet)
-    return 0
+    return study_main("comparison.studies.pitch_limits", __doc__, run, "docs/optimisation",
+                      "directory of the optima JSON files and of the output", argv)
 
 
 if __name__ == "__main__":

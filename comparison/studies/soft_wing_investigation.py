@@ -461,16 +461,10 @@ def _plot(path, label, hist, shape, fields):
 
 def main(argv=None) -> int:
     """``python -m comparison.studies.soft_wing_investigation --out DIR`` (about 7 min on 2 cores)."""
-    import argparse
+    from . import study_main
 
-    p = argparse.ArgumentParser(prog="python -m comparison.studies.soft_wing_investigation",
-                                description=__doc__.splitlines()[0], allow_abbrev=False)
-    p.add_argument("--out", metavar="DIR", default="docs/validation",
-                   help="output directory of the JSON, CSV and PNG files (docs/validation)")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
-    a = p.parse_args(argv)
-    run(a.out, quiet=a.quiet)
-    return 0
+    return study_main("comparison.studies.soft_wing_investigation", __doc__, run, "docs/validation",
+                      "output directory of the JSON, CSV and PNG files", argv)
 
 
 if __name__ == "__main__":
