@@ -140,24 +140,9 @@ def _basis(kind, pi, pj, Nrow, xi, zeta):
 @njit
 def _fields(kind, pi, pj, Nrow, xi, zeta, z, zd, zdd, phi):
     """psi, psi', psi'', u, v, d, d', d'' at a point; phi[k] the basis values there."""
-    psi = psid = psidd = u = v = d = dd = ddd = 0.0
     for k in range(z.shape[0]):
-        f = _basis(kind[k], pi[k], pj[k], Nrow, xi, zeta)
-        phi[k] = f
-        kk = kind[k]
-        if kk == K_ETA or kk == K_TWIST:
-            psi += f * z[k]
-            psid += f * zd[k]
-            psidd += f * zdd[k]
-        elif kk == K_U:
-            u += f * z[k]
-        elif kk == K_V:
-            v += f * z[k]
-        else:
-            d += f * z[k]
-            dd += f * zd[k]
-            ddd += f * zdd[k]
-    return psi, psid, psidd, u, v, d, dd, ddd
+        phi[k] = _basis(kind[k], pi[k], pj[k], Nrow, xi, zeta)
+    return _sum_fields(kind, phi, z, zd, zdd)
 
 
 @njit
