@@ -438,6 +438,36 @@ def test_modified_newton_reaches_the_full_newton_states():
         assert getattr(mn, k) == pytest.approx(getattr(mo, k), rel=1e-8), k
 
 
+@pytest.mark.parametrize("vacuum", [False, True])
+def test_compiled_loop_equals_the_python_loop(vacuum):
+    """The compiled Newmark / modified-Newton loop (rom.enriched.dynamics.integrate: basis tables with T folded
+    in, its own LU) and the Python loop kept beside it (_integrate_python: monomial tables, T transforms, numpy
+    inverse) run the same iteration, so they reach the same states to the Newton tolerance (both stop on an
+    update below 1e-10; measured 7e-15 in q, 3e-13 in lift: the same decisions at every step). A wrong fold of
+    T, a missed Jacobian term or a stale factor would move them by far more than 1e-8. In air from the relaxed
+    start, and in vacuum (no strip loads) from an undeformed start with a pitch and twist kick."""
+    from rom.enriched.dynamics import simulate_enriched
+    from rom.params import FluidParams
+
+    case = _dyn_case(1e7, DEFAULT_ENRICHED, strips=10, steps_per_cycle=200, cycles=1,
+                     start="undeformed" if vacuum else "relaxed")
+    zd0 = None
+    if vacuum:
+        case = dataclasses.replace(case, fluid=FluidParams(0.0))
+        zd0 = np.zeros(1 + EnrichedField.build(case.wing, case.model).nq)
+        zd0[0], zd0[DEFAULT_ENRICHED.order] = 5.0, 10.0
+    new = simulate_enriched(case, zd0=zd0)
+    old = simulate_enriched(case, zd0=zd0, compiled=False)
+    np.testing.assert_allclose(new.q, old.q, rtol=0, atol=1e-8 * np.abs(old.q).max())
+    for name in ("lift", "power_total", "power_elastic", "kinetic_energy", "potential_energy", "torque_sweep"):
+        ref = getattr(old, name)
+        np.testing.assert_allclose(getattr(new, name), ref, rtol=0, atol=1e-7 * max(np.abs(ref).max(), 1e-30),
+                                   err_msg=name)
+    mn, mo = new.metrics(), old.metrics()
+    for k in ("lift_mean_N", "power_kers_W", "twist_amplitude", "pitch_amplitude"):
+        assert getattr(mn, k) == pytest.approx(getattr(mo, k), rel=1e-8, abs=1e-12), k
+
+
 @pytest.mark.parametrize("solver, zd0, match", [
     (dict(gauss_points=4), None, "SolverSettings.gauss_points must be >= 8"),
     ({}, np.zeros(3), "zd0 must be 44 finite rates"),

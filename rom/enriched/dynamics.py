@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import NamedTuple
 
 import numpy as np
 
@@ -53,7 +54,7 @@ from ..params import Case, ParameterError
 from ..simulation import SimulationResult, prescribed_motion, time_grid
 from ..twist import shape_functions
 from .field import EnrichedField
-from .structure import energy_quadrature, strain_energy
+from .structure import assemble_energy, energy_quadrature, strain_energy
 
 K_ETA, K_TWIST, K_U, K_V, K_D = range(5)
 #: chord lines of the strip loads, fractions of the chord behind the LE: TE secant, then the centres of pressure
@@ -105,13 +106,53 @@ class EnrichedModel:
         self.T = np.eye(self.nz)  # z_monomial = T z (eta, then the field's T)
         self.T[1:, 1:] = fld.T
         # basis values at the fixed points (computed once; the kernels sum them with the coordinates): the inertia
-        # points, and per strip its LE (zeta = 0) and the chord-line points (zeta = -LINES)
-        ks = range(self.nz)
-        self.PHI_in = np.array([[_basis(self.kind[k], self.pi[k], self.pj[k], self.N_in[p], self.xi_in[p] / R,
-                                        self.zeta_in[p]) for k in ks] for p in range(self.xi_in.size)])
+        # points, and per strip its LE (zeta = 0) and the chord-line points (zeta = -LINES); of the monomials
+        # (PHI_in, PHI_s: the Python loop maps the coordinates with T) and of the coordinates themselves
+        # (PHI_in_c, PHI_s_c = PHI T: exact, the field is linear in the coordinates, and T maps each field's
+        # coordinates to its own monomials only, so the kind of each column is unchanged)
+        self.PHI_in = self._basis_table(self.N_in, self.xi_in / R, self.zeta_in)
         zl = np.concatenate([[0.0], -LINES])
-        self.PHI_s = np.array([[[_basis(self.kind[k], self.pi[k], self.pj[k], self.N_s[j], self.xs[j] / R, zz)
-                                 for k in ks] for zz in zl] for j in range(self.xs.size)])
+        xsr, zr = np.repeat(self.xs, zl.size), np.tile(zl, self.xs.size)
+        self.PHI_s = self._basis_table(np.repeat(self.N_s, zl.size, axis=0), xsr / R, zr).reshape(
+            self.xs.size, zl.size, self.nz)
+        # per strip the basis as polynomials in zeta (PZ_s[j, k, p]: coefficient of zeta^p), for the moving
+        # centre of pressure of the translational load
+        self.PZ_s = np.zeros((self.xs.size, self.nz, fld.chord_degree + 1))
+        for k in range(self.nz):
+            kk = self.kind[k]
+            if kk == K_ETA:
+                self.PZ_s[:, k, 0] = 1.0
+            elif kk == K_TWIST:
+                self.PZ_s[:, k, 0] = self.N_s[:, self.pi[k] - 1]
+            else:
+                self.PZ_s[:, k, self.pj[k]] = (self.xs / R) ** self.pi[k]
+        self.PHI_in_c = np.ascontiguousarray(self.PHI_in @ self.T)
+        self.PHI_s_c = np.ascontiguousarray(self.PHI_s @ self.T)
+        self.PZ_s_c = np.ascontiguousarray(np.einsum("jkp,kl->jlp", self.PZ_s, self.T))
+
+    def _basis_table(self, N, xi, zeta):
+        """Monomial basis values at points (xi, zeta), shape (points, nz): 1 for eta, N_j(x) for a twist angle,
+        xi^i zeta^j otherwise."""
+        P = np.empty((xi.size, self.nz))
+        for k in range(self.nz):
+            kk = self.kind[k]
+            if kk == K_ETA:
+                P[:, k] = 1.0
+            elif kk == K_TWIST:
+                P[:, k] = N[:, self.pi[k] - 1]
+            else:
+                P[:, k] = xi ** self.pi[k] * zeta ** self.pj[k]
+        return P
+
+    def arrays(self) -> "EnrichedArrays":
+        """The arrays of the compiled loop (:func:`integrate`)."""
+        w, q = self.case.wing, self.quad
+        return EnrichedArrays(
+            kind=self.kind, dynamic=self.dynamic, scale=self.scale, c=float(self.c), k_eta=float(self.k_eta),
+            x_in=self.xi_in, zeta_in=self.zeta_in, w_in=self.w_in, PHI_in=self.PHI_in_c, xs=self.xs, ws=self.ws,
+            PHI_s=self.PHI_s_c, PZ_s=self.PZ_s_c, K=float(self.K), rho=float(self.rho), B=q.B, qw=q.w, qz=q.z,
+            rows=q.rows, nrows=q.nrows, Dm=float(w.membrane_stiffness), Db=float(w.bending_stiffness),
+            nu=float(w.poisson_ratio))
 
     def elastic(self, z, jac=True):
         """E_p [J] (root spring Eq. 18 + strain energy), its gradient and Hessian (None unless ``jac``) over z."""
@@ -128,21 +169,15 @@ class EnrichedModel:
 
 
 @njit
-def _basis(kind, pi, pj, Nrow, xi, zeta):
-    """Value of coordinate k's field at (xi, zeta): 1 for eta, N_j(x) for a twist angle, xi^i zeta^j otherwise."""
-    if kind == K_ETA:
-        return 1.0
-    if kind == K_TWIST:
-        return Nrow[pi - 1]
-    return xi**pi * zeta**pj
-
-
-@njit
-def _fields(kind, pi, pj, Nrow, xi, zeta, z, zd, zdd, phi):
-    """psi, psi', psi'', u, v, d, d', d'' at a point; phi[k] the basis values there."""
-    for k in range(z.shape[0]):
-        phi[k] = _basis(kind[k], pi[k], pj[k], Nrow, xi, zeta)
-    return _sum_fields(kind, phi, z, zd, zdd)
+def _basis_at(PZ, zeta, phi):
+    """phi[k] = coordinate k's basis value at chord coordinate zeta of a strip whose basis polynomials in zeta
+    are PZ[k, :] (EnrichedModel.PZ_s; Horner)."""
+    npow = PZ.shape[1]
+    for k in range(PZ.shape[0]):
+        f = PZ[k, npow - 1]
+        for p in range(npow - 2, -1, -1):
+            f = f * zeta + PZ[k, p]
+        phi[k] = f
 
 
 @njit
@@ -180,8 +215,7 @@ def _virtual(kind, f, e_psi, m, n):
 
 
 @njit
-def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_in, PHI_in, G, Mm, C, Kd, Kg,
-            jac=True):
+def inertia(Om, Omd, z, zd, zdd, kind, dynamic, c, xi_in, zeta_in, w_in, PHI_in, G, Mm, C, Kd, Kg, jac=True):
     """Generalised inertial forces G (d'Alembert, module docstring) and their derivatives for Newton: the mass
     matrix Mm[k, l] = dG_k/dz''_l, C[k, l] = dG_k/dz'_l and Kd[k, l] = dG_k/dz_l (l dynamic; Coriolis and
     centrifugal forces), Kg[k, l] = dG_k/dz_l (l massless: the inertial forces move with the in-plane displacements). Returns
@@ -327,7 +361,7 @@ def _line(kind, f, c, z, zd, zdd, phi, psi, psid, psidd):
 
 
 @njit
-def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rho, cv, cq, A, AJ, AW, jac=True):
+def aero(Om, Omd, R_A, z, zd, zdd, kind, c, xs, ws, PHI_s, PZ_s, K, rho, cv, cq, A, AJ, AW, jac=True):
     """Generalised strip loads A (module docstring), their Newmark-effective derivative AJ = dA/dz'' + cv dA/dz'
     + cq dA/dz on the dynamic coordinates through the line angles (each part's force at its fixed point and
     direction), AW = dA/dz on the massless coordinates (line angles, LE position, load points), the moment of the
@@ -358,7 +392,6 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
     dpsi = np.empty(nz)
     for j in range(xs.shape[0]):
         x = xs[j]
-        xi = x / R
         ph0 = PHI_s[j, 0]  # basis values at the strip's LE, then at its chord-line points (EnrichedModel.PHI_s)
         psi, psid, psidd, uLE, _, _, _, _ = _sum_fields(kind, ph0, z, zd, zdd)
         for k in range(nz):
@@ -396,7 +429,8 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
                 _, _, _, u, v, d, _, _ = _sum_fields(kind, ph, z, zd, zdd)
             else:
                 ph = phi
-                _, _, _, u, v, d, _, _ = _fields(kind, pi, pj, N_s[j], xi, zc, z, zd, zdd, phi)
+                _basis_at(PZ_s[j], zc, phi)
+                _, _, _, u, v, d, _, _ = _sum_fields(kind, ph, z, zd, zdd)
             Z = zc * c + v
             cs, sn = math.cos(psi), math.sin(psi)
             n = (0.0, -sn, cs)
@@ -473,13 +507,13 @@ def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0, jac=True):
     z, zd, zdd = T @ z, T @ zd, T @ zdd
     shape = (nz, nz) if jac else (1, 1)
     G, Mm, C, Kd, Kg = (np.empty(nz),) + tuple(np.empty(shape) for _ in range(4))
-    GTh, Ek = inertia(Om, Omd, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.dynamic, EM.R, EM.c, EM.xi_in, EM.zeta_in,
-                      EM.w_in, EM.PHI_in, G, Mm, C, Kd, Kg, jac)
+    GTh, Ek = inertia(Om, Omd, z, zd, zdd, EM.kind, EM.dynamic, EM.c, EM.xi_in, EM.zeta_in, EM.w_in, EM.PHI_in,
+                      G, Mm, C, Kd, Kg, jac)
     A, AJ, AW = np.zeros(nz), np.zeros(shape), np.zeros(shape)
     ATh, lift, drag = np.zeros(3), 0.0, 0.0
     if EM.rho > 0.0:
-        ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.R, EM.c, EM.xs, EM.ws, EM.N_s,
-                               EM.PHI_s, EM.K, EM.rho, cv, cq, A, AJ, AW, jac)
+        ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EM.kind, EM.c, EM.xs, EM.ws, EM.PHI_s, EM.PZ_s, EM.K,
+                               EM.rho, cv, cq, A, AJ, AW, jac)
     G, A = T.T @ G, T.T @ A
     if jac:
         Mm, AJ, AW, C, Kd, Kg = (T.T @ X @ T for X in (Mm, AJ, AW, C, Kd, Kg))
@@ -488,6 +522,316 @@ def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0, jac=True):
     Ep, Kf, H = EM.elastic(z_c, jac)
     out = dict(GTh=GTh, ATh=ATh, lift=lift, drag=drag, Ek=Ek, Ep=Ep, dTh=dTh, C=C, Kd=Kd, Kg=Kg, AW=AW)
     return G + Kf - A, G, Kf, A, Mm, AJ, H, out
+
+
+# --------------------------------------------------------------------------------------------------
+# the compiled Newmark / modified-Newton loop (the same iteration as _integrate_python, in one kernel)
+# --------------------------------------------------------------------------------------------------
+class EnrichedArrays(NamedTuple):
+    """What the compiled loop needs of an :class:`EnrichedModel` (SI units); basis tables in the coordinates."""
+
+    kind: np.ndarray  # (nz,) K_ETA, K_TWIST, K_U, K_V or K_D per coordinate
+    dynamic: np.ndarray  # (nz,) bool: has mass (eta, twist, camber)
+    scale: np.ndarray  # (nz,) coordinate sizes of the convergence test [rad or m]
+    c: float  # chord [m]
+    k_eta: float  # root spring [N m/rad]
+    x_in: np.ndarray  # inertia points: span position [m]
+    zeta_in: np.ndarray  # and chord fraction [-]
+    w_in: np.ndarray  # their masses [kg]
+    PHI_in: np.ndarray  # (points, nz) basis values there (EnrichedModel.PHI_in_c)
+    xs: np.ndarray  # strip centres [m]
+    ws: np.ndarray  # strip widths [m]
+    PHI_s: np.ndarray  # (strips, 1 + lines, nz) (EnrichedModel.PHI_s_c)
+    PZ_s: np.ndarray  # (strips, nz, powers) (EnrichedModel.PZ_s_c)
+    K: float  # C_trans slope (Eq. A.3) [-]
+    rho: float  # fluid density [kg/m^3]
+    B: np.ndarray  # strain-energy quadrature (rom.enriched.structure.EnergyQuadrature)
+    qw: np.ndarray  # [m^2]
+    qz: np.ndarray  # [m]
+    rows: np.ndarray
+    nrows: np.ndarray
+    Dm: float  # membrane stiffness [N/m]
+    Db: float  # bending stiffness [N m]
+    nu: float  # Poisson's ratio [-]
+
+
+#: status codes of :func:`integrate` (the caller turns them into NewtonError; a step policy can act on them)
+ST_OK, ST_NONFINITE, ST_NOT_CONVERGED, ST_SINGULAR = range(4)
+#: entries of the scalar outputs of :func:`forces`: moments of the inertial and aerodynamic forces about the
+#: origin (A components), lift, drag, E_k, E_p
+O_GTH, O_ATH, O_LIFT, O_DRAG, O_EK, O_EP, O_SIZE = 0, 3, 6, 7, 8, 9, 10
+
+
+class Work(NamedTuple):
+    """Preallocated force vectors and matrices of :func:`forces` (allocated once per simulation)."""
+
+    Rv: np.ndarray  # residual G + Kf - A
+    G: np.ndarray  # inertial forces
+    Kf: np.ndarray  # elastic forces (root spring and strain-energy gradient)
+    A: np.ndarray  # strip loads
+    Mm: np.ndarray  # (nz, nz) the derivatives of :func:`inertia`, :func:`aero` and the strain-energy Hessian
+    C: np.ndarray
+    Kd: np.ndarray
+    Kg: np.ndarray
+    AJ: np.ndarray
+    AW: np.ndarray
+    H: np.ndarray
+    out: np.ndarray  # (O_SIZE,)
+
+
+@njit
+def work(nz):
+    """A :class:`Work` for nz coordinates."""
+    return Work(np.empty(nz), np.empty(nz), np.empty(nz), np.empty(nz), np.empty((nz, nz)), np.empty((nz, nz)),
+                np.empty((nz, nz)), np.empty((nz, nz)), np.empty((nz, nz)), np.empty((nz, nz)), np.empty((nz, nz)),
+                np.empty(O_SIZE))
+
+
+@njit
+def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W):
+    """Residual R = G + K - A (Eq. 33 on the enriched field) and, with ``jac``, the matrices of its Jacobian, in
+    W; the same quantities as :func:`_forces`, with the kernels summing the coordinates directly (W.out: the
+    moments, lift, drag and energies)."""
+    nz = z.shape[0]
+    GTh, Ek = inertia(Om, Omd, z, zd, zdd, EA.kind, EA.dynamic, EA.c, EA.x_in, EA.zeta_in, EA.w_in, EA.PHI_in,
+                      W.G, W.Mm, W.C, W.Kd, W.Kg, jac)
+    if EA.rho > 0.0:
+        ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EA.kind, EA.c, EA.xs, EA.ws, EA.PHI_s, EA.PZ_s, EA.K,
+                               EA.rho, cv, cq, W.A, W.AJ, W.AW, jac)
+    else:
+        ATh, lift, drag = np.zeros(3), 0.0, 0.0
+        W.A[:] = 0.0
+        if jac:
+            W.AJ[:, :] = 0.0
+            W.AW[:, :] = 0.0
+    U = assemble_energy(z[1:], EA.B, EA.qw, EA.qz, EA.Dm, EA.Db, EA.nu, EA.rows, EA.nrows, W.Kf[1:],
+                        W.H[1:, 1:], jac)
+    W.Kf[0] = EA.k_eta * z[0]  # root spring (Eq. 18)
+    if jac:
+        W.H[0, :] = 0.0
+        W.H[:, 0] = 0.0
+        W.H[0, 0] = EA.k_eta
+    for i in range(nz):
+        W.Rv[i] = W.G[i] + W.Kf[i] - W.A[i]
+    for i in range(3):
+        W.out[O_GTH + i] = GTh[i]
+        W.out[O_ATH + i] = ATh[i]
+    W.out[O_LIFT], W.out[O_DRAG], W.out[O_EK] = lift, drag, Ek
+    W.out[O_EP] = U + 0.5 * EA.k_eta * z[0] ** 2
+
+
+@njit
+def lu_factor(A, piv):
+    """LU factorisation with partial pivoting of the square A in place (piv: the row swaps); False if a pivot
+    is zero or not finite."""
+    n = A.shape[0]
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(A[i, k]) > abs(A[p, k]):
+                p = i
+        piv[k] = p
+        if not (abs(A[p, k]) > 0.0) or not math.isfinite(A[p, k]):
+            return False
+        if p != k:
+            for j in range(n):
+                A[k, j], A[p, j] = A[p, j], A[k, j]
+        r = 1.0 / A[k, k]
+        for i in range(k + 1, n):
+            A[i, k] *= r
+            f = A[i, k]
+            if f != 0.0:
+                for j in range(k + 1, n):
+                    A[i, j] -= f * A[k, j]
+    return True
+
+
+@njit
+def lu_solve(LU, piv, b):
+    """Solve (the factored) A x = b in place."""
+    n = b.shape[0]
+    for k in range(n):
+        p = piv[k]
+        if p != k:
+            b[k], b[p] = b[p], b[k]
+    for i in range(n):
+        s = b[i]
+        for j in range(i):
+            s -= LU[i, j] * b[j]
+        b[i] = s
+    for i in range(n - 1, -1, -1):
+        s = b[i]
+        for j in range(i + 1, n):
+            s -= LU[i, j] * b[j]
+        b[i] = s / LU[i, i]
+
+
+@njit
+def _newmark_update(k, free0, dyn, h, gam, beta, z, zd, zdd):
+    """Newmark's positions and velocities of the dynamic coordinates at step k from their accelerations."""
+    for i in range(free0, z.shape[1]):
+        if dyn[i]:
+            z[k, i] = z[k - 1, i] + h * zd[k - 1, i] + h * h * ((0.5 - beta) * zdd[k - 1, i] + beta * zdd[k, i])
+            zd[k, i] = zd[k - 1, i] + h * ((1 - gam) * zdd[k - 1, i] + gam * zdd[k, i])
+
+
+@njit
+def integrate(EA, pres, free0, relaxed, h, gam, beta, tol, maxit, modified, z, zd, zdd, hist, iters):
+    """Newmark-Newton time loop of the enriched model over the steps of ``pres`` (in place; the iteration of
+    :func:`_integrate_python`, see :func:`simulate_enriched`).
+
+    pres[k] = (phi, theta, eta, phid, thetad, etad, phidd, thetadd, etadd); free0 = 1 if the pitch is
+    prescribed; relaxed: the start in equilibrium with the loads at t = 0; modified: the modified Newton
+    iteration (the LU factors kept across iterations and steps while the updates contract by
+    REFRESH_CONTRACTION or better). z, zd, zdd (nt, nz) with row 0 the initial state; hist (nt, 12), iters (nt,).
+    Returns (status, step, residual norm, Jacobian evaluations): status ST_OK, or the reason Newton stopped at
+    ``step`` (ST_NONFINITE, ST_NOT_CONVERGED, ST_SINGULAR: a failure policy acts on it; nothing is raised here).
+    """
+    nt, nz = z.shape
+    W = work(nz)
+    W1 = work(nz)  # the relaxed start's second evaluation (its load stiffness)
+    dyn = EA.dynamic
+    nf = nz - free0
+    pos = np.empty(nz, dtype=np.bool_)
+    J = np.empty((nz, nz))
+    LU = np.empty((nf, nf))
+    piv = np.empty(nf, dtype=np.int64)
+    dx = np.empty(nf)
+    z_pred = np.empty(nz)
+    zdd_pred = np.empty(nz)
+    have_lu = False  # LU holds the kept Jacobian (modified Newton)
+    n_jac = 0
+    for k in range(nt):
+        if free0 == 1:
+            z[k, 0], zd[k, 0], zdd[k, 0] = pres[k, 2], pres[k, 5], pres[k, 8]
+        R_A, Om, Omd, dTh = frame_rates(pres[k, 0], pres[k, 1], pres[k, 3], pres[k, 4], pres[k, 6], pres[k, 7])
+        if k == 0:
+            cv = cq = 0.0
+            # unknown: accelerations of dynamic coordinates, positions of massless ones (and of the elastic
+            # dynamic ones for the relaxed start, with their accelerations 0)
+            for i in range(nz):
+                pos[i] = not dyn[i] or (relaxed and EA.kind[i] != K_ETA)
+        else:
+            cv, cq = gam * h, beta * h * h
+            for i in range(nz):
+                pos[i] = not dyn[i]
+            for i in range(free0, nz):
+                if dyn[i]:
+                    zdd[k, i] = 2 * zdd[k - 1, i] - zdd[k - 2, i] if k > 1 else zdd[k - 1, i]
+                else:
+                    z[k, i] = 2 * z[k - 1, i] - z[k - 2, i] if k > 1 else z[k - 1, i]
+        it = 0
+        prev_step = math.inf
+        full_step = False  # set when the modified iteration runs out of iterations: the step again, full Newton
+        z_pred[:] = z[k]
+        zdd_pred[:] = zdd[k]
+        while True:
+            if k > 0:
+                _newmark_update(k, free0, dyn, h, gam, beta, z, zd, zdd)
+            new_J = k == 0 or not modified or not have_lu or full_step
+            forces(EA, R_A, Om, Omd, z[k], zd[k], zdd[k], cv, cq, new_J, W)
+            n_jac += new_J
+            # relative residual: the coordinate update alone can stall on ill-conditioned directions
+            rn = gn = kn = an = 0.0
+            finite = True
+            for i in range(free0, nz):
+                rn += W.Rv[i] ** 2
+                gn += W.G[i] ** 2
+                kn += W.Kf[i] ** 2
+                an += W.A[i] ** 2
+                finite = finite and math.isfinite(W.Rv[i])
+            rel = math.sqrt(rn) / max(math.sqrt(gn) + math.sqrt(kn) + math.sqrt(an), 1e-300)
+            if it > 0 and rel < 1e-12:
+                break
+            if not finite or it >= (maxit if k > 0 else 10 * maxit):
+                if k > 0 and modified and not full_step:
+                    full_step, it, prev_step = True, 0, math.inf
+                    z[k] = z_pred
+                    zdd[k] = zdd_pred
+                    continue
+                return (ST_NONFINITE if not finite else ST_NOT_CONVERGED), k, math.sqrt(rn), n_jac
+            if new_J:
+                for i in range(nz):
+                    for l in range(nz):
+                        if pos[l]:
+                            J[i, l] = W.H[i, l] + W.Kg[i, l] - W.AW[i, l]
+                        else:
+                            J[i, l] = W.Mm[i, l] - W.AJ[i, l] + cv * W.C[i, l] + cq * (W.H[i, l] + W.Kd[i, l])
+                if k == 0:  # relaxed start: position unknowns of dynamic coordinates, and their load stiffness
+                    sel = False
+                    for l in range(nz):
+                        sel = sel or (pos[l] and dyn[l])
+                    if sel:
+                        forces(EA, R_A, Om, Omd, z[k], zd[k], zdd[k], 0.0, 1.0, True, W1)
+                        for i in range(nz):
+                            for l in range(nz):
+                                if pos[l] and dyn[l]:
+                                    J[i, l] += W.Kd[i, l] - (W1.AJ[i, l] - W.AJ[i, l])
+                for i in range(nf):
+                    for l in range(nf):
+                        LU[i, l] = J[free0 + i, free0 + l]
+                if not lu_factor(LU, piv):
+                    return ST_SINGULAR, k, math.sqrt(rn), n_jac
+                have_lu = k > 0 and modified
+            for i in range(nf):
+                dx[i] = -W.Rv[free0 + i]
+            lu_solve(LU, piv, dx)
+            if k == 0:  # the start's quasi-static solve may begin far from its solution: limit the step
+                big = 0.0
+                for i in range(nf):
+                    if pos[free0 + i]:
+                        big = max(big, abs(dx[i]) / EA.scale[free0 + i])
+                if big > 0.05:
+                    for i in range(nf):
+                        dx[i] *= 0.05 / big
+            it += 1
+            step = 0.0
+            for i in range(nf):
+                g = free0 + i
+                if pos[g]:
+                    z[k, g] += dx[i]
+                    s = abs(dx[i]) / EA.scale[g]
+                else:
+                    zdd[k, g] += dx[i]
+                    s = abs(dx[i]) * (cq if k > 0 else h * h) / EA.scale[g]
+                step = max(step, s) if math.isfinite(s) else math.inf
+            if step < tol:
+                break
+            if modified and not new_J and step > REFRESH_CONTRACTION * prev_step:
+                have_lu = False  # slow contraction: a fresh Jacobian at the next iteration
+            prev_step = step
+        if k > 0:
+            _newmark_update(k, free0, dyn, h, gam, beta, z, zd, zdd)
+            for i in range(nz):
+                if not dyn[i]:
+                    zd[k, i] = (z[k, i] - z[k - 1, i]) / h  # massless: for the power record only
+        forces(EA, R_A, Om, Omd, z[k], zd[k], zdd[k], 0.0, 0.0, False, W)
+        iters[k] = it
+        _record(k, free0, pres, zd, W, dTh, it, hist)
+    return ST_OK, nt - 1, 0.0, n_jac
+
+
+@njit
+def _record(k, free0, pres, zd, W, dTh, it, hist):
+    """Drive torques (Eq. 32) and the power split P_total = P_iner + P_ela + P_aero (Eq. 35) of step k."""
+    o = W.out
+    Qphi_I = dTh[0] * o[O_GTH] + dTh[1] * o[O_GTH + 1] + dTh[2] * o[O_GTH + 2]
+    Qphi_A = dTh[0] * o[O_ATH] + dTh[1] * o[O_ATH + 1] + dTh[2] * o[O_ATH + 2]
+    Q_phi = Qphi_I - Qphi_A
+    Q_th = o[O_GTH + 1] - o[O_ATH + 1]
+    Q_eta = W.G[0] + W.Kf[0] - W.A[0] if free0 == 1 else 0.0
+    phid, thd = pres[k, 3], pres[k, 4]
+    p_iner = phid * Qphi_I + thd * o[O_GTH + 1]
+    p_aero = -(phid * Qphi_A + thd * o[O_ATH + 1])
+    p_ela = 0.0
+    for i in range(zd.shape[1]):
+        p_iner += W.G[i] * zd[k, i]
+        p_aero -= W.A[i] * zd[k, i]
+        p_ela += W.Kf[i] * zd[k, i]
+    hist[k, 0], hist[k, 1], hist[k, 2], hist[k, 3], hist[k, 4] = o[O_LIFT], o[O_DRAG], Q_phi, Q_th, Q_eta
+    hist[k, 5] = phid * Q_phi + thd * Q_th + zd[k, 0] * Q_eta
+    hist[k, 6], hist[k, 7], hist[k, 8], hist[k, 9], hist[k, 10], hist[k, 11] = (p_aero, p_iner, p_ela, o[O_EK],
+                                                                                 o[O_EP], it)
 
 
 class EnrichedSimulationResult(SimulationResult):
@@ -518,15 +862,19 @@ class EnrichedSimulationResult(SimulationResult):
 REFRESH_CONTRACTION = 0.25
 
 
-def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> EnrichedSimulationResult:
+def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True,
+                      compiled: bool = True) -> EnrichedSimulationResult:
     """Newmark-Newton time integration of the enriched model (module docstring); same outputs as rom.simulate.
 
     zd0: initial body rates (default: at rest, the sweep at its prescribed velocity). The start is undeformed,
     or (``solver.start == 'relaxed'``) with the elastic coordinates in equilibrium with the loads at t = 0.
-    modified_newton: after the start, keep the inverted Jacobian across iterations and steps while the updates
+    modified_newton: after the start, keep the factored Jacobian across iterations and steps while the updates
     contract by REFRESH_CONTRACTION per iteration or better (the converged state is the same to the Newton
     tolerance; residual-only evaluations skip most of the kernels' work). False: the Jacobian at every iteration
     (the loop as first written; for benchmarks).
+    compiled: the loop compiled in one kernel (:func:`integrate`); False: the same iteration in Python
+    (:func:`_integrate_python`, on the monomial tables and the T transforms: kept to check the compiled loop).
+    Raises NewtonError with the time and step if a step does not converge.
     """
     from ..newmark import NewtonError
 
@@ -541,16 +889,40 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
     t = time_grid(case)
     pres = prescribed_motion(case, t)
     nt, nz = t.size, EM.nz
+    z, zd, zdd = np.zeros((nt, nz)), np.zeros((nt, nz)), np.zeros((nt, nz))
+    if zd0 is not None:
+        zd[0] = zd0
+    hist = np.zeros((nt, 12))
+    iters = np.zeros(nt, dtype=np.int64)
+    if compiled:
+        free0 = 1 if case.model.prescribed_pitch is not None else 0
+        status, kf, res, n_jac = integrate(EM.arrays(), pres, free0, s.start == "relaxed", float(t[1] - t[0]),
+                                           s.newmark_gamma, s.newmark_beta, s.newton_tol, s.newton_max_iter,
+                                           modified_newton, z, zd, zdd, hist, iters)
+        if status == ST_NONFINITE:
+            raise NewtonError(f"enriched model: non-finite residual at t = {t[kf]:.6g} s (step {kf})")
+        if status == ST_SINGULAR:
+            raise NewtonError(f"enriched model: singular Jacobian at t = {t[kf]:.6g} s (step {kf})")
+        if status != ST_OK:
+            raise NewtonError(f"enriched model: Newton did not converge at t = {t[kf]:.6g} s (step {kf} of "
+                              f"{nt - 1}); residual norm {res:.3e}")
+    else:
+        n_jac = _integrate_python(EM, case, t, pres, z, zd, zdd, hist, iters, modified_newton)
+    return _result(EM, case, t, pres, z, zd, zdd, hist, iters, n_jac, t_wall)
+
+
+def _integrate_python(EM, case, t, pres, z, zd, zdd, hist, iters, modified_newton):
+    """The loop of :func:`integrate` in Python on :func:`_forces` (monomial tables, T transforms); returns the
+    number of Jacobian evaluations. Raises NewtonError."""
+    from ..newmark import NewtonError
+
+    s = case.solver
+    nt, nz = t.size, EM.nz
     h = float(t[1] - t[0])
     gam, beta = s.newmark_gamma, s.newmark_beta
     free0 = 1 if case.model.prescribed_pitch is not None else 0
-    z, zd, zdd = np.zeros((nt, nz)), np.zeros((nt, nz)), np.zeros((nt, nz))
-    if zd0 is not None:
-        zd[0] = np.asarray(zd0, float).reshape(nz)
     dyn = EM.dynamic.copy()
     free = np.arange(free0, nz)
-    hist = np.zeros((nt, 12))
-    iters = np.zeros(nt, dtype=int)
     Jinv = None  # the kept Jacobian's inverse (modified Newton; 44 x 44: a product is cheaper than a solve call)
     n_jac = 0  # Jacobian evaluations
     for k in range(nt):
@@ -653,6 +1025,11 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
         p_ela = float(Kf @ zd[k])
         hist[k] = (out["lift"], out["drag"], Q_phi, Q_th, Q_eta, phid * Q_phi + thd * Q_th + zd[k, 0] * Q_eta,
                    p_aero, p_iner, p_ela, out["Ek"], out["Ep"], it)
+    return n_jac
+
+
+def _result(EM, case, t, pres, z, zd, zdd, hist, iters, n_jac, t_wall):
+    """The EnrichedSimulationResult of a finished loop."""
     fld = EM.field
     R, c = EM.R, EM.c
     # psi, u, v, d at the tip LE and TE are linear in the field coordinates: their map from the unit vectors
