@@ -71,7 +71,8 @@ def energy_density():
 
 
 def generate() -> str:
-    """Source text of the kernel module: w, gradient and Hessian in place, common subexpressions shared."""
+    """Source text of the kernel module: w, gradient and Hessian in place, common subexpressions shared; and
+    w with its gradient alone."""
     from sympy.printing.pycode import pycode
 
     w, P, z, Dm, Db, nu = energy_density()
@@ -112,6 +113,24 @@ def generate() -> str:
         else:
             out.append(f"    H[{i}, {j}] = {pycode(e, fully_qualified_modules=True)}")
             out.append(f"    H[{j}, {i}] = H[{i}, {j}]")
+    out.append("    return w")
+    # the same density and gradient without the Hessian, for the residual-only evaluations (its own
+    # common subexpressions: the Hessian's are not computed)
+    repl_g, red_g = sp.cse([w] + grad, symbols=sp.numbered_symbols("t"), optimizations="basic")
+    out += [
+        "",
+        "",
+        "@njit",
+        "def energy_gradient(z, P, Dm, Db, nu, g):",
+        '    """w [J/m^2] and its gradient g (in place) as :func:`energy_density`, without the Hessian."""',
+    ]
+    for k, name in enumerate(POINT_VARIABLES):
+        out.append(f"    {name} = P[{k}]")
+    for s_, e in repl_g:
+        out.append(f"    {s_} = {pycode(e, fully_qualified_modules=True)}")
+    out.append(f"    w = {pycode(red_g[0], fully_qualified_modules=True)}")
+    for k in range(n):
+        out.append(f"    g[{k}] = {pycode(red_g[1 + k], fully_qualified_modules=True)}")
     out.append("    return w")
     return "\n".join(out) + "\n"
 

@@ -335,3 +335,64 @@ def energy_density(z, P, Dm, Db, nu, g, H):
     H[13, 12] = H[12, 13]
     H[13, 13] = Db
     return w
+
+
+@njit
+def energy_gradient(z, P, Dm, Db, nu, g):
+    """w [J/m^2] and its gradient g (in place) as :func:`energy_density`, without the Hessian."""
+    psi = P[0]
+    psi_x = P[1]
+    psi_xx = P[2]
+    u_x = P[3]
+    u_z = P[4]
+    v = P[5]
+    v_x = P[6]
+    v_z = P[7]
+    d = P[8]
+    d_x = P[9]
+    d_z = P[10]
+    d_xx = P[11]
+    d_xz = P[12]
+    d_zz = P[13]
+    t0 = math.cos(psi)
+    t1 = d_xz - psi_x*t0
+    t2 = nu - 1
+    t3 = 2*t2
+    t4 = math.sin(psi)
+    t5 = psi_x**2
+    t6 = d_xx + z*(-psi_xx*t0 + t4*t5)
+    t7 = d_zz*nu
+    t8 = v_z + 1
+    t9 = d_z**2 + t8**2 + u_z**2 - 1
+    t10 = u_x + 1
+    t11 = d*psi_x + v_x
+    t12 = v + z
+    t13 = d_x - psi_x*t12
+    t14 = t10**2 + t11**2 + t13**2 - 1
+    t15 = d_z*t13 + t10*u_z + t11*t8
+    t16 = nu*t9
+    t17 = z*(psi_xx*t4 + t0*t5)
+    t18 = psi_x*t4*z
+    t19 = d*t11 - t12*t13
+    t20 = t15*t2
+    t21 = (1/2)*Dm
+    t22 = Db*(t6 + t7)
+    t23 = nu*t14
+    t24 = t21*(-d_z*t20 + t13*t14 + t13*t16)
+    t25 = t21*(t11*t14 + t11*t16 - t20*t8)
+    w = (1/2)*Db*(d_zz**2 - t1**2*t3 + t6**2 + 2*t6*t7) + (1/8)*Dm*(t14**2 + 2*t14*t16 - t15**2*t3 + t9**2)
+    g[0] = -Db*(2*psi_x*t1*t2*t4 - t17*t6 - t17*t7)
+    g[1] = 2*Db*(t0*t1*t2 + t18*t6 + t18*t7) + t21*(t14*t19 + t16*t19 - t20*(d*t8 - d_z*t12))
+    g[2] = -t0*t22*z
+    g[3] = t21*(t10*t14 + t10*t16 - t20*u_z)
+    g[4] = t21*(-t10*t20 + t23*u_z + t9*u_z)
+    g[5] = -psi_x*t24
+    g[6] = t25
+    g[7] = t21*(-t11*t20 + t23*t8 + t8*t9)
+    g[8] = psi_x*t25
+    g[9] = t24
+    g[10] = t21*(d_z*t23 + d_z*t9 - t13*t20)
+    g[11] = t22
+    g[12] = -Db*t1*t3
+    g[13] = Db*(d_zz + nu*t6)
+    return w

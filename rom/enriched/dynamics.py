@@ -54,7 +54,7 @@ from ..params import Case, ParameterError
 from ..simulation import SimulationResult, prescribed_motion, time_grid
 from ..twist import shape_functions
 from .field import EnrichedField
-from .structure import assemble_energy, energy_quadrature, strain_energy
+from .structure import assemble_energy, compact_rows, energy_quadrature, strain_energy
 
 K_ETA, K_TWIST, K_U, K_V, K_D = range(5)
 #: chord lines of the strip loads, fractions of the chord behind the LE: TE secant, then the centres of pressure
@@ -78,6 +78,10 @@ class EnrichedModel:
         self.pi = np.array([0] + [i for _, i, _ in fld.terms], dtype=np.int64)
         self.pj = np.array([0] + [j for _, _, j in fld.terms], dtype=np.int64)
         self.dynamic = np.array([k in (K_ETA, K_TWIST, K_D) for k in self.kind])
+        # the coordinates come field by field (eta, twist, u, v, d): the first of u, v and d
+        if np.any(np.diff(self.kind) < 0):
+            raise AssertionError("EnrichedModel: the field's coordinates must come field by field")
+        self.first = tuple(int(np.searchsorted(self.kind, kk)) for kk in (K_U, K_V, K_D))
         steady = getattr(s, "steady", "transient")  # SolverSettings.steady where the periodic solve exists
         if steady != "transient":
             raise ParameterError(f"SolverSettings.steady={steady!r} is not supported by the enriched model (its "
@@ -148,10 +152,10 @@ class EnrichedModel:
         """The arrays of the compiled loop (:func:`integrate`)."""
         w, q = self.case.wing, self.quad
         return EnrichedArrays(
-            kind=self.kind, dynamic=self.dynamic, scale=self.scale, c=float(self.c), k_eta=float(self.k_eta),
-            x_in=self.xi_in, zeta_in=self.zeta_in, w_in=self.w_in, PHI_in=self.PHI_in_c, xs=self.xs, ws=self.ws,
-            PHI_s=self.PHI_s_c, PZ_s=self.PZ_s_c, K=float(self.K), rho=float(self.rho), B=q.B, qw=q.w, qz=q.z,
-            rows=q.rows, nrows=q.nrows, Dm=float(w.membrane_stiffness), Db=float(w.bending_stiffness),
+            kind=self.kind, first=self.first, dynamic=self.dynamic, scale=self.scale, c=float(self.c),
+            k_eta=float(self.k_eta), x_in=self.xi_in, zeta_in=self.zeta_in, w_in=self.w_in, PHI_in=self.PHI_in_c, xs=self.xs, ws=self.ws,
+            PHI_s=self.PHI_s_c, PZ_s=self.PZ_s_c, K=float(self.K), rho=float(self.rho), Bc=compact_rows(q), qw=q.w,
+            qz=q.z, rows=q.rows, nrows=q.nrows, Dm=float(w.membrane_stiffness), Db=float(w.bending_stiffness),
             nu=float(w.poisson_ratio))
 
     def elastic(self, z, jac=True):
@@ -348,10 +352,31 @@ def inertia(Om, Omd, z, zd, zdd, kind, dynamic, c, xi_in, zeta_in, w_in, PHI_in,
 
 
 @njit
-def _line(kind, f, c, z, zd, zdd, phi, psi, psid, psidd):
+def _sum3(phi, z, zd, zdd, a, b):
+    """sum phi_k (z_k, z'_k, z''_k) over the coordinates a..b-1 (one field's)."""
+    f = fd = fdd = 0.0
+    for k in range(a, b):
+        f += phi[k] * z[k]
+        fd += phi[k] * zd[k]
+        fdd += phi[k] * zdd[k]
+    return f, fd, fdd
+
+
+@njit
+def _sum1(phi, z, a, b):
+    """sum phi_k z_k over the coordinates a..b-1 (one field's)."""
+    f = 0.0
+    for k in range(a, b):
+        f += phi[k] * z[k]
+    return f
+
+
+@njit
+def _line(f, c, z, zd, zdd, phi, psi, psid, psidd, iv, id_):
     """Angle chi and its rates of the chord line to fraction f (phi: the basis values at its point); dchi/dd
-    (= dchi''/dd'') and dchi/dv there (massless v: v' = 0)."""
-    _, _, _, _, v, d, dd, ddd = _sum_fields(kind, phi, z, zd, zdd)
+    (= dchi''/dd'') and dchi/dv there (massless v: v' = 0). iv, id_: first v and d coordinates."""
+    v = _sum1(phi, z, iv, id_)
+    d, dd, ddd = _sum3(phi, z, zd, zdd, id_, z.shape[0])
     L = f * c - v
     D2 = L * L + d * d
     chi = psi + math.atan2(d, L)
@@ -361,13 +386,16 @@ def _line(kind, f, c, z, zd, zdd, phi, psi, psid, psidd):
 
 
 @njit
-def aero(Om, Omd, R_A, z, zd, zdd, kind, c, xs, ws, PHI_s, PZ_s, K, rho, cv, cq, A, AJ, AW, jac=True):
+def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, K, rho, cv, cq, A, AJ, AW, jac=True):
     """Generalised strip loads A (module docstring), their Newmark-effective derivative AJ = dA/dz'' + cv dA/dz'
     + cq dA/dz on the dynamic coordinates through the line angles (each part's force at its fixed point and
     direction), AW = dA/dz on the massless coordinates (line angles, LE position, load points), the moment of the
     loads about the origin (A components), lift and drag [N] (Eq. A.8). Without ``jac`` only A (AJ, AW are left
-    untouched)."""
+    untouched). first = (iu, iv, id): the first u, v and d coordinates (EnrichedModel.first: the coordinates are
+    eta, the twist angles, then u, v and d, each field's together), so each field's sums run over its own
+    coordinates only (the other terms of the general sum are zero: exact)."""
     nz = z.shape[0]
+    iu, iv, id_ = first
     for i in range(nz):
         A[i] = 0.0
         if not jac:
@@ -375,7 +403,6 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, c, xs, ws, PHI_s, PZ_s, K, rho, cv, cq,
         for j in range(nz):
             AJ[i, j] = 0.0
             AW[i, j] = 0.0
-    phle = np.empty(nz)
     dchv = np.empty(LINES.shape[0])
     phi = np.empty(nz)
     ATh = np.zeros(3)
@@ -384,26 +411,29 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, c, xs, ws, PHI_s, PZ_s, K, rho, cv, cq,
     Fl = np.empty((nl, N_TERMS))
     dl = np.empty((nl, N_TERMS))
     chis = np.empty(nl)
+    cchi = np.empty(nl)
+    schi = np.empty(nl)
     dchi = np.empty(nl)
     kin = np.empty((nl, 6))  # per line: v_ye, v_ze, omega_xe, a_ye, alpha_xe, d a_ye / d chi
     pq = math.pi * rho * c * c
     F = np.empty(N_TERMS)
     dcp = np.empty(N_TERMS)
-    dpsi = np.empty(nz)
     for j in range(xs.shape[0]):
         x = xs[j]
         ph0 = PHI_s[j, 0]  # basis values at the strip's LE, then at its chord-line points (EnrichedModel.PHI_s)
-        psi, psid, psidd, uLE, _, _, _, _ = _sum_fields(kind, ph0, z, zd, zdd)
-        for k in range(nz):
-            dpsi[k] = ph0[k] if (kind[k] == K_ETA or kind[k] == K_TWIST) else 0.0
-            phle[k] = ph0[k] if kind[k] == K_U else 0.0  # ds/du at the LE
-        s = x + uLE
+        psi, psid, psidd = _sum3(ph0, z, zd, zdd, 0, iu)
+        uLE = _sum1(ph0, z, iu, iv)
+        s = x + uLE  # ds/du at the LE: ph0 on the u coordinates; dpsi/dz: ph0 on eta and the twist
+        cs, sn = math.cos(psi), math.sin(psi)  # once per strip: every load point of the strip has this psi
+        n = (0.0, -sn, cs)
+        m = (0.0, cs, sn)
         for i in range(nl):
-            chi, chid, chidd, gL, gv = _line(kind, LINES[i], c, z, zd, zdd, PHI_s[j, 1 + i], psi, psid, psidd)
+            chi, chid, chidd, gL, gv = _line(LINES[i], c, z, zd, zdd, PHI_s[j, 1 + i], psi, psid, psidd, iv, id_)
             chis[i] = chi
+            cchi[i], schi[i] = math.cos(chi), math.sin(chi)
             dchi[i] = gL
             dchv[i] = gv
-            vy, vz, wx, ay, alx, _, _, day = chord_load_rates(Om, Omd, math.cos(chi), math.sin(chi), chid, chidd, s)
+            vy, vz, wx, ay, alx, _, _, day = chord_load_rates(Om, Omd, cchi[i], schi[i], chid, chidd, s)
             kin[i, 0], kin[i, 1], kin[i, 2], kin[i, 3], kin[i, 4], kin[i, 5] = vy, vz, wx, ay, alx, day
             qs_terms(vy, vz, wx, ay, alx, c, K, rho, F, dcp)
             for t in range(N_TERMS):
@@ -421,20 +451,18 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, c, xs, ws, PHI_s, PZ_s, K, rho, cv, cq,
             else:
                 li = 4
             Ft = Fl[li, t] * ws[j]
-            ey = (0.0, math.cos(chis[li]), math.sin(chis[li]))
+            ey = (0.0, cchi[li], schi[li])
             fv = (0.0, Ft * ey[1], Ft * ey[2])
             zc = -min(max(dl[0, t], 0.0), 1.0)
             if t > 0 and dl[0, t] == LINES[li]:  # a fixed centre of pressure: its line's point, tabulated
                 ph = PHI_s[j, 1 + li]
-                _, _, _, u, v, d, _, _ = _sum_fields(kind, ph, z, zd, zdd)
             else:
                 ph = phi
                 _basis_at(PZ_s[j], zc, phi)
-                _, _, _, u, v, d, _, _ = _sum_fields(kind, ph, z, zd, zdd)
+            u = _sum1(ph, z, iu, iv)
+            v = _sum1(ph, z, iv, id_)
+            d = _sum1(ph, z, id_, nz)
             Z = zc * c + v
-            cs, sn = math.cos(psi), math.sin(psi)
-            n = (0.0, -sn, cs)
-            m = (0.0, cs, sn)
             e_psi = lin(d, n, -Z, m)
             rc = lin(Z, n, d, m)
             rc = (rc[0] + x + u, rc[1], rc[2])
@@ -443,15 +471,20 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, c, xs, ws, PHI_s, PZ_s, K, rho, cv, cq,
                 ATh[i] += mo[i]
             lift += R_A[2][1] * fv[1] + R_A[2][2] * fv[2]
             drag += R_A[1][1] * fv[1] + R_A[1][2] * fv[2]
-            fm = dot(fv, m)
-            for k in range(nz):
-                dk = _virtual(kind[k], ph[k], e_psi, m, n)
-                A[k] += dot(fv, dk)
-                if jac and (kind[k] == K_ETA or kind[k] == K_TWIST):
-                    for l in range(nz):
-                        if kind[l] == K_V:
-                            AW[k, l] -= ph[k] * ph[l] * fm
-            if jac and rho > 0.0:
+            # dr/dq_k is ph_k e_psi (eta, twist), ph_k e_x (u), ph_k n (v), ph_k m (d); fv has no e_x part
+            fe, fn, fm = dot(fv, e_psi), dot(fv, n), dot(fv, m)
+            for k in range(iu):
+                A[k] += ph[k] * fe
+            for k in range(iv, id_):
+                A[k] += ph[k] * fn
+            for k in range(id_, nz):
+                A[k] += ph[k] * fm
+            if not jac:
+                continue
+            for k in range(iu):  # d e_psi / dv = -m
+                for l in range(iv, id_):
+                    AW[k, l] -= ph[k] * ph[l] * fm
+            if rho > 0.0:
                 # dF_t / d(v_ye, v_ze, omega_xe, a_ye, alpha_xe) of this part on its line (Eq. A.2-A.7)
                 vy, vz, wx = kin[li, 0], kin[li, 1], kin[li, 2]
                 fy = fz = fw = fa = fal = 0.0
@@ -477,19 +510,28 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, c, xs, ws, PHI_s, PZ_s, K, rho, cv, cq,
                 # the LE position s scales v_ye, v_ze, a_ye
                 dF_s = (fy * vy + fz * vz + fa * kin[li, 3]) / s
                 phl = PHI_s[j, 1 + li]
-                for k in range(nz):
-                    dk = _virtual(kind[k], ph[k], e_psi, m, n)
-                    pr = dot(ey, dk)
+                cu = ws[j] * dF_s
+                cw = ws[j] * dF_chi * dchv[li]
+                ye, yn, ym = dot(ey, e_psi), dot(ey, n), dot(ey, m)
+                for k in range(nz):  # the u rows project to zero (ey has no e_x part): skipped
+                    if k < iu:
+                        pr = ph[k] * ye
+                    elif k < iv:
+                        continue
+                    elif k < id_:
+                        pr = ph[k] * yn
+                    else:
+                        pr = ph[k] * ym
                     proj = eff * pr
-                    for l in range(nz):
-                        kl = kind[l]
-                        if kl == K_U:
-                            AW[k, l] += ws[j] * pr * dF_s * phle[l]
-                        elif kl == K_V:
-                            AW[k, l] += ws[j] * pr * dF_chi * dchv[li] * phl[l]
-                        elif proj != 0.0:
-                            g = dpsi[l] + (dchi[li] * phl[l] if kl == K_D else 0.0)
-                            AJ[k, l] += proj * g
+                    for l in range(iu, iv):
+                        AW[k, l] += pr * cu * ph0[l]
+                    for l in range(iv, id_):
+                        AW[k, l] += pr * cw * phl[l]
+                    if proj != 0.0:
+                        for l in range(iu):
+                            AJ[k, l] += proj * ph0[l]
+                        for l in range(id_, nz):
+                            AJ[k, l] += proj * dchi[li] * phl[l]
     return ATh, lift, drag
 
 
@@ -512,7 +554,7 @@ def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0, jac=True):
     A, AJ, AW = np.zeros(nz), np.zeros(shape), np.zeros(shape)
     ATh, lift, drag = np.zeros(3), 0.0, 0.0
     if EM.rho > 0.0:
-        ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EM.kind, EM.c, EM.xs, EM.ws, EM.PHI_s, EM.PZ_s, EM.K,
+        ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EM.first, EM.c, EM.xs, EM.ws, EM.PHI_s, EM.PZ_s, EM.K,
                                EM.rho, cv, cq, A, AJ, AW, jac)
     G, A = T.T @ G, T.T @ A
     if jac:
@@ -531,6 +573,7 @@ class EnrichedArrays(NamedTuple):
     """What the compiled loop needs of an :class:`EnrichedModel` (SI units); basis tables in the coordinates."""
 
     kind: np.ndarray  # (nz,) K_ETA, K_TWIST, K_U, K_V or K_D per coordinate
+    first: tuple  # (iu, iv, id): the first u, v and d coordinates (EnrichedModel.first)
     dynamic: np.ndarray  # (nz,) bool: has mass (eta, twist, camber)
     scale: np.ndarray  # (nz,) coordinate sizes of the convergence test [rad or m]
     c: float  # chord [m]
@@ -545,7 +588,7 @@ class EnrichedArrays(NamedTuple):
     PZ_s: np.ndarray  # (strips, nz, powers) (EnrichedModel.PZ_s_c)
     K: float  # C_trans slope (Eq. A.3) [-]
     rho: float  # fluid density [kg/m^3]
-    B: np.ndarray  # strain-energy quadrature (rom.enriched.structure.EnergyQuadrature)
+    Bc: np.ndarray  # strain-energy quadrature (rom.enriched.structure.EnergyQuadrature, compact_rows)
     qw: np.ndarray  # [m^2]
     qz: np.ndarray  # [m]
     rows: np.ndarray
@@ -596,7 +639,7 @@ def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W):
     GTh, Ek = inertia(Om, Omd, z, zd, zdd, EA.kind, EA.dynamic, EA.c, EA.x_in, EA.zeta_in, EA.w_in, EA.PHI_in,
                       W.G, W.Mm, W.C, W.Kd, W.Kg, jac)
     if EA.rho > 0.0:
-        ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EA.kind, EA.c, EA.xs, EA.ws, EA.PHI_s, EA.PZ_s, EA.K,
+        ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EA.first, EA.c, EA.xs, EA.ws, EA.PHI_s, EA.PZ_s, EA.K,
                                EA.rho, cv, cq, W.A, W.AJ, W.AW, jac)
     else:
         ATh, lift, drag = np.zeros(3), 0.0, 0.0
@@ -604,7 +647,7 @@ def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W):
         if jac:
             W.AJ[:, :] = 0.0
             W.AW[:, :] = 0.0
-    U = assemble_energy(z[1:], EA.B, EA.qw, EA.qz, EA.Dm, EA.Db, EA.nu, EA.rows, EA.nrows, W.Kf[1:],
+    U = assemble_energy(z[1:], EA.Bc, EA.qw, EA.qz, EA.Dm, EA.Db, EA.nu, EA.rows, EA.nrows, W.Kf[1:],
                         W.H[1:, 1:], jac)
     W.Kf[0] = EA.k_eta * z[0]  # root spring (Eq. 18)
     if jac:
@@ -805,7 +848,8 @@ def integrate(EA, pres, free0, relaxed, h, gam, beta, tol, maxit, modified, z, z
             for i in range(nz):
                 if not dyn[i]:
                     zd[k, i] = (z[k, i] - z[k - 1, i]) / h  # massless: for the power record only
-        forces(EA, R_A, Om, Omd, z[k], zd[k], zdd[k], 0.0, 0.0, False, W)
+        # recorded: the forces of the last evaluation, at a state within the Newton tolerance of the converged
+        # one (as rom.newmark.integrate records; an evaluation at the converged state would cost 1 in 6)
         iters[k] = it
         _record(k, free0, pres, zd, W, dTh, it, hist)
     return ST_OK, nt - 1, 0.0, n_jac

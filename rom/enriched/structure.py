@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..jit import njit
-from ._energy_kernel import N_POINT, energy_density
+from ._energy_kernel import N_POINT, energy_density, energy_gradient
 from .field import EnrichedField
 
 
@@ -55,65 +55,80 @@ def energy_quadrature(field: EnrichedField, gauss_points: int) -> EnergyQuadratu
     return EnergyQuadrature(B=np.ascontiguousarray(B), w=W, z=Z.ravel() * c, x=X.ravel(), rows=rows, nrows=nrows)
 
 
+def compact_rows(quad: EnergyQuadrature) -> np.ndarray:
+    """Bc[k, a, p] = B[p, rows[k, a], k] (zero beyond nrows[k]): each coordinate's nonzero rows of B, the points
+    last, so that :func:`assemble_energy` runs its products over the points in contiguous memory."""
+    nq = quad.rows.shape[0]
+    na = max(int(quad.nrows.max(initial=0)), 1)
+    Bc = np.zeros((nq, na, quad.w.size))
+    for k in range(nq):
+        for a in range(quad.nrows[k]):
+            Bc[k, a] = quad.B[:, quad.rows[k, a], k]
+    return Bc
+
+
 @njit
-def assemble_energy(q, B, w, z, Dm, Db, nu, rows, nrows, grad, hess, jac=True):
+def assemble_energy(q, Bc, w, z, Dm, Db, nu, rows, nrows, grad, hess, jac=True):
     """E_p^ela [J], its gradient (Eq. 22) and Hessian (if ``jac``; else hess is left untouched) over the
     enriched coordinates q, in place.
 
     At each quadrature point P = B q; the density's gradient g and Hessian H (generated kernel) are mapped back
     as B^T g and B^T H B. rows[k, :nrows[k]] are the pointwise quantities coordinate k enters (B's other rows are
-    zero for it): the products skip the zeros, which is exact.
+    zero for it): the products skip the zeros, which is exact; Bc (:func:`compact_rows`) holds those rows with
+    the points last, and every product runs over all points at once (the same sums, in another order).
     """
     nq = q.shape[0]
-    for i in range(nq):
-        grad[i] = 0.0
-        if jac:
-            for j in range(nq):
-                hess[i, j] = 0.0
+    npt = w.shape[0]
+    Pm = np.zeros((N_POINT, npt))  # P at every point
+    for k in range(nq):
+        for a in range(nrows[k]):
+            r = rows[k, a]
+            qk = q[k]
+            for p in range(npt):
+                Pm[r, p] += Bc[k, a, p] * qk
     P = np.empty(N_POINT)
     g = np.empty(N_POINT)
     H = np.empty((N_POINT, N_POINT))
-    HB = np.empty((N_POINT, nq))
+    Gm = np.empty((N_POINT, npt))  # w g at every point
+    Hm = np.empty((N_POINT, N_POINT, npt) if jac else (1, 1, 1))  # w H at every point
     U = 0.0
-    for p in range(w.shape[0]):
+    for p in range(npt):
         for r in range(N_POINT):
-            P[r] = 0.0
-        for k in range(nq):
-            for a in range(nrows[k]):
-                r = rows[k, a]
-                P[r] += B[p, r, k] * q[k]
-        U += w[p] * energy_density(z[p], P, Dm, Db, nu, g, H)
-        if not jac:
-            for k in range(nq):
-                s = 0.0
-                for a in range(nrows[k]):
-                    r = rows[k, a]
-                    s += B[p, r, k] * g[r]
-                grad[k] += w[p] * s
-            continue
-        for k in range(nq):
+            P[r] = Pm[r, p]
+        if jac:
+            U += w[p] * energy_density(z[p], P, Dm, Db, nu, g, H)
             for r in range(N_POINT):
-                s = 0.0
-                for a in range(nrows[k]):
-                    t = rows[k, a]
-                    s += H[r, t] * B[p, t, k]
-                HB[r, k] = s
-        for k in range(nq):
+                for t in range(N_POINT):
+                    Hm[r, t, p] = w[p] * H[r, t]
+        else:  # the generated gradient-only kernel: the same w and g without the Hessian's work
+            U += w[p] * energy_gradient(z[p], P, Dm, Db, nu, g)
+        for r in range(N_POINT):
+            Gm[r, p] = w[p] * g[r]
+    for k in range(nq):
+        s = 0.0
+        for a in range(nrows[k]):
+            r = rows[k, a]
+            for p in range(npt):
+                s += Bc[k, a, p] * Gm[r, p]
+        grad[k] = s
+    if not jac:
+        return U
+    HB = np.zeros((N_POINT, npt))  # (w H B)[:, m] at every point, one column m at a time
+    for m in range(nq):
+        HB[:, :] = 0.0
+        for b in range(nrows[m]):
+            t = rows[m, b]
+            for r in range(N_POINT):
+                for p in range(npt):
+                    HB[r, p] += Hm[r, t, p] * Bc[m, b, p]
+        for k in range(m + 1):
             s = 0.0
             for a in range(nrows[k]):
                 r = rows[k, a]
-                s += B[p, r, k] * g[r]
-            grad[k] += w[p] * s
-            for m in range(k, nq):
-                s = 0.0
-                for a in range(nrows[k]):
-                    r = rows[k, a]
-                    s += B[p, r, k] * HB[r, m]
-                hess[k, m] += w[p] * s
-    if jac:
-        for k in range(nq):
-            for m in range(k):
-                hess[k, m] = hess[m, k]
+                for p in range(npt):
+                    s += Bc[k, a, p] * HB[r, p]
+            hess[k, m] = s
+            hess[m, k] = s
     return U
 
 
@@ -123,6 +138,6 @@ def strain_energy(field: EnrichedField, quad: EnergyQuadrature, wing, q, jac=Tru
     q = np.ascontiguousarray(q, dtype=float)
     grad = np.empty(field.nq)
     hess = np.empty((field.nq, field.nq) if jac else (1, 1))
-    U = assemble_energy(q, quad.B, quad.w, quad.z, wing.membrane_stiffness, wing.bending_stiffness,
+    U = assemble_energy(q, compact_rows(quad), quad.w, quad.z, wing.membrane_stiffness, wing.bending_stiffness,
                         wing.poisson_ratio, quad.rows, quad.nrows, grad, hess, jac)
     return U, grad, (hess if jac else None)
