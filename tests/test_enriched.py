@@ -149,6 +149,29 @@ def test_generated_kernel_matches_the_derivation_script():
     assert enriched_energy.KERNEL.read_text() == enriched_energy.generate()
 
 
+def test_gradient_only_kernel_and_assembly_equal_the_full_ones():
+    """The residual-only path (energy_gradient, assemble_energy without ``jac``) gives the energy and gradient of
+    the full path to round-off: pointwise (random point) and assembled on the default field; a mistyped kernel or
+    a skipped row would differ at O(1)."""
+    from rom.enriched._energy_kernel import energy_density, energy_gradient
+
+    rng = np.random.default_rng(5)
+    P = rng.normal(size=14) * 0.3
+    g1, g2, H = np.empty(14), np.empty(14), np.empty((14, 14))
+    w1 = energy_density(-0.013, P, 7.0, 0.3, 0.3, g1, H)
+    w2 = energy_gradient(-0.013, P, 7.0, 0.3, 0.3, g2)
+    assert w2 == pytest.approx(w1, rel=1e-13)
+    np.testing.assert_allclose(g2, g1, rtol=1e-12, atol=1e-14 * np.abs(g1).max())
+    wing = WingParams(young_modulus=1e5)
+    fld, quad = _setup(wing)
+    q = _random_state(fld, rng)
+    U1, G1, _ = strain_energy(fld, quad, wing, q)
+    U2, G2, H2 = strain_energy(fld, quad, wing, q, jac=False)
+    assert H2 is None
+    assert U2 == pytest.approx(U1, rel=1e-12)
+    np.testing.assert_allclose(G2, G1, rtol=0, atol=1e-12 * np.abs(G1).max())
+
+
 def test_kernel_matches_sympy_pointwise():
     """The compiled density, gradient and Hessian equal the sympy expressions evaluated directly (random point)."""
     import sympy as sp

@@ -133,6 +133,8 @@ class EnrichedModel:
         self.PHI_in_c = np.ascontiguousarray(self.PHI_in @ self.T)
         self.PHI_s_c = np.ascontiguousarray(self.PHI_s @ self.T)
         self.PZ_s_c = np.ascontiguousarray(np.einsum("jkp,kl->jlp", self.PZ_s, self.T))
+        self.PZT_s = np.ascontiguousarray(self.PZ_s.transpose(1, 2, 0))  # [k, p, j]: the strips innermost
+        self.PZT_s_c = np.ascontiguousarray(self.PZ_s_c.transpose(1, 2, 0))
 
     def _basis_table(self, N, xi, zeta):
         """Monomial basis values at points (xi, zeta), shape (points, nz): 1 for eta, N_j(x) for a twist angle,
@@ -153,10 +155,10 @@ class EnrichedModel:
         w, q = self.case.wing, self.quad
         return EnrichedArrays(
             kind=self.kind, first=self.first, dynamic=self.dynamic, scale=self.scale, c=float(self.c),
-            k_eta=float(self.k_eta), x_in=self.xi_in, zeta_in=self.zeta_in, w_in=self.w_in, PHI_in=self.PHI_in_c, xs=self.xs, ws=self.ws,
-            PHI_s=self.PHI_s_c, PZ_s=self.PZ_s_c, K=float(self.K), rho=float(self.rho), Bc=compact_rows(q), qw=q.w,
-            qz=q.z, rows=q.rows, nrows=q.nrows, Dm=float(w.membrane_stiffness), Db=float(w.bending_stiffness),
-            nu=float(w.poisson_ratio))
+            k_eta=float(self.k_eta), x_in=self.xi_in, zeta_in=self.zeta_in, w_in=self.w_in, PHI_in=self.PHI_in_c,
+            xs=self.xs, ws=self.ws, PHI_s=self.PHI_s_c, PZ_s=self.PZ_s_c, PZT_s=self.PZT_s_c, K=float(self.K),
+            rho=float(self.rho), Bc=compact_rows(q), qw=q.w, qz=q.z, rows=q.rows, nrows=q.nrows,
+            Dm=float(w.membrane_stiffness), Db=float(w.bending_stiffness), nu=float(w.poisson_ratio))
 
     def elastic(self, z, jac=True):
         """E_p [J] (root spring Eq. 18 + strain energy), its gradient and Hessian (None unless ``jac``) over z."""
@@ -352,31 +354,18 @@ def inertia(Om, Omd, z, zd, zdd, kind, dynamic, c, xi_in, zeta_in, w_in, PHI_in,
 
 
 @njit
-def _sum3(phi, z, zd, zdd, a, b):
-    """sum phi_k (z_k, z'_k, z''_k) over the coordinates a..b-1 (one field's)."""
-    f = fd = fdd = 0.0
-    for k in range(a, b):
-        f += phi[k] * z[k]
-        fd += phi[k] * zd[k]
-        fdd += phi[k] * zdd[k]
-    return f, fd, fdd
-
-
-@njit
-def _sum1(phi, z, a, b):
-    """sum phi_k z_k over the coordinates a..b-1 (one field's)."""
+def _poly(C, zeta):
+    """sum_p C[p] zeta^p (Horner)."""
     f = 0.0
-    for k in range(a, b):
-        f += phi[k] * z[k]
+    for p in range(C.shape[0] - 1, -1, -1):
+        f = f * zeta + C[p]
     return f
 
 
 @njit
-def _line(f, c, z, zd, zdd, phi, psi, psid, psidd, iv, id_):
-    """Angle chi and its rates of the chord line to fraction f (phi: the basis values at its point); dchi/dd
-    (= dchi''/dd'') and dchi/dv there (massless v: v' = 0). iv, id_: first v and d coordinates."""
-    v = _sum1(phi, z, iv, id_)
-    d, dd, ddd = _sum3(phi, z, zd, zdd, id_, z.shape[0])
+def _line(f, c, v, d, dd, ddd, psi, psid, psidd):
+    """Angle chi and its rates of the chord line to fraction f whose point has chordwise displacement v and
+    camber d (rates dd, ddd); dchi/dd (= dchi''/dd'') and dchi/dv there (massless v: v' = 0)."""
     L = f * c - v
     D2 = L * L + d * d
     chi = psi + math.atan2(d, L)
@@ -386,16 +375,24 @@ def _line(f, c, z, zd, zdd, phi, psi, psid, psidd, iv, id_):
 
 
 @njit
-def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, K, rho, cv, cq, A, AJ, AW, jac=True):
+def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, PZT_s, K, rho, cv, cq, A, AJ, AW, jac=True):
     """Generalised strip loads A (module docstring), their Newmark-effective derivative AJ = dA/dz'' + cv dA/dz'
     + cq dA/dz on the dynamic coordinates through the line angles (each part's force at its fixed point and
     direction), AW = dA/dz on the massless coordinates (line angles, LE position, load points), the moment of the
     loads about the origin (A components), lift and drag [N] (Eq. A.8). Without ``jac`` only A (AJ, AW are left
-    untouched). first = (iu, iv, id): the first u, v and d coordinates (EnrichedModel.first: the coordinates are
-    eta, the twist angles, then u, v and d, each field's together), so each field's sums run over its own
-    coordinates only (the other terms of the general sum are zero: exact)."""
+    untouched).
+
+    first = (iu, iv, id): the first u, v and d coordinates (EnrichedModel.first: the coordinates are eta, the
+    twist angles, then u, v and d, each field's together). PZ_s[j, k, p] (and PZT_s[k, p, j], the same numbers)
+    are coordinate k's basis on strip j as a polynomial in zeta (EnrichedModel.PZ_s). Speed, all exact (the
+    same sums, reordered): the fields of every strip are first summed into their zeta polynomials, field by
+    field, over all strips at once, and evaluated at the load points; the generalised forces sum_t phi_k(zeta_t)
+    f_t are assembled at the end as sum_p PZ[j, k, p] sum_t zeta_t^p f_t (the field is linear in the coordinates).
+    """
     nz = z.shape[0]
     iu, iv, id_ = first
+    ns = xs.shape[0]
+    npw = PZT_s.shape[1]
     for i in range(nz):
         A[i] = 0.0
         if not jac:
@@ -403,6 +400,27 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, K, rho, cv, cq
         for j in range(nz):
             AJ[i, j] = 0.0
             AW[i, j] = 0.0
+    # per strip the fields as polynomials in zeta: psi, psi', psi'' (no zeta), u, v, d, d', d''
+    Cf = np.zeros((8, npw, ns))
+    for k in range(iu):
+        for j in range(ns):
+            f = PZT_s[k, 0, j]
+            Cf[0, 0, j] += f * z[k]
+            Cf[1, 0, j] += f * zd[k]
+            Cf[2, 0, j] += f * zdd[k]
+    for k in range(iu, id_):
+        row = 3 if k < iv else 4
+        for p in range(npw):
+            for j in range(ns):
+                Cf[row, p, j] += PZT_s[k, p, j] * z[k]
+    for k in range(id_, nz):
+        for p in range(npw):
+            for j in range(ns):
+                f = PZT_s[k, p, j]
+                Cf[5, p, j] += f * z[k]
+                Cf[6, p, j] += f * zd[k]
+                Cf[7, p, j] += f * zdd[k]
+    Lf = np.zeros((3, npw, ns))  # per strip sum_t zeta_t^p (f_t . e_psi, f_t . n, f_t . m) over the load parts
     dchv = np.empty(LINES.shape[0])
     phi = np.empty(nz)
     ATh = np.zeros(3)
@@ -410,26 +428,27 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, K, rho, cv, cq
     nl = LINES.shape[0]
     Fl = np.empty((nl, N_TERMS))
     dl = np.empty((nl, N_TERMS))
-    chis = np.empty(nl)
     cchi = np.empty(nl)
     schi = np.empty(nl)
     dchi = np.empty(nl)
+    uvd = np.empty((nl, 3))  # u, v, d at each line's point
     kin = np.empty((nl, 6))  # per line: v_ye, v_ze, omega_xe, a_ye, alpha_xe, d a_ye / d chi
     pq = math.pi * rho * c * c
     F = np.empty(N_TERMS)
     dcp = np.empty(N_TERMS)
-    for j in range(xs.shape[0]):
+    for j in range(ns):
         x = xs[j]
         ph0 = PHI_s[j, 0]  # basis values at the strip's LE, then at its chord-line points (EnrichedModel.PHI_s)
-        psi, psid, psidd = _sum3(ph0, z, zd, zdd, 0, iu)
-        uLE = _sum1(ph0, z, iu, iv)
-        s = x + uLE  # ds/du at the LE: ph0 on the u coordinates; dpsi/dz: ph0 on eta and the twist
+        psi, psid, psidd = Cf[0, 0, j], Cf[1, 0, j], Cf[2, 0, j]
+        s = x + Cf[3, 0, j]  # the LE's spanwise position; ds/du there: ph0 on the u coordinates
         cs, sn = math.cos(psi), math.sin(psi)  # once per strip: every load point of the strip has this psi
         n = (0.0, -sn, cs)
         m = (0.0, cs, sn)
         for i in range(nl):
-            chi, chid, chidd, gL, gv = _line(LINES[i], c, z, zd, zdd, PHI_s[j, 1 + i], psi, psid, psidd, iv, id_)
-            chis[i] = chi
+            zl = -LINES[i]
+            uvd[i, 0], uvd[i, 1], uvd[i, 2] = _poly(Cf[3, :, j], zl), _poly(Cf[4, :, j], zl), _poly(Cf[5, :, j], zl)
+            chi, chid, chidd, gL, gv = _line(LINES[i], c, uvd[i, 1], uvd[i, 2], _poly(Cf[6, :, j], zl),
+                                             _poly(Cf[7, :, j], zl), psi, psid, psidd)
             cchi[i], schi[i] = math.cos(chi), math.sin(chi)
             dchi[i] = gL
             dchv[i] = gv
@@ -454,14 +473,14 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, K, rho, cv, cq
             ey = (0.0, cchi[li], schi[li])
             fv = (0.0, Ft * ey[1], Ft * ey[2])
             zc = -min(max(dl[0, t], 0.0), 1.0)
-            if t > 0 and dl[0, t] == LINES[li]:  # a fixed centre of pressure: its line's point, tabulated
+            if t > 0 and dl[0, t] == LINES[li]:  # a fixed centre of pressure: its line's point
                 ph = PHI_s[j, 1 + li]
+                u, v, d = uvd[li, 0], uvd[li, 1], uvd[li, 2]
             else:
                 ph = phi
-                _basis_at(PZ_s[j], zc, phi)
-            u = _sum1(ph, z, iu, iv)
-            v = _sum1(ph, z, iv, id_)
-            d = _sum1(ph, z, id_, nz)
+                if jac:
+                    _basis_at(PZ_s[j], zc, phi)
+                u, v, d = _poly(Cf[3, :, j], zc), _poly(Cf[4, :, j], zc), _poly(Cf[5, :, j], zc)
             Z = zc * c + v
             e_psi = lin(d, n, -Z, m)
             rc = lin(Z, n, d, m)
@@ -473,12 +492,12 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, K, rho, cv, cq
             drag += R_A[1][1] * fv[1] + R_A[1][2] * fv[2]
             # dr/dq_k is ph_k e_psi (eta, twist), ph_k e_x (u), ph_k n (v), ph_k m (d); fv has no e_x part
             fe, fn, fm = dot(fv, e_psi), dot(fv, n), dot(fv, m)
-            for k in range(iu):
-                A[k] += ph[k] * fe
-            for k in range(iv, id_):
-                A[k] += ph[k] * fn
-            for k in range(id_, nz):
-                A[k] += ph[k] * fm
+            Lf[0, 0, j] += fe
+            zp = 1.0
+            for p in range(npw):
+                Lf[1, p, j] += fn * zp
+                Lf[2, p, j] += fm * zp
+                zp *= zc
             if not jac:
                 continue
             for k in range(iu):  # d e_psi / dv = -m
@@ -532,6 +551,19 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, K, rho, cv, cq
                             AJ[k, l] += proj * ph0[l]
                         for l in range(id_, nz):
                             AJ[k, l] += proj * dchi[li] * phl[l]
+    # the generalised forces: A_k = sum_j sum_p PZ[j, k, p] Lf[field of k, p, j]
+    for k in range(iu):
+        a = 0.0
+        for j in range(ns):
+            a += PZT_s[k, 0, j] * Lf[0, 0, j]
+        A[k] = a
+    for k in range(iv, nz):
+        fk = 1 if k < id_ else 2
+        a = 0.0
+        for p in range(npw):
+            for j in range(ns):
+                a += PZT_s[k, p, j] * Lf[fk, p, j]
+        A[k] = a
     return ATh, lift, drag
 
 
@@ -554,8 +586,8 @@ def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0, jac=True):
     A, AJ, AW = np.zeros(nz), np.zeros(shape), np.zeros(shape)
     ATh, lift, drag = np.zeros(3), 0.0, 0.0
     if EM.rho > 0.0:
-        ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EM.first, EM.c, EM.xs, EM.ws, EM.PHI_s, EM.PZ_s, EM.K,
-                               EM.rho, cv, cq, A, AJ, AW, jac)
+        ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EM.first, EM.c, EM.xs, EM.ws, EM.PHI_s, EM.PZ_s,
+                               EM.PZT_s, EM.K, EM.rho, cv, cq, A, AJ, AW, jac)
     G, A = T.T @ G, T.T @ A
     if jac:
         Mm, AJ, AW, C, Kd, Kg = (T.T @ X @ T for X in (Mm, AJ, AW, C, Kd, Kg))
@@ -586,6 +618,7 @@ class EnrichedArrays(NamedTuple):
     ws: np.ndarray  # strip widths [m]
     PHI_s: np.ndarray  # (strips, 1 + lines, nz) (EnrichedModel.PHI_s_c)
     PZ_s: np.ndarray  # (strips, nz, powers) (EnrichedModel.PZ_s_c)
+    PZT_s: np.ndarray  # the same, (nz, powers, strips)
     K: float  # C_trans slope (Eq. A.3) [-]
     rho: float  # fluid density [kg/m^3]
     Bc: np.ndarray  # strain-energy quadrature (rom.enriched.structure.EnergyQuadrature, compact_rows)
@@ -639,8 +672,8 @@ def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W):
     GTh, Ek = inertia(Om, Omd, z, zd, zdd, EA.kind, EA.dynamic, EA.c, EA.x_in, EA.zeta_in, EA.w_in, EA.PHI_in,
                       W.G, W.Mm, W.C, W.Kd, W.Kg, jac)
     if EA.rho > 0.0:
-        ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EA.first, EA.c, EA.xs, EA.ws, EA.PHI_s, EA.PZ_s, EA.K,
-                               EA.rho, cv, cq, W.A, W.AJ, W.AW, jac)
+        ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EA.first, EA.c, EA.xs, EA.ws, EA.PHI_s, EA.PZ_s,
+                               EA.PZT_s, EA.K, EA.rho, cv, cq, W.A, W.AJ, W.AW, jac)
     else:
         ATh, lift, drag = np.zeros(3), 0.0, 0.0
         W.A[:] = 0.0
