@@ -131,6 +131,8 @@ class EnrichedModel:
             else:
                 self.PZ_s[:, k, self.pj[k]] = (self.xs / R) ** self.pi[k]
         self.PHI_in_c = np.ascontiguousarray(self.PHI_in @ self.T)
+        self.PHI_inT = np.ascontiguousarray(self.PHI_in.T)  # the points innermost
+        self.PHI_inT_c = np.ascontiguousarray(self.PHI_in_c.T)
         self.PHI_s_c = np.ascontiguousarray(self.PHI_s @ self.T)
         self.PZ_s_c = np.ascontiguousarray(np.einsum("jkp,kl->jlp", self.PZ_s, self.T))
         self.PZT_s = np.ascontiguousarray(self.PZ_s.transpose(1, 2, 0))  # [k, p, j]: the strips innermost
@@ -156,9 +158,10 @@ class EnrichedModel:
         return EnrichedArrays(
             kind=self.kind, first=self.first, dynamic=self.dynamic, scale=self.scale, c=float(self.c),
             k_eta=float(self.k_eta), x_in=self.xi_in, zeta_in=self.zeta_in, w_in=self.w_in, PHI_in=self.PHI_in_c,
-            xs=self.xs, ws=self.ws, PHI_s=self.PHI_s_c, PZ_s=self.PZ_s_c, PZT_s=self.PZT_s_c, K=float(self.K),
-            rho=float(self.rho), Bc=compact_rows(q), qw=q.w, qz=q.z, rows=q.rows, nrows=q.nrows,
-            Dm=float(w.membrane_stiffness), Db=float(w.bending_stiffness), nu=float(w.poisson_ratio))
+            PHI_inT=self.PHI_inT_c, xs=self.xs, ws=self.ws, PHI_s=self.PHI_s_c, PZ_s=self.PZ_s_c,
+            PZT_s=self.PZT_s_c, K=float(self.K), rho=float(self.rho), Bc=compact_rows(q), qw=q.w, qz=q.z,
+            rows=q.rows, nrows=q.nrows, Dm=float(w.membrane_stiffness), Db=float(w.bending_stiffness),
+            nu=float(w.poisson_ratio))
 
     def elastic(self, z, jac=True):
         """E_p [J] (root spring Eq. 18 + strain energy), its gradient and Hessian (None unless ``jac``) over z."""
@@ -221,13 +224,20 @@ def _virtual(kind, f, e_psi, m, n):
 
 
 @njit
-def inertia(Om, Omd, z, zd, zdd, kind, dynamic, c, xi_in, zeta_in, w_in, PHI_in, G, Mm, C, Kd, Kg, jac=True):
+def inertia(Om, Omd, z, zd, zdd, kind, first, dynamic, c, xi_in, zeta_in, w_in, PHI_in, PHI_inT, G, Mm, C, Kd, Kg,
+            jac=True):
     """Generalised inertial forces G (d'Alembert, module docstring) and their derivatives for Newton: the mass
     matrix Mm[k, l] = dG_k/dz''_l, C[k, l] = dG_k/dz'_l and Kd[k, l] = dG_k/dz_l (l dynamic; Coriolis and
     centrifugal forces), Kg[k, l] = dG_k/dz_l (l massless: the inertial forces move with the in-plane displacements). Returns
     the moment of the inertial forces about the origin (A components) and E_k (Eq. 12). Without ``jac`` only G
-    (the matrices are left untouched)."""
+    (the matrices are left untouched).
+
+    first = (iu, iv, id) as in :func:`aero`; PHI_inT = PHI_in transposed. Speed, exact (the same sums,
+    reordered): the fields at all points are summed field by field with the points innermost, and G_k = sum_p
+    phi_k(p) w_p a_p . dir_k(p) is assembled at the end from the four projections of each point."""
     nz = z.shape[0]
+    npt = w_in.shape[0]
+    iu, iv, id_ = first
     for i in range(nz):
         G[i] = 0.0
         if not jac:
@@ -243,11 +253,25 @@ def inertia(Om, Omd, z, zd, zdd, kind, dynamic, c, xi_in, zeta_in, w_in, PHI_in,
     GTh = np.zeros(3)
     Ek = 0.0
     ex = (1.0, 0.0, 0.0)
-    for p in range(w_in.shape[0]):
+    Fp = np.zeros((8, npt))  # psi, psi', psi'', u, v, d, d', d'' at every point
+    for k in range(nz):
+        if k < iu or k >= id_:  # eta, twist, camber: positions and rates
+            row = 0 if k < iu else 5
+            for p in range(npt):
+                f = PHI_inT[k, p]
+                Fp[row, p] += f * z[k]
+                Fp[row + 1, p] += f * zd[k]
+                Fp[row + 2, p] += f * zdd[k]
+        else:  # u, v: massless, positions only
+            row = 3 if k < iv else 4
+            for p in range(npt):
+                Fp[row, p] += PHI_inT[k, p] * z[k]
+    S = np.empty((4, npt))  # per point w (a . e_psi, aW . e_x, aW . n, a . m)
+    for p in range(npt):
         x = xi_in[p]
         zeta = zeta_in[p]
-        phi = PHI_in[p]  # basis values at the point (EnrichedModel.PHI_in)
-        psi, psid, psidd, u, v, d, dd, ddd = _sum_fields(kind, phi, z, zd, zdd)
+        psi, psid, psidd, u, v, d, dd, ddd = Fp[0, p], Fp[1, p], Fp[2, p], Fp[3, p], Fp[4, p], Fp[5, p], \
+            Fp[6, p], Fp[7, p]
         Z = zeta * c + v
         cs, sn = math.cos(psi), math.sin(psi)
         n = (0.0, -sn, cs)
@@ -261,6 +285,18 @@ def inertia(Om, Omd, z, zd, zdd, kind, dynamic, c, xi_in, zeta_in, w_in, PHI_in,
         a = lin(1.0, a, 2.0, cross(Om, rr))
         a = lin(1.0, a, 1.0, rrr)
         V = lin(1.0, cross(Om, r), 1.0, rr)
+        # the massless in-plane coordinates are loaded without the relative accelerations psi'', d''
+        acc = lin(-Z * psidd + ddd, m, d * psidd, n)
+        aW = lin(1.0, a, -1.0, acc)
+        wp = w_in[p]
+        Ek += 0.5 * wp * dot(V, V)
+        mo = cross(r, a)
+        for i in range(3):
+            GTh[i] += wp * mo[i]
+        S[0, p], S[1, p], S[2, p], S[3, p] = wp * dot(a, e_psi), wp * aW[0], wp * dot(aW, n), wp * dot(a, m)
+        if not jac:
+            continue
+        phi = PHI_in[p]  # basis values at the point (EnrichedModel.PHI_in)
         # derivatives of a: by psi' and d' (per unit basis value), by u and v
         a_psid = lin(1.0, lin(2.0, cross(Om, e_psi), -2.0 * d * psid, m), 2.0 * (dd - Z * psid), n)
         a_dd = lin(2.0, cross(Om, m), 2.0 * psid, n)
@@ -279,24 +315,13 @@ def inertia(Om, Omd, z, zd, zdd, kind, dynamic, c, xi_in, zeta_in, w_in, PHI_in,
         a_d = lin(1.0, a_d, 2.0 * psid, cross(Om, n))
         a_d = lin(1.0, a_d, 1.0, lin(-psid * psid, m, psidd, n))
         a_n, a_epp = dot(a, n), dot(a, e_pp)
-        # the massless in-plane coordinates are loaded without the relative accelerations psi'', d''
-        acc = lin(-Z * psidd + ddd, m, d * psidd, n)
-        aW = lin(1.0, a, -1.0, acc)
         aW_psi = lin(1.0, a_psi, -1.0, lin(-Z * psidd + ddd, n, -d * psidd, m))
         aW_d = lin(1.0, a_d, -psidd, n)
         aW_v = lin(1.0, a_v, psidd, m)
-        wp = w_in[p]
-        Ek += 0.5 * wp * dot(V, V)
-        mo = cross(r, a)
-        for i in range(3):
-            GTh[i] += wp * mo[i]
         a_m = dot(a, m)
         for k in range(nz):
             dk = _virtual(kind[k], phi[k], e_psi, m, n)
             vk[k, 0], vk[k, 1], vk[k, 2] = dk
-            G[k] += wp * dot(a if dynamic[k] else aW, dk)
-            if not jac:
-                continue
             kk = kind[k]
             if kk == K_ETA or kk == K_TWIST:
                 t = lin(phi[k], a_psid, 0.0, a_psid)
@@ -311,8 +336,6 @@ def inertia(Om, Omd, z, zd, zdd, kind, dynamic, c, xi_in, zeta_in, w_in, PHI_in,
             else:
                 t = lin(phi[k], a_v, 0.0, a_v)
             ak[k, 0], ak[k, 1], ak[k, 2] = t
-        if not jac:
-            continue
         for k in range(nz):
             psi_type = kind[k] == K_ETA or kind[k] == K_TWIST
             if not dynamic[k]:  # massless row: no mass; derivatives of aW
@@ -350,6 +373,13 @@ def inertia(Om, Omd, z, zd, zdd, kind, dynamic, c, xi_in, zeta_in, w_in, PHI_in,
                     if psi_type and kind[l] == K_V:  # d e_psi / dv = -m
                         s_ -= phi[k] * phi[l] * a_m
                     Kg[k, l] += wp * s_
+    # G_k = sum_p phi_k(p) w_p a_p . dir_k(p): dir e_psi (eta, twist), e_x (u), n (v), m (camber)
+    for k in range(nz):
+        row = 0 if k < iu else (1 if k < iv else (2 if k < id_ else 3))
+        g = 0.0
+        for p in range(npt):
+            g += PHI_inT[k, p] * S[row, p]
+        G[k] = g
     return GTh, Ek
 
 
@@ -581,8 +611,8 @@ def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0, jac=True):
     z, zd, zdd = T @ z, T @ zd, T @ zdd
     shape = (nz, nz) if jac else (1, 1)
     G, Mm, C, Kd, Kg = (np.empty(nz),) + tuple(np.empty(shape) for _ in range(4))
-    GTh, Ek = inertia(Om, Omd, z, zd, zdd, EM.kind, EM.dynamic, EM.c, EM.xi_in, EM.zeta_in, EM.w_in, EM.PHI_in,
-                      G, Mm, C, Kd, Kg, jac)
+    GTh, Ek = inertia(Om, Omd, z, zd, zdd, EM.kind, EM.first, EM.dynamic, EM.c, EM.xi_in, EM.zeta_in, EM.w_in,
+                      EM.PHI_in, EM.PHI_inT, G, Mm, C, Kd, Kg, jac)
     A, AJ, AW = np.zeros(nz), np.zeros(shape), np.zeros(shape)
     ATh, lift, drag = np.zeros(3), 0.0, 0.0
     if EM.rho > 0.0:
@@ -614,6 +644,7 @@ class EnrichedArrays(NamedTuple):
     zeta_in: np.ndarray  # and chord fraction [-]
     w_in: np.ndarray  # their masses [kg]
     PHI_in: np.ndarray  # (points, nz) basis values there (EnrichedModel.PHI_in_c)
+    PHI_inT: np.ndarray  # the same, (nz, points)
     xs: np.ndarray  # strip centres [m]
     ws: np.ndarray  # strip widths [m]
     PHI_s: np.ndarray  # (strips, 1 + lines, nz) (EnrichedModel.PHI_s_c)
@@ -669,8 +700,8 @@ def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W):
     W; the same quantities as :func:`_forces`, with the kernels summing the coordinates directly (W.out: the
     moments, lift, drag and energies)."""
     nz = z.shape[0]
-    GTh, Ek = inertia(Om, Omd, z, zd, zdd, EA.kind, EA.dynamic, EA.c, EA.x_in, EA.zeta_in, EA.w_in, EA.PHI_in,
-                      W.G, W.Mm, W.C, W.Kd, W.Kg, jac)
+    GTh, Ek = inertia(Om, Omd, z, zd, zdd, EA.kind, EA.first, EA.dynamic, EA.c, EA.x_in, EA.zeta_in, EA.w_in,
+                      EA.PHI_in, EA.PHI_inT, W.G, W.Mm, W.C, W.Kd, W.Kg, jac)
     if EA.rho > 0.0:
         ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EA.first, EA.c, EA.xs, EA.ws, EA.PHI_s, EA.PZ_s,
                                EA.PZT_s, EA.K, EA.rho, cv, cq, W.A, W.AJ, W.AW, jac)
