@@ -1,13 +1,16 @@
 """Benchmark of the enriched model against the paper model in the same run: the standard 3-cycle simulation
 (Fig. 4 wing, f = 25 Hz, k_eta = 5e-4 N m/rad, 500 steps per cycle, 50 strips) and one static solve.
 
-    OPENBLAS_NUM_THREADS=1 python bench/bench_enriched.py [--young-modulus PA] [--repeat N]
+    OPENBLAS_NUM_THREADS=1 python bench/bench_enriched.py [--young-modulus PA] [--repeat N] [--no-python]
 
 Prints each model's best wall time and its CPU time (time.process_time; the machine may be shared) after a
 warm-up run that loads the compiled kernels, Newton iterations per step and the ratio enriched / paper (issue 12's
-target: at most 3). The enriched model runs twice in the same process: with the modified Newton iteration (the
-default: the factored Jacobian kept across iterations and steps, residual-only kernel evaluations) and with the
-Jacobian evaluated at every iteration (the loop as first written, on the same kernels).
+target: at most 3). The enriched model runs in the same process with the compiled loop and the modified Newton
+iteration (the default: the factored Jacobian kept across iterations and steps, residual-only kernel
+evaluations), the compiled loop with the Jacobian at every iteration, and the Python loop kept beside the compiled
+one (``compiled=False``: the same iteration and kernels, the loop and the T transforms in Python). Then the
+breakdown: CPU time per call of the residual and of the Jacobian evaluation and of each kernel (inertia, strip
+loads, strain energy) at a state of the run, times the number of calls the run made.
 """
 from __future__ import annotations
 
@@ -30,11 +33,56 @@ def best_of(fn, repeat, warm_up=True):
     return best
 
 
+def per_call(fn, n=300, repeat=5):
+    """Best CPU time per call [s] of fn() over ``repeat`` batches of n calls."""
+    fn()
+    best = float("inf")
+    for _ in range(repeat):
+        c0 = time.process_time()
+        for _ in range(n):
+            fn()
+        best = min(best, (time.process_time() - c0) / n)
+    return best
+
+
+def breakdown(case, res):
+    """Per-call CPU times of the kernels at the state of step 400 of ``res`` (rows: name, residual-only call [s],
+    call with the Jacobian [s])."""
+    from rom.enriched.dynamics import EnrichedModel, aero, forces, inertia, work
+    from rom.enriched.structure import assemble_energy
+    from rom.kinematics import frame_rates
+    from rom.simulation import prescribed_motion, time_grid
+
+    EM = EnrichedModel(case)
+    EA = EM.arrays()
+    k = min(400, res.t.size - 1)
+    z, zd, zdd = (a[k, 2:].copy() for a in (res.q, res.qd, res.qdd))
+    p = prescribed_motion(case, time_grid(case))[k]
+    R_A, Om, Omd, _ = frame_rates(p[0], p[1], p[3], p[4], p[6], p[7])
+    W = work(EM.nz)
+    h = 1.0 / (case.kinematics.frequency * case.solver.steps_per_cycle)
+    cv, cq = 0.5 * h, 0.25 * h * h
+    q = z[1:].copy()
+    rows = []
+    for name, fn in (
+            ("forces (all)", lambda jac: forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W)),
+            ("  inertia", lambda jac: inertia(Om, Omd, z, zd, zdd, EA.kind, EA.first, EA.dynamic, EA.c, EA.x_in,
+                                              EA.zeta_in, EA.w_in, EA.PHI_in, EA.PHI_inT, W.G, W.Mm, W.C, W.Kd,
+                                              W.Kg, jac)),
+            ("  strip loads", lambda jac: aero(Om, Omd, R_A, z, zd, zdd, EA.first, EA.c, EA.xs, EA.ws, EA.PHI_s,
+                                               EA.PZ_s, EA.PZT_s, EA.K, EA.rho, cv, cq, W.A, W.AJ, W.AW, jac)),
+            ("  strain energy", lambda jac: assemble_energy(q, EA.Bc, EA.qw, EA.qz, EA.Dm, EA.Db, EA.nu, EA.rows,
+                                                            EA.nrows, W.Kf[1:], W.H[1:, 1:], jac))):
+        rows.append((name, per_call(lambda: fn(False)), per_call(lambda: fn(True), n=50)))
+    return rows
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--young-modulus", type=float, default=1e7)
     p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--cycles", type=int, default=3)
+    p.add_argument("--no-python", action="store_true", help="skip the Python loop (about 10 s)")
     a = p.parse_args(argv)
     from rom import simulate
     from rom.cases import fig4_case, static_case
@@ -53,16 +101,30 @@ def main(argv=None):
           f"({rp.newton_iterations[1:].mean():.2f} Newton it/step)")
     te, ce, re_ = best_of(lambda: simulate(enriched), a.repeat)
     n = len(re_.q[0]) - 2
-    print(f"  enriched, modified Newton  {te:7.3f} s wall {ce:7.3f} s CPU ({re_.newton_iterations[1:].mean():.2f} "
-          f"it/step, {re_.jacobian_evaluations} Jacobians, {n} body coordinates): ratio to paper {te / tp:.0f} "
-          f"(CPU {ce / cp:.0f}); target 3")
-    to, co, ro = best_of(lambda: simulate_enriched(enriched, modified_newton=False), 1, warm_up=False)
-    print(f"  enriched, Jacobian every iteration {to:7.3f} s wall {co:7.3f} s CPU "
+    n_res = int(re_.newton_iterations.sum())
+    print(f"  enriched, compiled, modified Newton  {te:7.3f} s wall {ce:7.3f} s CPU "
+          f"({re_.newton_iterations[1:].mean():.2f} it/step, {n_res} evaluations of which {re_.jacobian_evaluations} "
+          f"with the Jacobian, {n} body coordinates): ratio to paper {te / tp:.0f} (CPU {ce / cp:.0f}); target 3")
+    to, co, ro = best_of(lambda: simulate_enriched(enriched, modified_newton=False), 1)
+    print(f"  enriched, compiled, Jacobian every iteration {to:7.3f} s wall {co:7.3f} s CPU "
           f"({ro.newton_iterations[1:].mean():.2f} it/step): modified Newton is {to / te:.1f}x faster "
-          f"(CPU {co / ce:.1f}x); ratio to paper {to / tp:.0f}")
+          f"(CPU {co / ce:.1f}x)")
     d = max(abs(getattr(re_.metrics(), k) / getattr(ro.metrics(), k) - 1)
             for k in ("lift_mean_N", "power_kers_W", "power_nonkers_W", "twist_amplitude", "pitch_amplitude"))
     print(f"  largest relative difference of the cycle metrics between the two: {d:.1e}")
+    if not a.no_python:
+        tq, cq_, rq = best_of(lambda: simulate_enriched(enriched, compiled=False), 1, warm_up=False)
+        d = max(abs(getattr(re_.metrics(), k) / getattr(rq.metrics(), k) - 1)
+                for k in ("lift_mean_N", "power_kers_W", "power_nonkers_W", "twist_amplitude", "pitch_amplitude"))
+        print(f"  enriched, Python loop (same kernels)  {tq:7.3f} s wall {cq_:7.3f} s CPU: the compiled loop is "
+              f"{tq / te:.1f}x faster (CPU {cq_ / ce:.1f}x); cycle metrics within {d:.1e}")
+    print(f"  breakdown (CPU per call at step 400; x the run's {n_res} residual evaluations, "
+          f"{re_.jacobian_evaluations} of them with the Jacobian):")
+    n_jac = re_.jacobian_evaluations
+    for name, t_res, t_jac in breakdown(enriched, re_):
+        total = (n_res - n_jac) * t_res + n_jac * t_jac
+        print(f"    {name:16s} residual {t_res * 1e6:7.1f} us, with Jacobian {t_jac * 1e6:7.1f} us: "
+              f"{total:6.3f} s ({total / ce * 100:3.0f} % of the run's CPU)")
     w = WingParams(young_modulus=1e4)
     sp, _, _ = best_of(lambda: solve_static(static_case("b"), w), 10)
     se, _, _ = best_of(lambda: solve_static_enriched(static_case("b"), w), a.repeat)

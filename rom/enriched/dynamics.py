@@ -37,6 +37,18 @@ near-singular directions can keep the update above the tolerance at a residual o
 start the iteration is a modified Newton one: the Jacobian (inverted) is kept across iterations and steps while
 the updates contract by REFRESH_CONTRACTION or better, and the kernels are called without their derivative work
 (``jac=False``) in between; it stops on the same criteria, so the states are the same to the Newton tolerance.
+
+Loop: compiled in one kernel (:func:`integrate`: steps, Newton iterations, residual assembly :func:`forces`,
+LU factors, history), which returns a status code instead of raising (a failure policy can act on it;
+:func:`simulate_enriched` turns it into NewtonError). It records the forces of each step's last evaluation, at a
+state within the Newton tolerance of the converged one (as rom.newmark.integrate). The same iteration in Python
+(:func:`_integrate_python` on :func:`_forces`, the monomial tables and the T transforms, recording at the
+converged state) is kept to check it (``compiled=False``). Exact speed-ups (the same sums, reordered or with
+their zero terms skipped): T folded into the basis tables (the field is linear in the coordinates, and T maps
+each field's coordinates to that field's monomials only); the fields summed field by field with the points or
+strips innermost; the strip loads' generalised forces assembled from per-strip moments of the loads in zeta; the
+strain energy with its nonzero rows compacted (rom.enriched.structure) and a gradient-only density kernel for the
+residual-only calls; work arrays allocated once per simulation.
 """
 from __future__ import annotations
 
