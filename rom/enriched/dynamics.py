@@ -428,7 +428,8 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, PZT_s, K, rho,
     twist angles, then u, v and d, each field's together). PZ_s[j, k, p] (and PZT_s[k, p, j], the same numbers)
     are coordinate k's basis on strip j as a polynomial in zeta (EnrichedModel.PZ_s). Speed, all exact (the
     same sums, reordered): the fields of every strip are first summed into their zeta polynomials, field by
-    field, over all strips at once, and evaluated at the load points; the generalised forces sum_t phi_k(zeta_t)
+    field, over all strips at once, and evaluated at the chord lines' points (all strips at once) and at the
+    moving centre of pressure; the generalised forces sum_t phi_k(zeta_t)
     f_t are assembled at the end as sum_p PZ[j, k, p] sum_t zeta_t^p f_t (the field is linear in the coordinates).
     """
     nz = z.shape[0]
@@ -462,18 +463,25 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, PZT_s, K, rho,
                 Cf[5, p, j] += f * z[k]
                 Cf[6, p, j] += f * zd[k]
                 Cf[7, p, j] += f * zdd[k]
+    nl = LINES.shape[0]
+    Vl = np.zeros((nl, 5, ns))  # u, v, d, d', d'' at each chord line's point, every strip (the same polynomials)
+    for i in range(nl):
+        zp = 1.0
+        for p in range(npw):
+            for f in range(5):
+                for j in range(ns):
+                    Vl[i, f, j] += Cf[3 + f, p, j] * zp
+            zp *= -LINES[i]
     Lf = np.zeros((3, npw, ns))  # per strip sum_t zeta_t^p (f_t . e_psi, f_t . n, f_t . m) over the load parts
     dchv = np.empty(LINES.shape[0])
     phi = np.empty(nz)
     ATh = np.zeros(3)
     lift = drag = 0.0
-    nl = LINES.shape[0]
     Fl = np.empty((nl, N_TERMS))
     dl = np.empty((nl, N_TERMS))
     cchi = np.empty(nl)
     schi = np.empty(nl)
     dchi = np.empty(nl)
-    uvd = np.empty((nl, 3))  # u, v, d at each line's point
     kin = np.empty((nl, 6))  # per line: v_ye, v_ze, omega_xe, a_ye, alpha_xe, d a_ye / d chi
     pq = math.pi * rho * c * c
     F = np.empty(N_TERMS)
@@ -487,10 +495,8 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, PZT_s, K, rho,
         n = (0.0, -sn, cs)
         m = (0.0, cs, sn)
         for i in range(nl):
-            zl = -LINES[i]
-            uvd[i, 0], uvd[i, 1], uvd[i, 2] = _poly(Cf[3, :, j], zl), _poly(Cf[4, :, j], zl), _poly(Cf[5, :, j], zl)
-            chi, chid, chidd, gL, gv = _line(LINES[i], c, uvd[i, 1], uvd[i, 2], _poly(Cf[6, :, j], zl),
-                                             _poly(Cf[7, :, j], zl), psi, psid, psidd)
+            chi, chid, chidd, gL, gv = _line(LINES[i], c, Vl[i, 1, j], Vl[i, 2, j], Vl[i, 3, j], Vl[i, 4, j], psi,
+                                             psid, psidd)
             cchi[i], schi[i] = math.cos(chi), math.sin(chi)
             dchi[i] = gL
             dchv[i] = gv
@@ -517,7 +523,7 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, PZT_s, K, rho,
             zc = -min(max(dl[0, t], 0.0), 1.0)
             if t > 0 and dl[0, t] == LINES[li]:  # a fixed centre of pressure: its line's point
                 ph = PHI_s[j, 1 + li]
-                u, v, d = uvd[li, 0], uvd[li, 1], uvd[li, 2]
+                u, v, d = Vl[li, 0, j], Vl[li, 1, j], Vl[li, 2, j]
             else:
                 ph = phi
                 if jac:
