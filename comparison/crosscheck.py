@@ -202,13 +202,14 @@ def markdown(summary: dict) -> str:
         lines.append("")
     if summary.get("polish"):
         lines += ["## Polish: the plate's own 1 g frequency", "",
+                  "A row that did not converge shows the plate run nearest to the required lift.", "",
                   "| optimum | f rom / plate [Hz] | diff | power rom / plate [W/kg] | diff | plate lift [g] | runs | "
                   "converged |", "|---|---|---|---|---|---|---|---|"]
         for p in summary["polish"]:
             lines.append(f"| {p['label']} | {p['rom_f_Hz']:.4g} / {p['plate_f_Hz']:.4g} | {pct(p['diff_f'])} | "
                          f"{p['rom_power_W_per_kg']:.4g} / {p['plate_power_W_per_kg']:.4g} | "
                          f"{pct(p['diff_power_W_per_kg'])} | {p['plate_lift_mean_g']:.4f} | {p['n_plate_runs']} | "
-                         f"{'yes' if p['converged'] else 'no'} |")
+                         f"{'yes' if p['converged'] else 'no: ' + p['reason']} |")
         lines.append("")
     if summary.get("failures"):
         lines += ["## Failed plate runs", ""] + [f"- {', '.join(f['designs']) or f['key']}: {f['error']}"

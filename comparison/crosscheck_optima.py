@@ -3,8 +3,11 @@
 Twistable optima run as they are, rigid ones on a plate of E = 1e10 Pa (the dynamic cross-check's stand-in for a
 rigid wing). rom runs each with every requested structural model, with the paper's Newmark (the optimiser's
 damped Newmark moves the lift by 0.03 %). ``polish``: the plate's f at which its mean lift equals the required
-lift, by a secant search on f (k_eta and E kept), started from f_opt and f_opt sqrt(L_req / L_plate) (quasi-steady
-lift grows as f^2 at a fixed stroke); it reports the plate-verified f and power per kg beside rom's.
+lift (k_eta and E kept), by :func:`next_frequency`: from f_opt, the step f sqrt(L_req / L_plate) (quasi-steady lift
+grows as f^2 at a fixed stroke), then secant steps until two runs bracket the requirement and false position
+inside the bracket. A soft wing's plate lift need not grow with f (its tip pitch passes 90 deg): when the runs
+show the lift peaking below the requirement, the search stops and says so. It reports the plate-verified f and
+power per kg beside rom's; an unconverged row carries the run nearest to the requirement and its reason.
 
 Writes crosscheck_optima.png (lift and power of each optimum, rom and plate), crosscheck_optima.csv and, with
 ``polish``, polish.csv / polish.json.
@@ -27,8 +30,13 @@ from .tasks import ResultCache, open_executor, run_tasks
 
 #: polish: the plate's lift must be within this of the requirement [-] (the plate's mesh moves it by 0.05 %)
 POLISH_TOL = 1e-3
-#: polish: plate runs per optimum at most, besides the unpolished one (the secant converges in 2-3 here)
-POLISH_RUNS = 4
+#: polish: plate runs per optimum at most, besides the unpolished one (2-3 where the lift grows with f; a search
+#: that has to find its bracket first needs more)
+POLISH_RUNS = 6
+#: polish: one step changes f by this factor at most (keeps an extrapolating secant within the data's reach)
+POLISH_MAX_STEP = 1.25
+#: polish: searched frequencies, relative to the optimum's [-]
+POLISH_RANGE = (0.5, 2.0)
 _REQUIRED_KEYS = ("wing", "drive", "f_Hz", "k_eta_Nm_per_rad", "lift_required_g")
 
 
@@ -92,32 +100,72 @@ def _drive_power(metrics: dict, drive: str) -> float:
     return metrics["power_kers_W"] if drive == "kers" else metrics["power_nonkers_W"]
 
 
+def next_frequency(runs, lift_required, f_opt) -> tuple[float | None, str]:
+    """The polish search's next frequency [Hz] from the finished plate runs [(f [Hz], mean lift [N])], or (None,
+    reason) when it should stop. With a bracket (two runs in f order on either side of the requirement): false
+    position inside it, kept 10 % of its width from its ends. Without one, from the run nearest to the
+    requirement: at an end of the runs, a secant step on the two runs at that end (or 10 % outward if the secant
+    points back); between them, the lift peaks (or dips) short of the requirement, and the search stops."""
+    pts = sorted(runs)
+    lo, hi = POLISH_RANGE[0] * f_opt, POLISH_RANGE[1] * f_opt
+    for (fa, La), (fb, Lb) in zip(pts, pts[1:]):
+        if (La - lift_required) * (Lb - lift_required) < 0.0:
+            f = fa + (lift_required - La) * (fb - fa) / (Lb - La)
+            return min(max(f, fa + 0.1 * (fb - fa)), fb - 0.1 * (fb - fa)), ""
+    if len(pts) == 1:
+        (f0, L0), = pts
+        if L0 <= 0.0:
+            return None, f"the plate's mean lift is {L0:.3g} N at f = {f0:.4g} Hz"
+        f = f0 * math.sqrt(lift_required / L0)
+        f = min(max(f, f0 / POLISH_MAX_STEP), f0 * POLISH_MAX_STEP)
+    else:
+        below = pts[0][1] < lift_required  # no bracket: every run on the same side
+        best = (max if below else min)(range(len(pts)), key=lambda k: pts[k][1])
+        side = "peaks below" if below else "dips above"
+        if 0 < best < len(pts) - 1:
+            fb, Lb = pts[best]
+            return None, (f"the plate's lift {side} the requirement ({Lb / G0 * 1e3:.4g} g at f = {fb:.4g} Hz, the "
+                          f"runs on either side further off)")
+        (fa, La), (fb, Lb) = (pts[0], pts[1]) if best == 0 else (pts[-2], pts[-1])
+        f_end, outward = (fa, -1.0) if best == 0 else (fb, 1.0)
+        f = fb - (Lb - lift_required) * (fb - fa) / (Lb - La) if Lb != La else math.nan
+        if not math.isfinite(f) or (f - f_end) * outward <= 0.0:
+            f = f_end * 1.1 ** outward
+        f = min(max(f, f_end / POLISH_MAX_STEP), f_end * POLISH_MAX_STEP)
+    if not lo <= f <= hi:
+        return None, (f"no frequency within {POLISH_RANGE[0]:g}..{POLISH_RANGE[1]:g} x the optimum's lifts the "
+                      f"requirement on the plate (the next step would go to f = {f:.4g} Hz)")
+    return f, ""
+
+
 def polish(designs, outcomes0, executor, cache, mesh, solver, quiet=False, cached_only=False) -> tuple[list, list]:
-    """Secant search on f per optimum until the plate's mean lift is the required lift (see the module
+    """Search on f per optimum until the plate's mean lift is the required lift (:func:`next_frequency`; module
     docstring). Rounds run the next f of every unfinished optimum together. Returns (rows, outcomes)."""
     hist = {i: [] for i in range(len(designs))}  # i -> [(f, plate lift N, outcome)]
+    reason = {i: "" for i in range(len(designs))}
     for i, (d, o) in enumerate(zip(designs, outcomes0)):
         if o.ok:
             hist[i].append((d.frequency, o.metrics["lift_mean_N"], o))
+        else:
+            reason[i] = f"the optimum's own plate run {o.status}"
     all_out = []
 
     def converged(i):
-        return bool(hist[i]) and abs(hist[i][-1][1] / designs[i].lift_required_N - 1.0) <= POLISH_TOL
+        return any(abs(L / designs[i].lift_required_N - 1.0) <= POLISH_TOL for _, L, o in hist[i] if o.ok)
 
     for rnd in range(POLISH_RUNS):
         nxt = {}
         for i, d in enumerate(designs):
-            h = hist[i]
-            if not h or converged(i) or not all(x[2].ok for x in h) or h[-1][1] <= 0:
+            if reason[i] or converged(i):
                 continue
-            L_req = d.lift_required_N
-            if len(h) == 1:
-                f_new = h[0][0] * math.sqrt(L_req / h[0][1])
-            else:
-                (f0, L0, _), (f1, L1, _) = h[-2], h[-1]
-                f_new = f1 - (L1 - L_req) * (f1 - f0) / (L1 - L0) if L1 != L0 else f1
-            if not (math.isfinite(f_new) and 0.5 * h[0][0] <= f_new <= 2.0 * h[0][0]):
-                continue  # the secant left a sensible bracket: report as not converged
+            failed = [x for x in hist[i] if not x[2].ok]
+            if failed:
+                reason[i] = f"the plate run at f = {failed[0][0]:.4g} Hz {failed[0][2].status}"
+                continue
+            f_new, why = next_frequency([(f, L) for f, L, _ in hist[i]], d.lift_required_N, d.frequency)
+            if f_new is None:
+                reason[i] = why
+                continue
             nxt[i] = d.at_frequency(f_new, f"{d.label} polish{rnd + 1}")
         if not nxt:
             break
@@ -128,12 +176,16 @@ def polish(designs, outcomes0, executor, cache, mesh, solver, quiet=False, cache
             hist[i].append((nd.frequency, o.metrics["lift_mean_N"] if o.ok else math.nan, o))
     rows = []
     for i, d in enumerate(designs):
-        h = [x for x in hist[i] if x[2].ok]
+        ok = converged(i)
+        if not ok and not reason[i]:
+            reason[i] = f"{POLISH_RUNS} polish runs spent"
         row = {"label": d.label, "group": d.group, "wing": d.wing, "drive": d.drive, "k_eta_Nm_per_rad":
                d.root_stiffness, "E_Pa": d.young_modulus, "rom_f_Hz": d.frequency,
-               "rom_power_W_per_kg": d.rom_power_W_per_kg, "n_plate_runs": len(hist[i]), "converged": converged(i)}
-        if h:
-            f_p, L_p, o = h[-1]
+               "rom_power_W_per_kg": d.rom_power_W_per_kg, "n_plate_runs": len(hist[i]), "converged": ok,
+               "reason": "" if ok else reason[i]}
+        h = [x for x in hist[i] if x[2].ok]
+        if h:  # converged: the run within the tolerance; else the run nearest to the requirement
+            f_p, L_p, o = min(h, key=lambda x: abs(x[1] / d.lift_required_N - 1.0))
             m = o.metrics
             row.update(plate_f_Hz=f_p, plate_lift_mean_g=L_p / G0 * 1e3,
                        plate_power_W_per_kg=per_kg(_drive_power(m, d.drive), L_p),
@@ -223,8 +275,8 @@ def plot(path, records, polish_rows=(), mesh="8x4"):
         ax[2].plot(x, dl, mk, ms=4, label=f"lift, rom ({model})")
         ax[2].plot(x, [dpow(r) for r in recs], mk, ms=4, mfc="none", label=f"power of its drive, rom ({model})")
     if polish_rows:
-        ax[1].plot(x, [r["plate_power_W_per_kg"] for r in polish_rows], "r_", ms=10, mew=2,
-                   label="plate at its own 1 g frequency (polish)")
+        ax[1].plot(x, [r["plate_power_W_per_kg"] if r["converged"] else math.nan for r in polish_rows], "r_",
+                   ms=10, mew=2, label="plate at its own 1 g frequency (polish, converged)")
     ax[0].plot(x, [r["parameters"]["lift_required_g"] for r in first], "-", color="0.6", lw=0.8,
                label="required lift")
     ax[2].axhspan(-3, 3, color="g", alpha=0.12, label="within 3 %")

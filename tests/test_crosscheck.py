@@ -322,3 +322,47 @@ def test_second_run_is_all_cached(case1_optima_on_plate):
     again = crosscheck.run(tmp / "o", optima=[opt], workers=2, quiet=True)
     assert again.summary["n_reference_runs"] == 0 and again.summary["n_cached"] == res.summary["n_designs"] == 2
     assert [d["reference"] for d in again.summary["designs"]] == [d["reference"] for d in res.summary["designs"]]
+
+
+# --------------------------------------------------------------------------------------------------
+# polish: the search on f (comparison.crosscheck_optima.next_frequency), on lift laws with known answers
+
+def _search(lift, f_opt=20.0, L_req=1.0):
+    """The polish loop on a lift law lift(f): (runs [(f, L)], reason)."""
+    runs = [(f_opt, lift(f_opt))]
+    for _ in range(crosscheck_optima.POLISH_RUNS):
+        if abs(runs[-1][1] / L_req - 1.0) <= crosscheck_optima.POLISH_TOL:
+            return runs, ""
+        f, why = crosscheck_optima.next_frequency(runs, L_req, f_opt)
+        if f is None:
+            return runs, why
+        runs.append((f, lift(f)))
+    return runs, "spent"
+
+
+@pytest.mark.parametrize("law, f_root", [
+    (lambda f: (f / 21.0) ** 2, 21.0),  # quasi-steady f^2: the first step is exact
+    (lambda f: (f / 23.0) ** 3.5, 23.0),  # steeper than f^2: the secant, then false position
+    (lambda f: 1.0 + 0.05 * (f - 22.0) - 0.004 * (f - 22.0) ** 2, 22.0),  # flattening: lift rises, then turns
+    (lambda f: 1.0 - 0.03 * (f - 17.0), 17.0),  # lift falling with f (a soft wing past 90 deg of tip pitch)
+])
+def test_polish_search_finds_the_1g_frequency(law, f_root):
+    runs, why = _search(law)
+    assert why == "" and abs(runs[-1][1] - 1.0) <= crosscheck_optima.POLISH_TOL
+    # POLISH_TOL in lift is at most this in f for the slopes above (|dL/df| >= 0.03 per Hz near the root)
+    assert runs[-1][0] == pytest.approx(f_root, abs=crosscheck_optima.POLISH_TOL / 0.03)
+
+
+def test_polish_search_stops_when_the_lift_peaks_below_the_requirement():
+    runs, why = _search(lambda f: 0.9 - 0.01 * (f - 22.0) ** 2)  # at most 0.9 of the requirement, at 22 Hz
+    assert "peaks below" in why and len(runs) <= 1 + crosscheck_optima.POLISH_RUNS
+    assert all(L < 1.0 for _, L in runs)
+
+
+def test_polish_search_stays_in_its_frequency_range():
+    runs, why = _search(lambda f: 0.1 * f / 20.0)  # lift 1 g only at 10 x f_opt
+    lo, hi = crosscheck_optima.POLISH_RANGE
+    assert "no frequency within" in why or why == "spent"
+    assert all(lo * 20.0 <= f <= hi * 20.0 for f, _ in runs)
+    steps = [b / a for (a, _), (b, _) in zip(runs, runs[1:])]
+    assert all(s <= crosscheck_optima.POLISH_MAX_STEP * (1 + 1e-12) for s in steps)
