@@ -105,7 +105,8 @@ def next_frequency(runs, lift_required, f_opt) -> tuple[float | None, str]:
     reason) when it should stop. With a bracket (two runs in f order on either side of the requirement): false
     position inside it, kept 10 % of its width from its ends. Without one, from the run nearest to the
     requirement: at an end of the runs, a secant step on the two runs at that end (or 10 % outward if the secant
-    points back); between them, the lift peaks (or dips) short of the requirement, and the search stops."""
+    points back); between them, the lift turns: a step to the vertex of the parabola through it and its
+    neighbours if that crosses the requirement, else the lift peaks (or dips) short of it and the search stops."""
     pts = sorted(runs)
     lo, hi = POLISH_RANGE[0] * f_opt, POLISH_RANGE[1] * f_opt
     for (fa, La), (fb, Lb) in zip(pts, pts[1:]):
@@ -122,10 +123,16 @@ def next_frequency(runs, lift_required, f_opt) -> tuple[float | None, str]:
         below = pts[0][1] < lift_required  # no bracket: every run on the same side
         best = (max if below else min)(range(len(pts)), key=lambda k: pts[k][1])
         side = "peaks below" if below else "dips above"
-        if 0 < best < len(pts) - 1:
-            fb, Lb = pts[best]
-            return None, (f"the plate's lift {side} the requirement ({Lb / G0 * 1e3:.4g} g at f = {fb:.4g} Hz, the "
-                          f"runs on either side further off)")
+        if 0 < best < len(pts) - 1:  # the lift turns between the neighbours: the parabola through the three
+            (fa, La), (fb, Lb), (fc, Lc) = pts[best - 1:best + 2]
+            d_ab, d_bc = (Lb - La) / (fb - fa), (Lc - Lb) / (fc - fb)
+            curv = (d_bc - d_ab) / (fc - fa)  # its second derivative / 2
+            f_v = 0.5 * (fa + fb) - d_ab / (2.0 * curv) if curv else fb
+            L_v = Lb + d_ab * (f_v - fb) + curv * (f_v - fb) * (f_v - fa) if curv else Lb
+            if (L_v - lift_required) * (Lb - lift_required) < 0.0 and fa < f_v < fc and abs(f_v - fb) > 1e-6 * fb:
+                return f_v, ""  # its vertex crosses the requirement: a run there brackets it
+            return None, (f"the plate's lift {side} the requirement (the runs' extreme {Lb / G0 * 1e3:.4g} g at "
+                          f"f = {fb:.4g} Hz; through its neighbours {L_v / G0 * 1e3:.4g} g at f = {f_v:.4g} Hz)")
         (fa, La), (fb, Lb) = (pts[0], pts[1]) if best == 0 else (pts[-2], pts[-1])
         f_end, outward = (fa, -1.0) if best == 0 else (fb, 1.0)
         f = fb - (Lb - lift_required) * (fb - fa) / (Lb - La) if Lb != La else math.nan

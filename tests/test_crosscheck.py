@@ -366,3 +366,10 @@ def test_polish_search_stays_in_its_frequency_range():
     assert all(lo * 20.0 <= f <= hi * 20.0 for f, _ in runs)
     steps = [b / a for (a, _), (b, _) in zip(runs, runs[1:])]
     assert all(s <= crosscheck_optima.POLISH_MAX_STEP * (1 + 1e-12) for s in steps)
+
+
+def test_polish_search_looks_between_runs_that_straddle_a_peak():
+    law = lambda f: 1.01 - 0.05 * (f - 24.5) ** 2  # noqa: E731 -- peaks above 1 g between the runs below
+    runs = [(f, law(f)) for f in (23.0, 24.0, 26.0)]  # all below the requirement, the middle one highest
+    f, why = crosscheck_optima.next_frequency(runs, 1.0, 20.0)
+    assert why == "" and f == pytest.approx(24.5, rel=1e-12)  # the parabola through three runs of a parabola
