@@ -466,9 +466,11 @@ def test_compiled_loop_equals_the_python_loop(vacuum):
     """The compiled Newmark / modified-Newton loop (rom.enriched.dynamics.integrate: basis tables with T folded
     in, its own LU) and the Python loop kept beside it (_integrate_python: monomial tables, T transforms, numpy
     inverse) run the same iteration, so they reach the same states to the Newton tolerance (both stop on an
-    update below 1e-10; measured 7e-15 in q, 3e-13 in lift: the same decisions at every step). A wrong fold of
-    T, a missed Jacobian term or a stale factor would move them by far more than 1e-8. In air from the relaxed
-    start, and in vacuum (no strip loads) from an undeformed start with a pitch and twist kick."""
+    update below 1e-10; measured 8e-15 in q: the same decisions at every step). The compiled loop records each
+    step's last evaluation, within that tolerance of the converged state the Python loop records (measured
+    3e-9 of the range in lift, 2e-11 in the cycle metrics). A wrong fold of T, a missed Jacobian term or a stale
+    factor would move them by far more than 1e-8 and 1e-7. In air from the relaxed start, and in vacuum (no
+    strip loads) from an undeformed start with a pitch and twist kick."""
     from rom.enriched.dynamics import simulate_enriched
     from rom.params import FluidParams
 
