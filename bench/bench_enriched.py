@@ -66,9 +66,8 @@ def breakdown(case, res):
     rows = []
     for name, fn in (
             ("forces (all)", lambda jac: forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W)),
-            ("  inertia", lambda jac: inertia(Om, Omd, z, zd, zdd, EA.kind, EA.first, EA.dynamic, EA.c, EA.x_in,
-                                              EA.zeta_in, EA.w_in, EA.PHI_in, EA.PHI_inT, W.G, W.Mm, W.C, W.Kd,
-                                              W.Kg, jac)),
+            ("  inertia", lambda jac: inertia(Om, Omd, z, zd, zdd, EA.first, EA.c, EA.x_in, EA.zeta_in, EA.w_in,
+                                              EA.PHI_inT, W.G, W.Mm, W.C, W.Kd, W.Kg, jac)),
             ("  strip loads", lambda jac: aero(Om, Omd, R_A, z, zd, zdd, EA.first, EA.c, EA.xs, EA.ws, EA.PHI_s,
                                                EA.PZ_s, EA.PZT_s, EA.K, EA.rho, cv, cq, W.A, W.AJ, W.AW, jac)),
             ("  strain energy", lambda jac: assemble_energy(q, EA.Bc, EA.qw, EA.qz, EA.Dm, EA.Db, EA.nu, EA.rows,

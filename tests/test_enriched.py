@@ -461,6 +461,54 @@ def test_modified_newton_reaches_the_full_newton_states():
         assert getattr(mn, k) == pytest.approx(getattr(mo, k), rel=1e-8), k
 
 
+def test_inertia_derivatives_against_finite_differences():
+    """The inertia kernel's matrices are the derivatives of its forces G (central differences at a random
+    state with a rotating, accelerating frame): Mm = dG/dz'' and C = dG/dz' on the dynamic columns (eta, twist,
+    camber), Kd = dG/dz there, Kg = dG/dz on the massless ones (u, v); the massless rows have no mass (their
+    loads leave out the relative accelerations). Newton's convergence, not its solution, depends on them, so
+    the loop comparisons above cannot see an error here; an error of one tabulated field pair shows at O(1)."""
+    from rom.enriched.dynamics import EnrichedModel, inertia
+
+    case = _dyn_case(1e6, DEFAULT_ENRICHED, strips=10)
+    EM = EnrichedModel(case)
+    rng = np.random.default_rng(6)
+    nz = EM.nz
+    z = np.concatenate([[0.3], _random_state(EM.field, rng, twist=0.3, rel=2e-2)])
+    zd, zdd = rng.normal(size=nz) * 30.0 * EM.scale, rng.normal(size=nz) * 3e3 * EM.scale
+    Om, Omd = tuple(rng.normal(size=3) * 50.0), tuple(rng.normal(size=3) * 5e3)
+    first, PT = EM.first, EM.PHI_inT_c
+    mats = [np.empty((nz, nz)) for _ in range(4)]
+
+    def G_of(z_, zd_, zdd_):
+        G = np.empty(nz)
+        inertia(Om, Omd, z_, zd_, zdd_, first, EM.c, EM.xi_in, EM.zeta_in, EM.w_in, PT, G, *mats, False)
+        return G
+
+    G0 = np.empty(nz)
+    Mm, C, Kd, Kg = (np.empty((nz, nz)) for _ in range(4))
+    inertia(Om, Omd, z, zd, zdd, first, EM.c, EM.xi_in, EM.zeta_in, EM.w_in, PT, G0, Mm, C, Kd, Kg, True)
+    np.testing.assert_allclose(G0, G_of(z, zd, zdd), rtol=1e-13, atol=1e-15 * np.abs(G0).max())
+    dyn = EM.dynamic
+    fd = {name: np.empty((nz, nz)) for name in ("zdd", "zd", "z")}
+    for l in range(nz):
+        for name, base in (("zdd", zdd), ("zd", zd), ("z", z)):
+            h = 1e-6 * EM.scale[l] * max(1.0, np.abs(base[l]) / EM.scale[l])
+            e = np.zeros(nz)
+            e[l] = h
+            args = {"z": z, "zd": zd, "zdd": zdd}
+            args[name] = base + e
+            Gp = G_of(args["z"], args["zd"], args["zdd"])
+            args[name] = base - e
+            Gm = G_of(args["z"], args["zd"], args["zdd"])
+            fd[name][:, l] = (Gp - Gm) / (2 * h)
+    for got, want, cols, label in ((Mm, fd["zdd"], dyn, "Mm"), (C, fd["zd"], dyn, "C"), (Kd, fd["z"], dyn, "Kd"),
+                                   (Kg, fd["z"], ~dyn, "Kg")):
+        scale = np.abs(want[:, cols]).max()
+        np.testing.assert_allclose(got[:, cols], want[:, cols], rtol=0, atol=1e-6 * scale, err_msg=label)
+    # massless rows: no mass (their differences are round-off, within the tolerance of the others)
+    assert np.abs(fd["zdd"][~dyn]).max() < 1e-6 * np.abs(fd["zdd"][dyn]).max()
+
+
 @pytest.mark.parametrize("vacuum", [False, True])
 def test_compiled_loop_equals_the_python_loop(vacuum):
     """The compiled Newmark / modified-Newton loop (rom.enriched.dynamics.integrate: basis tables with T folded

@@ -169,7 +169,7 @@ class EnrichedModel:
         w, q = self.case.wing, self.quad
         return EnrichedArrays(
             kind=self.kind, first=self.first, dynamic=self.dynamic, scale=self.scale, c=float(self.c),
-            k_eta=float(self.k_eta), x_in=self.xi_in, zeta_in=self.zeta_in, w_in=self.w_in, PHI_in=self.PHI_in_c,
+            k_eta=float(self.k_eta), x_in=self.xi_in, zeta_in=self.zeta_in, w_in=self.w_in,
             PHI_inT=self.PHI_inT_c, xs=self.xs, ws=self.ws, PHI_s=self.PHI_s_c, PZ_s=self.PZ_s_c,
             PZT_s=self.PZT_s_c, K=float(self.K), rho=float(self.rho), Bc=compact_rows(q), qw=q.w, qz=q.z,
             rows=q.rows, nrows=q.nrows, Dm=float(w.membrane_stiffness), Db=float(w.bending_stiffness),
@@ -202,51 +202,20 @@ def _basis_at(PZ, zeta, phi):
 
 
 @njit
-def _sum_fields(kind, phi, z, zd, zdd):
-    """psi, psi', psi'', u, v, d, d', d'' at a point whose basis values phi are given (as :func:`_fields`)."""
-    psi = psid = psidd = u = v = d = dd = ddd = 0.0
-    for k in range(z.shape[0]):
-        f = phi[k]
-        kk = kind[k]
-        if kk == K_ETA or kk == K_TWIST:
-            psi += f * z[k]
-            psid += f * zd[k]
-            psidd += f * zdd[k]
-        elif kk == K_U:
-            u += f * z[k]
-        elif kk == K_V:
-            v += f * z[k]
-        else:
-            d += f * z[k]
-            dd += f * zd[k]
-            ddd += f * zdd[k]
-    return psi, psid, psidd, u, v, d, dd, ddd
-
-
-@njit
-def _virtual(kind, f, e_psi, m, n):
-    """dr/dq_k at a point with basis value f (module docstring)."""
-    if kind == K_ETA or kind == K_TWIST:
-        return (f * e_psi[0], f * e_psi[1], f * e_psi[2])
-    if kind == K_U:
-        return (f, 0.0, 0.0)
-    if kind == K_V:
-        return (f * n[0], f * n[1], f * n[2])
-    return (f * m[0], f * m[1], f * m[2])
-
-
-@njit
-def inertia(Om, Omd, z, zd, zdd, kind, first, dynamic, c, xi_in, zeta_in, w_in, PHI_in, PHI_inT, G, Mm, C, Kd, Kg,
-            jac=True):
+def inertia(Om, Omd, z, zd, zdd, first, c, xi_in, zeta_in, w_in, PHI_inT, G, Mm, C, Kd, Kg, jac=True):
     """Generalised inertial forces G (d'Alembert, module docstring) and their derivatives for Newton: the mass
     matrix Mm[k, l] = dG_k/dz''_l, C[k, l] = dG_k/dz'_l and Kd[k, l] = dG_k/dz_l (l dynamic; Coriolis and
     centrifugal forces), Kg[k, l] = dG_k/dz_l (l massless: the inertial forces move with the in-plane displacements). Returns
     the moment of the inertial forces about the origin (A components) and E_k (Eq. 12). Without ``jac`` only G
     (the matrices are left untouched).
 
-    first = (iu, iv, id) as in :func:`aero`; PHI_inT = PHI_in transposed. Speed, exact (the same sums,
-    reordered): the fields at all points are summed field by field with the points innermost, and G_k = sum_p
-    phi_k(p) w_p a_p . dir_k(p) is assembled at the end from the four projections of each point."""
+    first = (iu, iv, id) as in :func:`aero` (eta, twist and camber have mass, u and v none); xi_in, zeta_in,
+    w_in: the points' span positions [m], chord fractions and masses [kg]; PHI_inT[k, p]: coordinate k's basis
+    value at point p (EnrichedModel.PHI_inT). Speed, exact (the same sums,
+    reordered): the fields at all points are summed field by field with the points innermost; G_k = sum_p
+    phi_k(p) w_p a_p . dir_k(p) is assembled at the end from the four projections of each point; and each
+    derivative's point term is phi_k phi_l times a product of the two coordinates' fields' vectors, so those
+    products are tabulated per point and field pair and the matrices summed over the points at the end."""
     nz = z.shape[0]
     npt = w_in.shape[0]
     iu, iv, id_ = first
@@ -259,9 +228,9 @@ def inertia(Om, Omd, z, zd, zdd, kind, first, dynamic, c, xi_in, zeta_in, w_in, 
             C[i, j] = 0.0
             Kd[i, j] = 0.0
             Kg[i, j] = 0.0
-    vk = np.empty((nz, 3))
-    ak = np.empty((nz, 3))  # dA/dz'_l (dynamic l) or dA/dz_l (massless l), A the acceleration
-    bk = np.empty((nz, 3))  # dA/dz_l (dynamic l)
+    # per point the kind-pair factors of Mm, C, Kd and Kg (zero where the pair has none)
+    shape = (4, 4, npt) if jac else (1, 1, 1)
+    TM, TC, TK, TG = np.zeros(shape), np.zeros(shape), np.zeros(shape), np.zeros(shape)
     GTh = np.zeros(3)
     Ek = 0.0
     ex = (1.0, 0.0, 0.0)
@@ -308,7 +277,6 @@ def inertia(Om, Omd, z, zd, zdd, kind, first, dynamic, c, xi_in, zeta_in, w_in, 
         S[0, p], S[1, p], S[2, p], S[3, p] = wp * dot(a, e_psi), wp * aW[0], wp * dot(aW, n), wp * dot(a, m)
         if not jac:
             continue
-        phi = PHI_in[p]  # basis values at the point (EnrichedModel.PHI_in)
         # derivatives of a: by psi' and d' (per unit basis value), by u and v
         a_psid = lin(1.0, lin(2.0, cross(Om, e_psi), -2.0 * d * psid, m), 2.0 * (dd - Z * psid), n)
         a_dd = lin(2.0, cross(Om, m), 2.0 * psid, n)
@@ -330,61 +298,54 @@ def inertia(Om, Omd, z, zd, zdd, kind, first, dynamic, c, xi_in, zeta_in, w_in, 
         aW_psi = lin(1.0, a_psi, -1.0, lin(-Z * psidd + ddd, n, -d * psidd, m))
         aW_d = lin(1.0, a_d, -psidd, n)
         aW_v = lin(1.0, a_v, psidd, m)
-        a_m = dot(a, m)
+        a_m, aW_m = dot(a, m), dot(aW, m)
+        # every derivative is w phi_k phi_l times a product of the kinds' vectors: tabulate those per point
+        # (fields F = 0 eta and twist, 1 u, 2 v, 3 camber; dr/dq_k = phi_k dirs[F(k)])
+        dirs = (e_psi, ex, n, m)
+        for f in range(4):
+            dk = dirs[f]
+            if f == 0 or f == 3:  # dynamic rows: mass, and the derivatives of a
+                for g in (0, 3):
+                    dg = dirs[g]
+                    TM[f, g, p] = wp * dot(dk, dg)
+                    TC[f, g, p] = wp * dot(dk, a_psid if g == 0 else a_dd)
+                    # position derivative: a by z_l, and the virtual displacement dr/dq_k by z_l
+                    sp = dot(dk, a_psi if g == 0 else a_d)
+                    if f == 0:
+                        sp += a_epp if g == 0 else a_n
+                    elif g == 0:  # d m / d psi = n
+                        sp += a_n
+                    TK[f, g, p] = wp * sp
+                TG[f, 1, p] = wp * dot(dk, a_u)
+                TG[f, 2, p] = wp * (dot(dk, a_v) - (a_m if f == 0 else 0.0))  # d e_psi / dv = -m
+            else:  # massless rows: derivatives of aW
+                TC[f, 0, p] = wp * dot(dk, a_psid)
+                TK[f, 0, p] = wp * (dot(dk, aW_psi) - (aW_m if f == 2 else 0.0))  # d n / d psi = -m
+                TC[f, 3, p] = wp * dot(dk, a_dd)
+                TK[f, 3, p] = wp * dot(dk, aW_d)
+                TG[f, 1, p] = wp * dot(dk, a_u)
+                TG[f, 2, p] = wp * dot(dk, aW_v)
+    if jac:
+        # Mm, C, Kd (dynamic columns) and Kg (massless columns): sum_p phi_k(p) phi_l(p) T[F(k), F(l), p]
         for k in range(nz):
-            dk = _virtual(kind[k], phi[k], e_psi, m, n)
-            vk[k, 0], vk[k, 1], vk[k, 2] = dk
-            kk = kind[k]
-            if kk == K_ETA or kk == K_TWIST:
-                t = lin(phi[k], a_psid, 0.0, a_psid)
-                b = lin(phi[k], a_psi, 0.0, a_psi)
-                bk[k, 0], bk[k, 1], bk[k, 2] = b
-            elif kk == K_D:
-                t = lin(phi[k], a_dd, 0.0, a_dd)
-                b = lin(phi[k], a_d, 0.0, a_d)
-                bk[k, 0], bk[k, 1], bk[k, 2] = b
-            elif kk == K_U:
-                t = lin(phi[k], a_u, 0.0, a_u)
-            else:
-                t = lin(phi[k], a_v, 0.0, a_v)
-            ak[k, 0], ak[k, 1], ak[k, 2] = t
-        for k in range(nz):
-            psi_type = kind[k] == K_ETA or kind[k] == K_TWIST
-            if not dynamic[k]:  # massless row: no mass; derivatives of aW
-                for l in range(nz):
-                    fl = phi[l]
-                    if kind[l] == K_ETA or kind[l] == K_TWIST:
-                        C[k, l] += wp * fl * dot(vk[k], a_psid)
-                        Kd[k, l] += wp * fl * dot(vk[k], aW_psi)
-                        if kind[k] == K_V:  # d n / d psi = -m
-                            Kd[k, l] -= wp * fl * phi[k] * dot(aW, m)
-                    elif kind[l] == K_D:
-                        C[k, l] += wp * fl * dot(vk[k], a_dd)
-                        Kd[k, l] += wp * fl * dot(vk[k], aW_d)
-                    elif kind[l] == K_U:
-                        Kg[k, l] += wp * fl * dot(vk[k], a_u)
-                    else:
-                        Kg[k, l] += wp * fl * dot(vk[k], aW_v)
-                continue
+            f = 0 if k < iu else (1 if k < iv else (2 if k < id_ else 3))
             for l in range(nz):
-                s_ = vk[k, 0] * ak[l, 0] + vk[k, 1] * ak[l, 1] + vk[k, 2] * ak[l, 2]
-                if dynamic[l]:
-                    Mm[k, l] += wp * (vk[k, 0] * vk[l, 0] + vk[k, 1] * vk[l, 1] + vk[k, 2] * vk[l, 2])
-                    C[k, l] += wp * s_
-                    # position derivative (a by z_l, and the virtual displacement dr/dq_k by z_l)
-                    sp = vk[k, 0] * bk[l, 0] + vk[k, 1] * bk[l, 1] + vk[k, 2] * bk[l, 2]
-                    lpsi = kind[l] == K_ETA or kind[l] == K_TWIST
-                    if psi_type:
-                        sp += phi[k] * phi[l] * (a_epp if lpsi else a_n)
-                    elif lpsi and kind[k] == K_D:  # d m / d psi = n
-                        sp += phi[k] * phi[l] * a_n
-                    elif lpsi and kind[k] == K_V:  # d n / d psi = -m
-                        sp -= phi[k] * phi[l] * a_m
-                    Kd[k, l] += wp * sp
+                g = 0 if l < iu else (1 if l < iv else (2 if l < id_ else 3))
+                if g == 0 or g == 3:
+                    sm = sc = sk = 0.0
+                    for p in range(npt):
+                        t = PHI_inT[k, p] * PHI_inT[l, p]
+                        sm += t * TM[f, g, p]
+                        sc += t * TC[f, g, p]
+                        sk += t * TK[f, g, p]
+                    Mm[k, l] = sm
+                    C[k, l] = sc
+                    Kd[k, l] = sk
                 else:
-                    if psi_type and kind[l] == K_V:  # d e_psi / dv = -m
-                        s_ -= phi[k] * phi[l] * a_m
-                    Kg[k, l] += wp * s_
+                    sg = 0.0
+                    for p in range(npt):
+                        sg += PHI_inT[k, p] * PHI_inT[l, p] * TG[f, g, p]
+                    Kg[k, l] = sg
     # G_k = sum_p phi_k(p) w_p a_p . dir_k(p): dir e_psi (eta, twist), e_x (u), n (v), m (camber)
     for k in range(nz):
         row = 0 if k < iu else (1 if k < iv else (2 if k < id_ else 3))
@@ -629,8 +590,8 @@ def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0, jac=True):
     z, zd, zdd = T @ z, T @ zd, T @ zdd
     shape = (nz, nz) if jac else (1, 1)
     G, Mm, C, Kd, Kg = (np.empty(nz),) + tuple(np.empty(shape) for _ in range(4))
-    GTh, Ek = inertia(Om, Omd, z, zd, zdd, EM.kind, EM.first, EM.dynamic, EM.c, EM.xi_in, EM.zeta_in, EM.w_in,
-                      EM.PHI_in, EM.PHI_inT, G, Mm, C, Kd, Kg, jac)
+    GTh, Ek = inertia(Om, Omd, z, zd, zdd, EM.first, EM.c, EM.xi_in, EM.zeta_in, EM.w_in, EM.PHI_inT, G, Mm, C,
+                      Kd, Kg, jac)
     A, AJ, AW = np.zeros(nz), np.zeros(shape), np.zeros(shape)
     ATh, lift, drag = np.zeros(3), 0.0, 0.0
     if EM.rho > 0.0:
@@ -661,8 +622,7 @@ class EnrichedArrays(NamedTuple):
     x_in: np.ndarray  # inertia points: span position [m]
     zeta_in: np.ndarray  # and chord fraction [-]
     w_in: np.ndarray  # their masses [kg]
-    PHI_in: np.ndarray  # (points, nz) basis values there (EnrichedModel.PHI_in_c)
-    PHI_inT: np.ndarray  # the same, (nz, points)
+    PHI_inT: np.ndarray  # (nz, points) basis values there (EnrichedModel.PHI_inT_c)
     xs: np.ndarray  # strip centres [m]
     ws: np.ndarray  # strip widths [m]
     PHI_s: np.ndarray  # (strips, 1 + lines, nz) (EnrichedModel.PHI_s_c)
@@ -718,8 +678,8 @@ def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W):
     W; the same quantities as :func:`_forces`, with the kernels summing the coordinates directly (W.out: the
     moments, lift, drag and energies)."""
     nz = z.shape[0]
-    GTh, Ek = inertia(Om, Omd, z, zd, zdd, EA.kind, EA.first, EA.dynamic, EA.c, EA.x_in, EA.zeta_in, EA.w_in,
-                      EA.PHI_in, EA.PHI_inT, W.G, W.Mm, W.C, W.Kd, W.Kg, jac)
+    GTh, Ek = inertia(Om, Omd, z, zd, zdd, EA.first, EA.c, EA.x_in, EA.zeta_in, EA.w_in, EA.PHI_inT, W.G, W.Mm,
+                      W.C, W.Kd, W.Kg, jac)
     if EA.rho > 0.0:
         ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EA.first, EA.c, EA.xs, EA.ws, EA.PHI_s, EA.PZ_s,
                                EA.PZT_s, EA.K, EA.rho, cv, cq, W.A, W.AJ, W.AW, jac)
