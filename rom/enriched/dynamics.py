@@ -447,11 +447,25 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, PZT_s, K, rho,
     pq = math.pi * rho * c * c
     F = np.empty(N_TERMS)
     dcp = np.empty(N_TERMS)
+    # the derivatives' factors per (strip, line) q = j nl + li (jac only): the rows' basis at the load point, the
+    # LE's and the line point's basis (columns), the coefficients per row field (eta/twist, v, camber)
+    Q = ns * nl if jac else 1
+    RP, PHL = np.zeros((nz, Q)), np.empty((nz, Q))
+    PH0 = np.empty((nz, ns if jac else 1))
+    CJ, CU, CW = np.zeros((3, Q)), np.zeros((3, Q)), np.zeros((3, Q))
+    FMq, DCH = np.zeros(Q), np.zeros(Q)
+    if jac:
+        for jj in range(ns):
+            for k in range(nz):
+                PH0[k, jj] = PHI_s[jj, 0, k]
+            for i in range(nl):
+                for k in range(nz):
+                    PHL[k, jj * nl + i] = PHI_s[jj, 1 + i, k]
+                    RP[k, jj * nl + i] = PHI_s[jj, 1 + i, k]  # the line's point (the moving one overwrites)
     for j in range(ns):
         x = xs[j]
-        ph0 = PHI_s[j, 0]  # basis values at the strip's LE, then at its chord-line points (EnrichedModel.PHI_s)
         psi, psid, psidd = Cf[0, 0, j], Cf[1, 0, j], Cf[2, 0, j]
-        s = x + Cf[3, 0, j]  # the LE's spanwise position; ds/du there: ph0 on the u coordinates
+        s = x + Cf[3, 0, j]  # the LE's spanwise position; ds/du there: the LE's basis on the u coordinates
         cs, sn = math.cos(psi), math.sin(psi)  # once per strip: every load point of the strip has this psi
         n = (0.0, -sn, cs)
         m = (0.0, cs, sn)
@@ -482,7 +496,8 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, PZT_s, K, rho,
             ey = (0.0, cchi[li], schi[li])
             fv = (0.0, Ft * ey[1], Ft * ey[2])
             zc = -min(max(dl[0, t], 0.0), 1.0)
-            if t > 0 and dl[0, t] == LINES[li]:  # a fixed centre of pressure: its line's point
+            moving = not (t > 0 and dl[0, t] == LINES[li])  # only the translational part's (qs_terms)
+            if not moving:  # a fixed centre of pressure: its line's point
                 ph = PHI_s[j, 1 + li]
                 u, v, d = Vl[li, 0, j], Vl[li, 1, j], Vl[li, 2, j]
             else:
@@ -509,9 +524,13 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, PZT_s, K, rho,
                 zp *= zc
             if not jac:
                 continue
-            for k in range(iu):  # d e_psi / dv = -m
-                for l in range(iv, id_):
-                    AW[k, l] -= ph[k] * ph[l] * fm
+            # the derivatives are sums over (strip, line) of the load point's basis (rows) times the LE's or the
+            # line point's basis (columns): their factors are collected here, the sums made after the strips
+            q = j * nl + li
+            if moving:  # the moving point's basis, computed above (alone on its line: t = 0 on the TE secant)
+                for k in range(nz):
+                    RP[k, q] = ph[k]
+            FMq[q] += fm  # d e_psi / dv = -m
             if rho > 0.0:
                 # dF_t / d(v_ye, v_ze, omega_xe, a_ye, alpha_xe) of this part on its line (Eq. A.2-A.7)
                 vy, vz, wx = kin[li, 0], kin[li, 1], kin[li, 2]
@@ -537,29 +556,61 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, PZT_s, K, rho,
                 eff = ws[j] * (fal + cv * fw + cq * dF_chi)
                 # the LE position s scales v_ye, v_ze, a_ye
                 dF_s = (fy * vy + fz * vz + fa * kin[li, 3]) / s
-                phl = PHI_s[j, 1 + li]
                 cu = ws[j] * dF_s
                 cw = ws[j] * dF_chi * dchv[li]
-                ye, yn, ym = dot(ey, e_psi), dot(ey, n), dot(ey, m)
-                for k in range(nz):  # the u rows project to zero (ey has no e_x part): skipped
-                    if k < iu:
-                        pr = ph[k] * ye
-                    elif k < iv:
-                        continue
-                    elif k < id_:
-                        pr = ph[k] * yn
-                    else:
-                        pr = ph[k] * ym
-                    proj = eff * pr
-                    for l in range(iu, iv):
-                        AW[k, l] += pr * cu * ph0[l]
-                    for l in range(iv, id_):
-                        AW[k, l] += pr * cw * phl[l]
-                    if proj != 0.0:
-                        for l in range(iu):
-                            AJ[k, l] += proj * ph0[l]
-                        for l in range(id_, nz):
-                            AJ[k, l] += proj * dchi[li] * phl[l]
+                # projections on the rows' directions (eta, twist: e_psi; v: n; camber: m; u: none, ey has no
+                # e_x part)
+                ys = (dot(ey, e_psi), dot(ey, n), dot(ey, m))
+                for f in range(3):
+                    CJ[f, q] += eff * ys[f]
+                    CU[f, q] += cu * ys[f]
+                    CW[f, q] += cw * ys[f]
+                DCH[q] = dchi[li]
+    if jac:
+        # AJ[k, l] = sum_q RP[k, q] CJ[F(k), q] (PH0[l, j(q)] for eta, twist; dchi_q PHL[l, q] for camber);
+        # AW[k, l] = sum_q RP[k, q] (CU[F(k), q] PH0[l, j(q)] for u; CW[F(k), q] PHL[l, q] for v)
+        #            - sum_q RP[k, q] FM_q RP[l, q] (eta and twist rows, v columns)
+        wJ, wU, wW, wF = np.empty(Q), np.empty(Q), np.empty(Q), np.empty(Q)
+        wJj, wUj = np.empty(ns), np.empty(ns)
+        for k in range(nz):
+            if iu <= k < iv:
+                continue  # u rows: zero
+            f = 0 if k < iu else (1 if k < id_ else 2)
+            for qq in range(Q):
+                r = RP[k, qq]
+                wJ[qq] = r * CJ[f, qq]
+                wU[qq] = r * CU[f, qq]
+                wW[qq] = r * CW[f, qq]
+                wF[qq] = r * FMq[qq]
+            for jj in range(ns):
+                sj = su = 0.0
+                for i in range(nl):
+                    sj += wJ[jj * nl + i]
+                    su += wU[jj * nl + i]
+                wJj[jj], wUj[jj] = sj, su
+            for l in range(iu):
+                sa = 0.0
+                for jj in range(ns):
+                    sa += wJj[jj] * PH0[l, jj]
+                AJ[k, l] += sa
+            for l in range(iu, iv):
+                sa = 0.0
+                for jj in range(ns):
+                    sa += wUj[jj] * PH0[l, jj]
+                AW[k, l] += sa
+            for l in range(iv, id_):
+                sa = 0.0
+                for qq in range(Q):
+                    sa += wW[qq] * PHL[l, qq]
+                if k < iu:
+                    for qq in range(Q):
+                        sa -= wF[qq] * RP[l, qq]
+                AW[k, l] += sa
+            for l in range(id_, nz):
+                sa = 0.0
+                for qq in range(Q):
+                    sa += wJ[qq] * DCH[qq] * PHL[l, qq]
+                AJ[k, l] += sa
     # the generalised forces: A_k = sum_j sum_p PZ[j, k, p] Lf[field of k, p, j]
     for k in range(iu):
         a = 0.0
