@@ -366,15 +366,18 @@ def _poly(C, zeta):
 
 
 @njit
-def _line(f, c, v, d, dd, ddd, psi, psid, psidd):
-    """Angle chi and its rates of the chord line to fraction f whose point has chordwise displacement v and
-    camber d (rates dd, ddd); dchi/dd (= dchi''/dd'') and dchi/dv there (massless v: v' = 0)."""
+def _line(f, c, v, d, dd, ddd, cs, sn, psid, psidd):
+    """Cosine and sine of the angle chi = psi + atan2(d, f c - v) of the chord line to fraction f whose point has
+    chordwise displacement v and camber d (rates dd, ddd), chi's rates, dchi/dd (= dchi''/dd'') and dchi/dv there
+    (massless v: v' = 0). cs, sn: cos psi, sin psi (chi itself is not needed: its cosine and sine by the angle sum,
+    exact, instead of atan2, cos and sin)."""
     L = f * c - v
     D2 = L * L + d * d
-    chi = psi + math.atan2(d, L)
+    rD = 1.0 / math.sqrt(D2)
+    ca, sa = L * rD, d * rD  # cos, sin of atan2(d, L)
     chid = psid + L * dd / D2
     chidd = psidd + L * ddd / D2 - 2.0 * L * d * dd * dd / (D2 * D2)
-    return chi, chid, chidd, L / D2, d / D2
+    return cs * ca - sn * sa, sn * ca + cs * sa, chid, chidd, L / D2, d / D2
 
 
 @njit
@@ -470,9 +473,8 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, PZT_s, K, rho,
         n = (0.0, -sn, cs)
         m = (0.0, cs, sn)
         for i in range(nl):
-            chi, chid, chidd, gL, gv = _line(LINES[i], c, Vl[i, 1, j], Vl[i, 2, j], Vl[i, 3, j], Vl[i, 4, j], psi,
-                                             psid, psidd)
-            cchi[i], schi[i] = math.cos(chi), math.sin(chi)
+            cchi[i], schi[i], chid, chidd, gL, gv = _line(LINES[i], c, Vl[i, 1, j], Vl[i, 2, j], Vl[i, 3, j],
+                                                          Vl[i, 4, j], cs, sn, psid, psidd)
             dchi[i] = gL
             dchv[i] = gv
             vy, vz, wx, ay, alx, _, _, day = chord_load_rates(Om, Omd, cchi[i], schi[i], chid, chidd, s)
