@@ -134,8 +134,9 @@ def run(outdir, optima=(), grid=None, frequency=None, *, k_bounds=None, E_bounds
                      "E_bounds": list(res.map.grids[models[0]]["E_Pa"][0, [0, -1]]) if res.map else None},
         "findings": findings(records, models, res.map),
         "polish": res.optima.polish if res.optima else [],
-        "failures": [{"key": o.key, "designs": sorted({r["label"] for r in records if r["key"] == o.key}),
-                      "error": o.error} for o in uniq.values() if o.status in ("failed", "lost")],
+        "failures": [{"key": o.key, "designs": sorted({r["label"] for r in records if r["key"] == o.key})
+                      or [_plate_run(o.task)], "error": o.error}
+                     for o in uniq.values() if o.status in ("failed", "lost")],
     }
     res.summary = summ
     res.files["json"] = str(write_json(out / "crosscheck.json", summ))
@@ -215,6 +216,12 @@ def markdown(summary: dict) -> str:
         lines += ["## Failed plate runs", ""] + [f"- {', '.join(f['designs']) or f['key']}: {f['error']}"
                                                 for f in summary["failures"]] + [""]
     return "\n".join(lines)
+
+
+def _plate_run(task) -> str:
+    """A plate run that is no design of the tables (a polish step), by its parameters."""
+    w, f = task.case.wing, task.case.kinematics.frequency
+    return f"plate run f={f:.4g} Hz k_eta={w.root_stiffness:.4g} E={w.young_modulus:.4g}"
 
 
 def _pct(x):
