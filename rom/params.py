@@ -245,6 +245,10 @@ class ModelParams:
     v_chord_order: int = 4  # v: zeta^1..this (v = 0 on the LE) [-]
     camber_span_order: int = 3  # camber d along the chord normal: xi^1..this; 0 = no camber [-]
     camber_chord_order: int = 5  # d: zeta^2..this (zero with zero slope on the LE) [-]
+    # enriched model: True (default) gives the in-plane coordinates u, v their inertia (every coordinate dynamic);
+    # False treats them as massless, condensed in each Newton iteration (not energy-consistent: soft wings blow
+    # up, rom.enriched.dynamics)
+    inplane_inertia: bool = True
 
     def __post_init__(self):
         integer("ModelParams", "order", self.order, 1, 5)
@@ -254,6 +258,8 @@ class ModelParams:
             integer("ModelParams", name, getattr(self, name), lo, hi)
         if self.structure == "enriched" and self.rigid:
             raise ParameterError("ModelParams.structure='enriched' needs an elastic wing, got rigid=True")
+        if not isinstance(self.inplane_inertia, (bool, np.bool_)):
+            raise ParameterError(f"ModelParams.inplane_inertia must be True or False, got {self.inplane_inertia!r}")
         if not isinstance(self.rigid, (bool, np.bool_)):
             raise ParameterError(f"ModelParams.rigid must be True or False, got {self.rigid!r}")
         if self.prescribed_pitch is not None and not callable(self.prescribed_pitch):
@@ -293,6 +299,11 @@ class SolverSettings:
     cycles: int = 3  # simulated cycles; the last one is analysed
     newmark_gamma: float = 0.5  # [-]
     newmark_beta: float = 0.25  # [-]
+    # generalised-alpha spectral radius at infinity [-] of the enriched model's integrator (beyond the paper; Arnold
+    # & Bruels' form, as the plate reference's Exudyn solver): None = that model's default (rom.enriched.dynamics.
+    # SPECTRAL_RADIUS), 1 = Newmark's trapezoidal rule. The paper model integrates with newmark_gamma/beta and
+    # refuses a value here; the enriched model does not read newmark_gamma/beta.
+    spectral_radius: float | None = None
     newton_tol: float = 1e-10  # on the update of the coordinates (angles in rad, u_tip/R) [-]
     newton_max_iter: int = 30  # 2..1000 (the last iteration confirms convergence, so 1 cannot converge)
     start: str = "relaxed"  # "relaxed" or "undeformed": how the elastic coordinates start (see below)
@@ -319,6 +330,11 @@ class SolverSettings:
             raise ParameterError(f"SolverSettings.steady must be 'transient' or 'periodic', got {self.steady!r}")
         positive("SolverSettings", "periodic_tol", self.periodic_tol)
         integer("SolverSettings", "periodic_max_iter", self.periodic_max_iter, 1)
+        if self.spectral_radius is not None:
+            r = finite("SolverSettings", "spectral_radius", self.spectral_radius)
+            if not 0.0 <= r <= 1.0:
+                raise ParameterError(f"SolverSettings.spectral_radius must be in [0, 1] (or None), got "
+                                     f"{self.spectral_radius!r}")
         g = positive("SolverSettings", "newmark_gamma", self.newmark_gamma)
         b = positive("SolverSettings", "newmark_beta", self.newmark_beta)
         if g < 0.5 or b < 0.25 * (g + 0.5) ** 2 - 1e-12:
@@ -342,6 +358,10 @@ class Case:
                           ("model", ModelParams), ("solver", SolverSettings)):
             if not isinstance(getattr(self, name), cls):
                 raise ParameterError(f"Case.{name} must be a {cls.__name__}, got {getattr(self, name)!r}")
+        if self.model.structure == "paper" and self.solver.spectral_radius is not None:
+            raise ParameterError(f"SolverSettings.spectral_radius={self.solver.spectral_radius!r} is for the enriched "
+                                 "model's generalised-alpha integrator; the paper model integrates with "
+                                 "newmark_gamma/newmark_beta (leave spectral_radius None)")
 
     def as_dict(self) -> dict:
         return as_dict(self)

@@ -379,43 +379,59 @@ def _dyn_case(E, model, **solver):
 
 
 def test_dynamics_on_the_paper_field_follow_rom():
-    """On the paper's field (twist + u_tip only) the enriched dynamics are rom's but for two modelling choices:
-    u_tip is massless (rom: its inertia, 1/3 of the wing mass on the shortening) and the strips' LE points sit at
-    x + u instead of x. Both are second order in u_tip/R ~ 1e-2 here (E = 1e6, one cycle), so twist, pitch and
-    lift agree within 0.5 %, the KERS power within 2 % (measured 0.01, 0.1, 0.07 and 0.8 %)."""
+    """On the paper's field (twist + u_tip only), with the in-plane inertia (default) and Newmark's trapezoidal rule
+    (spectral_radius 1), the enriched model integrates rom's own equations of motion in vacuo: the same kinetic
+    energy (u_tip with its inertia) and strain energy, so the pitch history agrees to round-off and Newton's
+    tolerance (measured 5e-10 rad; a wrong inertia term would move it by far more). In air the strips' LE points
+    sit at x + u instead of rom's x (the plate's choice): twist, pitch within 0.5 %, lift and KERS within 1 %
+    (measured +0.04, +0.02, -0.49, -0.36 %, E = 1e6, one cycle). The massless in-plane treatment differs from rom by
+    u_tip's inertia: KERS -0.8 % (measured)."""
     from rom import simulate
+    from rom.params import FluidParams
 
-    ref = simulate(_dyn_case(1e6, ModelParams(order=2), cycles=1)).metrics()
-    r = simulate(_dyn_case(1e6, ModelParams(order=2, **PAPER_FIELD), cycles=1))
-    m = r.metrics()
-    assert m.twist_amplitude == pytest.approx(ref.twist_amplitude, rel=5e-3)
-    assert m.pitch_amplitude == pytest.approx(ref.pitch_amplitude, rel=5e-3)
-    assert m.lift_mean_N == pytest.approx(ref.lift_mean_N, rel=5e-3)
-    assert m.power_kers_W == pytest.approx(ref.power_kers_W, rel=2e-2)
+    for rho in (0.0, 1.225):
+        base = dataclasses.replace(_dyn_case(1e6, ModelParams(order=2), cycles=1, start="undeformed"),
+                                   fluid=FluidParams(rho))
+        r0 = simulate(base)
+        r1 = simulate(dataclasses.replace(base, model=ModelParams(order=2, **PAPER_FIELD), solver=dataclasses.replace(
+            base.solver, spectral_radius=1.0)))
+        if rho == 0.0:
+            assert np.abs(r1.q[:, 2] - r0.q[:, 2]).max() < 1e-8
+            assert np.abs(r1.tip_shortening - r0.q[:, -1]).max() < 1e-8 * np.abs(r0.q[:, -1]).max() + 1e-12
+            continue
+        ref, m = r0.metrics(), r1.metrics()
+        assert m.twist_amplitude == pytest.approx(ref.twist_amplitude, rel=5e-3)
+        assert m.pitch_amplitude == pytest.approx(ref.pitch_amplitude, rel=5e-3)
+        assert m.lift_mean_N == pytest.approx(ref.lift_mean_N, rel=1e-2)
+        assert m.power_kers_W == pytest.approx(ref.power_kers_W, rel=1e-2)
 
 
 def test_free_vibration_conserves_energy():
-    """Vacuum, frame at rest, a pitch and twist kick: E_k + E_p stays constant within 1e-3 over two periods of
-    the flapping frequency (several of the wing's twist). What does change is the in-plane coordinates' kinetic
-    energy, which the massless in-plane field leaves out (its relative size ~(u / (z psi))^2 ~ 1e-3 at 10 deg);
-    so halving the amplitude must shrink the deviation by more than 2 (measured 5.8e-4 -> 2.1e-4), which an
-    integration or derivative error (amplitude-independent, relatively) would not do."""
+    """Vacuum, frame at rest, a pitch and twist kick (10 deg of tip twist), Newmark's trapezoidal rule: with the
+    in-plane inertia the equations are Lagrange's, so E_k + E_p deviates only by the integration error, which
+    falls at second order with the step (measured 9.3e-4 -> 2.5e-4 at 200 -> 400 steps per period). The massless
+    in-plane treatment leaves the in-plane kinetic energy out, so its deviation does not fall with the step
+    (measured 5.8e-4 -> 6.5e-4): a model error, which at 35 deg of twist grows the energy 30-fold within three
+    periods (docs/validation/enriched_dynamic.md)."""
     from rom.params import FluidParams, Kinematics
-
-    base = dataclasses.replace(_dyn_case(1e6, DEFAULT_ENRICHED, steps_per_cycle=200, cycles=2, start="undeformed"),
-                               fluid=FluidParams(0.0), kinematics=Kinematics(frequency=25.0, sweep_amplitude=0.0))
     from rom.enriched.dynamics import simulate_enriched
 
-    dev = []
-    for amp in (1.0, 0.5):
-        zd0 = np.zeros(1 + EnrichedField.build(base.wing, base.model).nq)
-        zd0[0], zd0[DEFAULT_ENRICHED.order] = 20.0 * amp, 30.0 * amp  # eta and tip-twist rates [rad/s]
-        r = simulate_enriched(base, zd0=zd0)
-        E = r.kinetic_energy + r.potential_energy
-        assert r.kinetic_energy.min() < 0.05 * E[0]  # the energy really goes back and forth
-        dev.append(np.abs(E - E[0]).max() / E[0])
-    assert dev[0] < 1e-3
-    assert dev[1] < dev[0] / 2
+    dev = {}
+    for ii in (True, False):
+        for spc in (200, 400):
+            base = dataclasses.replace(
+                _dyn_case(1e6, dataclasses.replace(DEFAULT_ENRICHED, inplane_inertia=ii), steps_per_cycle=spc,
+                          cycles=2, start="undeformed", spectral_radius=1.0),
+                fluid=FluidParams(0.0), kinematics=Kinematics(frequency=25.0, sweep_amplitude=0.0))
+            zd0 = np.zeros(1 + EnrichedField.build(base.wing, base.model).nq)
+            zd0[0], zd0[DEFAULT_ENRICHED.order] = 20.0, 30.0  # eta and tip-twist rates [rad/s]
+            r = simulate_enriched(base, zd0=zd0)
+            E = r.kinetic_energy + r.potential_energy
+            assert r.kinetic_energy.min() < 0.05 * E[0]  # the energy really goes back and forth
+            dev[ii, spc] = np.abs(E - E[0]).max() / E[0]
+    assert dev[True, 200] < 2e-3
+    assert dev[True, 200] / dev[True, 400] > 3.0  # second order: 4
+    assert dev[False, 200] / dev[False, 400] < 1.5
 
 
 def test_modified_newton_reaches_the_full_newton_states():

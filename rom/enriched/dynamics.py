@@ -1,42 +1,55 @@
-"""Dynamics of the enriched model (beyond the paper): inertia, strip loads and a Newmark loop (Eq. 11-16, 25-29).
+"""Dynamics of the enriched model (beyond the paper): inertia, strip loads and a time loop (Eq. 11-16, 25-29).
 
-Coordinates z = [eta, field coordinates of :class:`rom.enriched.field.EnrichedField`]. The root pitch, the twist
-and the camber are dynamic; the in-plane coordinates (u, v, u_tip among them) are treated as massless and solved
-with the others in each Newton iteration (condensed): their modes lie far above the flapping frequency.
+Coordinates z = [eta, field coordinates of :class:`rom.enriched.field.EnrichedField`]. By default
+(``ModelParams.inplane_inertia``) every coordinate is dynamic: the root pitch, the twist, the camber and the
+in-plane coordinates (u, v, u_tip among them) with their inertia (:func:`inertia_full`). The alternative treats u, v
+as massless, solved with the others in each Newton iteration (condensed, :func:`inertia`); it is not energy-
+consistent (below) and the soft wings blow up with it.
 
 Inertia (Eq. 12-16 on the enriched field). In frame A a material point is at
-r = (x + u) e_x + (z + v) n(psi) + d m(psi), psi = eta + e(x). With the in-plane rates dropped (massless u, v):
+r = (x + u) e_x + (z + v) n(psi) + d m(psi), psi = eta + e(x). With in-plane inertia (:func:`inertia_full`)
 
-    r'_rel  = psi' (d n - (z + v) m) + d' m
-    r''_rel = (-(z + v) psi'' + d'' - d psi'^2) m + (-(z + v) psi'^2 + 2 d' psi' + d psi'') n
+    r'_rel  = psi' (d n - (z + v) m) + d' m + u' e_x + v' n
+    r''_rel = (-(z + v) psi'' + d'' - d psi'^2 - 2 v' psi') m + (-(z + v) psi'^2 + 2 d' psi' + d psi'' + v'') n
+              + u'' e_x
     a       = Omd x r + Om x (Om x r) + 2 Om x r'_rel + r''_rel
 
 and the generalised inertial force on coordinate k is int mu a . dr/dq_k dA (d'Alembert; dr/dq_k = N_k (d n -
-(z + v) m) for eta and the twist, phi_k m for camber, phi_k e_x for u, phi_k n for v). The in-plane coordinates are
-loaded by the centrifugal, Coriolis and frame-acceleration forces only: a without its psi'' and d'' terms
-((-(z + v) psi'' + d'') m + d psi'' n). (With them, a massless row carries the others' accelerations, and its
-condensation gave the soft wing's pitch, twist and camber a non-symmetric mass that was not positive: E = 1e5
-blew up within 0.2 ms at any step size.) Chordwise Gauss rules exact for the polynomial
-integrands, spanwise Gauss.
+(z + v) m) for eta and the twist, phi_k m for camber, phi_k e_x for u, phi_k n for v): Lagrange's equations of
+the kinetic energy, so free vibration conserves E_k + E_p to the integration error (second order in the step).
+Massless u, v (:func:`inertia`): their rates dropped from r'_rel, r''_rel, and they are loaded by the centrifugal,
+Coriolis and frame-acceleration forces only: a without its psi'' and d'' terms ((-(z + v) psi'' + d'') m +
+d psi'' n). (With them, a massless row carries the others' accelerations, and its condensation gave the soft
+wing's pitch, twist and camber a non-symmetric mass that was not positive.) That condensation is not Lagrangian:
+its free-vibration energy error does not fall with the step, and at 35 deg of twist (trapezoidal rule) the energy
+grew 30-fold within three periods at 500 and at 2000 steps per period. Chordwise Gauss rules exact for the
+polynomial integrands, spanwise Gauss.
 
 Aerodynamics (Appendix A through rom.aero.qs_terms, as the plate reference takes its strips): per strip, the LE
 point at x + u(x, 0); the chord line from the LE to the chord point at fraction f of the chord behind it has the
-angle chi_f = psi + atan2(d_f, f c - v_f); the TE secant (f = 1) gives the angle of attack, the centres of pressure
-and the translational part; the rotational, coupling and added-mass parts read the rotation of the line through
-their own centre of pressure (0.75; 0.25 or 0.75; 0.5; 9/16). Each part's force acts along that line's normal at
-its material centre-of-pressure point, and its generalised force is through that point.
+angle chi_f = psi + atan2(d_f, f c - v_f) (its rates with the camber and v rates, :func:`_line`); the TE secant
+(f = 1) gives the angle of attack, the centres of pressure and the translational part; the rotational, coupling
+and added-mass parts read the rotation of the line through their own centre of pressure (0.75; 0.25 or 0.75;
+0.5; 9/16). Each part's force acts along that line's normal at its material centre-of-pressure point, and its
+generalised force is through that point. The LE's spanwise rate u' does not enter the (2-D) strip loads.
 
-Newton: unknowns are the accelerations of the dynamic coordinates and the positions of the massless ones; the
-Jacobian has the mass matrix (inertia and the added mass of am_II), gamma h times the inertial forces' velocity
-derivatives, beta h^2 times the strain-energy Hessian and the root spring, and the inertial forces' derivatives by
-the massless coordinates, beta h^2 times their position derivatives, and the strip loads' derivatives through the
-chord-line angles, the LE position and the load points; left out are the loads' turning directions and moving
-centres of pressure (beta h^2 times them is small against the mass terms), so Newton converges linearly but
-fast, on the coordinate update as rom's, or when the residual is below 1e-12 of the forces (the soft wing's
-near-singular directions can keep the update above the tolerance at a residual of round-off size). After the
-start the iteration is a modified Newton one: the Jacobian (inverted) is kept across iterations and steps while
-the updates contract by REFRESH_CONTRACTION or better, and the kernels are called without their derivative work
-(``jac=False``) in between; it stops on the same criteria, so the states are the same to the Newton tolerance.
+Time integration: the generalised-alpha method (:func:`generalized_alpha`, Arnold & Bruels' form, spectral radius
+SolverSettings.spectral_radius, default SPECTRAL_RADIUS), implicit in all loads. Newton: unknowns are the
+accelerations of the dynamic coordinates (and the positions of massless ones); the Jacobian
+(:func:`newton_jacobian`) has the mass matrix (inertia and the added mass of am_II), gamma' h times the inertial
+forces' and loads' velocity derivatives, beta' h^2 times the strain-energy Hessian, the root spring and the
+inertial forces' and loads' position derivatives (gamma', beta': generalised-alpha's, times (1 - alpha_f) /
+(1 - alpha_m)): the strip loads' through the chord-line angles and rates, the LE position, the load points, the
+force directions turning with their lines and the translational part's moving centre of pressure
+(:func:`_load_stiffness`); only the loads' switches with the flow direction are left out, so Newton converges
+quadratically (a finite-difference Jacobian agrees to ~1e-7). It stops on the coordinate update as rom's, or
+when the residual is below 1e-12 of the forces (the soft wing's near-singular directions can keep the update above
+the tolerance at a residual of round-off size). After the start the iteration is a modified Newton one: the
+Jacobian (inverted) is kept across iterations and steps while the updates contract by REFRESH_CONTRACTION or
+better, and the kernels are called without their derivative work (``jac=False``) in between; it stops on the same
+criteria, so the states are the same to the Newton tolerance. A step whose Newton iteration fails (also with a
+fresh Jacobian) is redone in 2, 4, .. MAX_SUBSTEPS sub-steps (:func:`substep_recovery`); the outputs stay on the
+step grid.
 """
 from __future__ import annotations
 
@@ -76,7 +89,8 @@ class EnrichedModel:
         self.kind = np.array([K_ETA] + [kinds[k] for k, _, _ in fld.terms], dtype=np.int64)
         self.pi = np.array([0] + [i for _, i, _ in fld.terms], dtype=np.int64)
         self.pj = np.array([0] + [j for _, _, j in fld.terms], dtype=np.int64)
-        self.dynamic = np.array([k in (K_ETA, K_TWIST, K_D) for k in self.kind])
+        self.inplane_inertia = bool(m.inplane_inertia)
+        self.dynamic = np.array([self.inplane_inertia or k in (K_ETA, K_TWIST, K_D) for k in self.kind])
         steady = getattr(s, "steady", "transient")  # SolverSettings.steady where the periodic solve exists
         if steady != "transient":
             raise ParameterError(f"SolverSettings.steady={steady!r} is not supported by the enriched model (its "
@@ -314,15 +328,150 @@ def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_
 
 
 @njit
+def inertia_full(Om, Omd, z, zd, zdd, kind, pi, pj, R, c, xi_in, zeta_in, w_in, PHI_in, G, Mm, C, Kd, jac=True):
+    """:func:`inertia` with the in-plane coordinates u, v dynamic as well (ModelParams.inplane_inertia; beyond
+    the paper): their rates enter the motion, r'_rel = psi' e_psi + d' m + u' e_x + v' n and
+
+        r''_rel = (-(z + v) psi'' + d'' - d psi'^2 - 2 v' psi') m + (-(z + v) psi'^2 + 2 d' psi' + d psi'' + v'') n
+                  + u'' e_x,
+
+    and every coordinate is loaded by the full d'Alembert force int mu a . dr/dq_k dA, so the equations are
+    Lagrange's of the kinetic energy int mu |v|^2 / 2 dA and conserve E_k + E_p in free vibration (the
+    massless treatment does not: a free twist of 35 deg gained 30x its energy within three periods, docs/
+    validation/enriched_dynamic.md). Mm, C, Kd over all coordinates (no Kg); returns as :func:`inertia`."""
+    nz = z.shape[0]
+    for i in range(nz):
+        G[i] = 0.0
+        if not jac:
+            continue
+        for j in range(nz):
+            Mm[i, j] = 0.0
+            C[i, j] = 0.0
+            Kd[i, j] = 0.0
+    vk = np.empty((nz, 3))
+    ak = np.empty((nz, 3))  # dA/dz'_l
+    bk = np.empty((nz, 3))  # dA/dz_l
+    GTh = np.zeros(3)
+    Ek = 0.0
+    ex = (1.0, 0.0, 0.0)
+    for p in range(w_in.shape[0]):
+        x = xi_in[p]
+        zeta = zeta_in[p]
+        phi = PHI_in[p]
+        psi, psid, psidd, u, v, d, dd, ddd = _sum_fields(kind, phi, z, zd, zdd)
+        ud = vd = udd = vdd = 0.0
+        for k in range(nz):
+            if kind[k] == K_U:
+                ud += phi[k] * zd[k]
+                udd += phi[k] * zdd[k]
+            elif kind[k] == K_V:
+                vd += phi[k] * zd[k]
+                vdd += phi[k] * zdd[k]
+        Z = zeta * c + v
+        cs, sn = math.cos(psi), math.sin(psi)
+        n = (0.0, -sn, cs)
+        m = (0.0, cs, sn)
+        r = lin(Z, n, d, m)
+        r = (r[0] + x + u, r[1], r[2])
+        e_psi = lin(d, n, -Z, m)
+        rr = lin(psid, e_psi, dd, m)
+        rr = lin(1.0, rr, vd, n)
+        rr = (rr[0] + ud, rr[1], rr[2])
+        A1 = -Z * psidd + ddd - d * psid * psid - 2.0 * vd * psid
+        A2 = -Z * psid * psid + 2.0 * dd * psid + d * psidd + vdd
+        rrr = lin(A1, m, A2, n)
+        rrr = (rrr[0] + udd, rrr[1], rrr[2])
+        a = lin(1.0, cross(Omd, r), 1.0, cross(Om, cross(Om, r)))
+        a = lin(1.0, a, 2.0, cross(Om, rr))
+        a = lin(1.0, a, 1.0, rrr)
+        V = lin(1.0, cross(Om, r), 1.0, rr)
+        wp = w_in[p]
+        Ek += 0.5 * wp * dot(V, V)
+        mo = cross(r, a)
+        for i in range(3):
+            GTh[i] += wp * mo[i]
+        for k in range(nz):
+            dk = _virtual(kind[k], phi[k], e_psi, m, n)
+            vk[k, 0], vk[k, 1], vk[k, 2] = dk
+            G[k] += wp * dot(a, dk)
+        if not jac:
+            continue
+        # derivatives of a per unit basis value: by the rates (ak) and the positions (bk) of each kind
+        e_pp = lin(-d, m, -Z, n)  # d e_psi / d psi
+        a_psid = lin(1.0, lin(2.0, cross(Om, e_psi), -2.0 * (d * psid + vd), m), 2.0 * (dd - Z * psid), n)
+        a_dd = lin(2.0, cross(Om, m), 2.0 * psid, n)
+        a_ud = lin(2.0, cross(Om, ex), 0.0, ex)
+        a_vd = lin(2.0, cross(Om, n), -2.0 * psid, m)
+        a_psi = lin(1.0, cross(Omd, e_psi), 1.0, cross(Om, cross(Om, e_psi)))
+        a_psi = lin(1.0, a_psi, 2.0, cross(Om, lin(psid, e_pp, dd, n)))
+        a_psi = lin(1.0, a_psi, -2.0 * vd, cross(Om, m))
+        a_psi = lin(1.0, a_psi, 1.0, lin(A1, n, -A2, m))
+        a_d = lin(1.0, cross(Omd, m), 1.0, cross(Om, cross(Om, m)))
+        a_d = lin(1.0, a_d, 2.0 * psid, cross(Om, n))
+        a_d = lin(1.0, a_d, 1.0, lin(-psid * psid, m, psidd, n))
+        a_u = lin(1.0, cross(Omd, ex), 1.0, cross(Om, cross(Om, ex)))
+        a_v = lin(1.0, cross(Omd, n), 1.0, cross(Om, cross(Om, n)))
+        a_v = lin(1.0, a_v, -2.0 * psid, cross(Om, m))
+        a_v = lin(1.0, a_v, 1.0, lin(-psidd, m, -psid * psid, n))
+        a_n, a_m, a_epp = dot(a, n), dot(a, m), dot(a, e_pp)
+        for k in range(nz):
+            kk = kind[k]
+            f = phi[k]
+            if kk == K_ETA or kk == K_TWIST:
+                t_, b_ = a_psid, a_psi
+            elif kk == K_D:
+                t_, b_ = a_dd, a_d
+            elif kk == K_U:
+                t_, b_ = a_ud, a_u
+            else:
+                t_, b_ = a_vd, a_v
+            ak[k, 0], ak[k, 1], ak[k, 2] = f * t_[0], f * t_[1], f * t_[2]
+            bk[k, 0], bk[k, 1], bk[k, 2] = f * b_[0], f * b_[1], f * b_[2]
+        for k in range(nz):
+            kk = kind[k]
+            kpsi = kk == K_ETA or kk == K_TWIST
+            for l in range(nz):
+                kl = kind[l]
+                Mm[k, l] += wp * (vk[k, 0] * vk[l, 0] + vk[k, 1] * vk[l, 1] + vk[k, 2] * vk[l, 2])
+                C[k, l] += wp * (vk[k, 0] * ak[l, 0] + vk[k, 1] * ak[l, 1] + vk[k, 2] * ak[l, 2])
+                sp = vk[k, 0] * bk[l, 0] + vk[k, 1] * bk[l, 1] + vk[k, 2] * bk[l, 2]
+                # the virtual displacement dr/dq_k by z_l: e_psi by psi (e_pp), d (n), v (-m); n by psi (-m);
+                # m by psi (n)
+                lpsi = kl == K_ETA or kl == K_TWIST
+                if kpsi:
+                    if lpsi:
+                        sp += phi[k] * phi[l] * a_epp
+                    elif kl == K_D:
+                        sp += phi[k] * phi[l] * a_n
+                    elif kl == K_V:
+                        sp -= phi[k] * phi[l] * a_m
+                elif lpsi and kk == K_D:
+                    sp += phi[k] * phi[l] * a_n
+                elif lpsi and kk == K_V:
+                    sp -= phi[k] * phi[l] * a_m
+                Kd[k, l] += wp * sp
+    return GTh, Ek
+
+
+@njit
 def _line(kind, f, c, z, zd, zdd, phi, psi, psid, psidd):
     """Angle chi and its rates of the chord line to fraction f (phi: the basis values at its point); dchi/dd
-    (= dchi''/dd'') and dchi/dv there (massless v: v' = 0)."""
+    (= dchi''/dd'') and dchi/dv there. chi = psi + atan2(d, L), L = f c - v: chi' = psi' + N / D^2, chi'' = psi''
+    + (L d'' + d v'') / D^2 + 2 N Q / D^4 with D^2 = L^2 + d^2, N = L d' + d v', Q = L v' - d d' (the in-plane
+    rates v', v'' are zero for the massless in-plane field, :func:`_forces`)."""
     _, _, _, _, v, d, dd, ddd = _sum_fields(kind, phi, z, zd, zdd)
+    vd = vdd = 0.0
+    for k in range(z.shape[0]):
+        if kind[k] == K_V:
+            vd += phi[k] * zd[k]
+            vdd += phi[k] * zdd[k]
     L = f * c - v
     D2 = L * L + d * d
+    N = L * dd + d * vd
+    Q = L * vd - d * dd
     chi = psi + math.atan2(d, L)
-    chid = psid + L * dd / D2
-    chidd = psidd + L * ddd / D2 - 2.0 * L * d * dd * dd / (D2 * D2)
+    chid = psid + N / D2
+    chidd = psidd + (L * ddd + d * vdd) / D2 + 2.0 * N * Q / (D2 * D2)
     return chi, chid, chidd, L / D2, d / D2
 
 
@@ -456,7 +605,104 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
                         elif proj != 0.0:
                             g = dpsi[l] + (dchi[li] * phl[l] if kl == K_D else 0.0)
                             AJ[k, l] += proj * g
+                _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, PHI_s[j, 1 + li], dpsi, t, zc, li,
+                                dchi[li], dchv[li], kin[0, 0], Ft, ws[j] * fw, ws[j] * fal, ey, e_psi, d, Z, m, n,
+                                fv, AJ, AW)
     return ATh, lift, drag
+
+
+@njit
+def _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, phl, dpsi, t, zc, li, gL, gv, vy0, Ft, wfw, wfal,
+                    ey, e_psi, d, Z, m, n, fv, AJ, AW):
+    """The derivatives of one load part's generalised forces that :func:`aero`'s first ones leave out (beyond the
+    paper; measured: without them Newton contracts at 0.74 per iteration at E = 1e5 Pa, step 119, against
+    quadratic convergence with a finite-difference Jacobian): by the positions, the force direction e_y turning
+    with its line (d e_y / d chi), the virtual displacements' dependence on psi and camber (d e_psi, d n, d m),
+    the translational part's centre of pressure moving with the angle of attack (d_0 = alpha / pi,
+    d alpha / d chi = sgn v_ye), and the line rates' nonlinear dependence on v and camber (:func:`_line`); by the
+    rates and accelerations of v, those of chi' and chi'' (dynamic v, ModelParams.inplane_inertia), by the camber
+    rates, the d' terms of chi''. Added to AJ (times cq for positions, cv for rates) and AW (massless positions). The
+    switches (the coupling parts' line and sign with the flow direction) have no derivative."""
+    nz = z.shape[0]
+    en = (0.0, -ey[2], ey[1])  # d e_y / d chi
+    # the line's angle by the positions (per coordinate), its point's fields
+    gch = np.empty(nz)
+    for l in range(nz):
+        kl = kind[l]
+        gch[l] = dpsi[l] + (gL * phl[l] if kl == K_D else (gv * phl[l] if kl == K_V else 0.0))
+    _, _, _, _, vl, dl_, ddl, dddl = _sum_fields(kind, phl, z, zd, zdd)
+    vdl = vddl = 0.0
+    for l in range(nz):
+        if kind[l] == K_V:
+            vdl += phl[l] * zd[l]
+            vddl += phl[l] * zdd[l]
+    D2 = 1.0 / (gL * gL + gv * gv)  # gL = L / D^2, gv = d / D^2
+    L = gL * D2
+    N = L * ddl + dl_ * vdl
+    Q = L * vdl - dl_ * ddl
+    R2 = L * dddl + dl_ * vddl
+    # chi' and chi'' (_line) by the positions d, v and the rates d', v' of the line's point
+    dchid_d = (vdl * D2 - 2.0 * dl_ * N) / D2**2
+    dchid_v = (2.0 * L * N - ddl * D2) / D2**2
+    dchidd_d = (-8.0 * dl_ * N * Q + vddl * D2**2 + 2.0 * D2 * (-dl_ * R2 - ddl * N + vdl * Q)) / D2**3
+    dchidd_v = (8.0 * L * N * Q - dddl * D2**2 + 2.0 * D2 * (L * R2 - ddl * Q - vdl * N)) / D2**3
+    dchidd_dd = 2.0 * (L * Q - dl_ * N) / D2**2
+    dchidd_vd = 2.0 * (L * N + dl_ * Q) / D2**2
+    # moving centre of pressure of the translational part: d zc / d chi_0
+    moving = t == 0 and -1.0 < zc < 0.0
+    dzc = -(1.0 if vy0 > 0.0 else -1.0) / math.pi if moving else 0.0
+    vz_ = dz_ = 0.0
+    dph = np.zeros(nz)
+    if moving:
+        for l in range(nz):
+            kl = kind[l]
+            if (kl == K_U or kl == K_V or kl == K_D) and pj[l] > 0:
+                dph[l] = xi ** pi[l] * pj[l] * zc ** (pj[l] - 1)
+                if kl == K_V:
+                    vz_ += dph[l] * z[l]
+                elif kl == K_D:
+                    dz_ += dph[l] * z[l]
+    e_z = lin(dz_, n, -(c + vz_), m)  # d e_psi / d zeta at the load point
+    e_pp = lin(-d, m, -Z, n)  # d e_psi / d psi
+    fn, fm_, fpp, fz = dot(fv, n), dot(fv, m), dot(fv, e_pp), dot(fv, e_z)
+    for k in range(nz):
+        kk = kind[k]
+        dk = _virtual(kk, ph[k], e_psi, m, n)
+        pr = dot(ey, dk)
+        turn = Ft * dot(en, dk)
+        # d dk / d zeta . f at the moving load point
+        if kk == K_ETA or kk == K_TWIST:
+            gz = ph[k] * fz
+        elif kk == K_U:
+            gz = dph[k] * fv[0]
+        elif kk == K_V:
+            gz = dph[k] * fn
+        else:
+            gz = dph[k] * fm_
+        for l in range(nz):
+            kl = kind[l]
+            P = (turn + gz * dzc) * gch[l]
+            if kl == K_ETA or kl == K_TWIST:
+                if kk == K_ETA or kk == K_TWIST:
+                    P += ph[k] * dpsi[l] * fpp
+                elif kk == K_V:
+                    P -= ph[k] * dpsi[l] * fm_
+                elif kk == K_D:
+                    P += ph[k] * dpsi[l] * fn
+            elif kl == K_D:
+                if kk == K_ETA or kk == K_TWIST:
+                    P += ph[k] * ph[l] * fn
+                P += pr * (wfw * dchid_d + wfal * dchidd_d) * phl[l]
+                AJ[k, l] += cv * pr * wfal * dchidd_dd * phl[l]
+            elif kl == K_V:
+                P += pr * (wfw * dchid_v + wfal * dchidd_v) * phl[l]
+                # rates and accelerations of v (dynamic with ModelParams.inplane_inertia; else these columns of AJ
+                # are not used): chi' by v' and chi'' by v'' are d / D^2
+                AJ[k, l] += pr * (wfal * gv + cv * (wfw * gv + wfal * dchidd_vd)) * phl[l]
+            if kl == K_U or kl == K_V:
+                AW[k, l] += P
+            else:
+                AJ[k, l] += cq * P
 
 
 def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0, jac=True):
@@ -470,16 +716,26 @@ def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0, jac=True):
     nz = EM.nz
     T = EM.T
     z_c = z
+    if not EM.inplane_inertia:  # massless in-plane field: its rates do not enter the motion (module docstring)
+        zd, zdd = np.where(EM.dynamic, zd, 0.0), np.where(EM.dynamic, zdd, 0.0)
     z, zd, zdd = T @ z, T @ zd, T @ zdd
     shape = (nz, nz) if jac else (1, 1)
     G, Mm, C, Kd, Kg = (np.empty(nz),) + tuple(np.empty(shape) for _ in range(4))
-    GTh, Ek = inertia(Om, Omd, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.dynamic, EM.R, EM.c, EM.xi_in, EM.zeta_in,
-                      EM.w_in, EM.PHI_in, G, Mm, C, Kd, Kg, jac)
+    if EM.inplane_inertia:  # every coordinate dynamic (ModelParams.inplane_inertia)
+        Kg[...] = 0.0
+        GTh, Ek = inertia_full(Om, Omd, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.R, EM.c, EM.xi_in, EM.zeta_in,
+                               EM.w_in, EM.PHI_in, G, Mm, C, Kd, jac)
+    else:
+        GTh, Ek = inertia(Om, Omd, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.dynamic, EM.R, EM.c, EM.xi_in,
+                          EM.zeta_in, EM.w_in, EM.PHI_in, G, Mm, C, Kd, Kg, jac)
     A, AJ, AW = np.zeros(nz), np.zeros(shape), np.zeros(shape)
     ATh, lift, drag = np.zeros(3), 0.0, 0.0
     if EM.rho > 0.0:
         ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.R, EM.c, EM.xs, EM.ws, EM.N_s,
                                EM.PHI_s, EM.K, EM.rho, cv, cq, A, AJ, AW, jac)
+        if jac and EM.inplane_inertia:  # u, v dynamic: their load derivatives (positions) times beta h^2
+            AJ += cq * AW
+            AW[...] = 0.0
     G, A = T.T @ G, T.T @ A
     if jac:
         Mm, AJ, AW, C, Kd, Kg = (T.T @ X @ T for X in (Mm, AJ, AW, C, Kd, Kg))
@@ -488,6 +744,15 @@ def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0, jac=True):
     Ep, Kf, H = EM.elastic(z_c, jac)
     out = dict(GTh=GTh, ATh=ATh, lift=lift, drag=drag, Ek=Ek, Ep=Ep, dTh=dTh, C=C, Kd=Kd, Kg=Kg, AW=AW)
     return G + Kf - A, G, Kf, A, Mm, AJ, H, out
+
+
+def newton_jacobian(Mm, AJ, H, out, cv, cq, pos):
+    """The Newton Jacobian of the step residual (module docstring) from :func:`_forces`' matrices: by the
+    accelerations of the dynamic coordinates (z = z_pred + cq z'', z' = z'_pred + cv z''), by the positions of the
+    massless ones (``pos``)."""
+    J = Mm - AJ + cv * out["C"] + cq * (H + out["Kd"])
+    J[:, pos] = H[:, pos] + out["Kg"][:, pos] - out["AW"][:, pos]
+    return J
 
 
 class EnrichedSimulationResult(SimulationResult):
@@ -516,6 +781,116 @@ class EnrichedSimulationResult(SimulationResult):
 #: modified Newton: the Jacobian is kept (inverted) across iterations and steps while the updates contract at
 #: least by this factor per iteration; a slower iteration refreshes it at once
 REFRESH_CONTRACTION = 0.25
+#: default generalised-alpha spectral radius at infinity (SolverSettings.spectral_radius None; see
+#: generalized_alpha). The plate reference's 0.8 leaves the enriched field's camber-twist modes at omega h ~ 1
+#: (2-3 kHz, 500 steps per cycle) ringing until a step fails (E = 1e6 Pa in vacuo, cycle 2, with sub-steps too);
+#: 0.5 fails at E = 1e5 in vacuo; 0.3 runs both, and moves no metric of the Fig. 4 wings in air at E = 1e6..1e8
+#: by more than 0.1 % against 0.8 (docs/validation/enriched_dynamic.md)
+SPECTRAL_RADIUS = 0.3
+
+
+def generalized_alpha(rho_inf: float):
+    """(alpha_m, alpha_f, gamma, beta) of the generalised-alpha method for spectral radius rho_inf at infinity
+    (Chung & Hulbert 1993; beyond the paper, whose Newmark trapezoidal rule is rho_inf = 1: (1/2, 1/2, 1/2, 1/4)).
+
+    Arnold & Bruels' form (2007): the equations of motion hold at t_{n+1} with the true accelerations z'';
+    Newmark's updates advance with pseudo-accelerations a, (1 - alpha_m) a_{n+1} + alpha_m a_n =
+    (1 - alpha_f) z''_{n+1} + alpha_f z''_n, a_0 = z''_0; second order, and rho_inf < 1 damps the modes the step
+    does not resolve (omega h >> 1). Why: without that damping the soft wings' unresolved camber and twist modes
+    ring step to step (the trapezoidal rule keeps their energy) until the nonlinear coupling blows up (E = 1e6 Pa
+    in vacuo at cycle 2), as the plate reference does with rho_inf = 1 (docs/validation/enriched_dynamic.md).
+    """
+    am = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0)
+    af = rho_inf / (rho_inf + 1.0)
+    gam = 0.5 + af - am
+    return am, af, gam, 0.25 * (gam + 0.5) ** 2
+
+
+def _newmark_update(z, zd, zdd, acc, k, y, h, ga):
+    """Positions and rates of the coordinates y at step k from the accelerations zdd[k] (generalised-alpha,
+    :func:`generalized_alpha`); returns the pseudo-accelerations a_k of those coordinates."""
+    am, af, gam, beta = ga
+    a_k = ((1.0 - af) * zdd[k, y] + af * zdd[k - 1, y] - am * acc[k - 1, y]) / (1.0 - am)
+    z[k, y] = z[k - 1, y] + h * zd[k - 1, y] + h * h * ((0.5 - beta) * acc[k - 1, y] + beta * a_k)
+    zd[k, y] = zd[k - 1, y] + h * ((1 - gam) * acc[k - 1, y] + gam * a_k)
+    return a_k
+
+
+#: step subdivision on a Newton failure (substep_recovery): the failed step is redone as 2, 4, ... this many
+#: generalised-alpha sub-steps
+MAX_SUBSTEPS = 16
+
+
+def substep_recovery(EM: EnrichedModel, case: Case, t0: float, h: float, ga, free0: int, zk, zdk, zddk, acck,
+                     max_sub: int = MAX_SUBSTEPS):
+    """A step t0 -> t0 + h that Newton could not take, redone as n = 2, 4, ..., max_sub sub-steps of h / n
+    (beyond the paper; the outputs stay on the step grid). zk, zdk, zddk, acck: the state (and the generalised-
+    alpha pseudo-accelerations) at t0. Each sub-step is Newton's with a fresh Jacobian at every iteration, on the
+    same residual, unknowns and stopping rule as :func:`simulate_enriched`'s. Returns (z, zd, zdd, acc, n, iterations)
+    at t0 + h, or None if every subdivision fails.
+
+    Why: the soft wings' fast camber-twist modes (2-3 kHz at E = 1e5 Pa, omega h ~ 1 at 500 steps per cycle)
+    can make a step's Newton iteration diverge from its predictor; the shorter sub-step starts closer to the
+    solution (measured: docs/validation/enriched_dynamic.md)."""
+    s = case.solver
+    nz = EM.nz
+    dyn = EM.dynamic
+    pos = ~dyn
+    free = np.arange(free0, nz)
+    y = dyn & (np.arange(nz) >= free0)
+    pf = pos[free]
+    ip, ia = free[pf], free[~pf]
+    n = 2
+    while n <= max_sub:
+        hs = h / n
+        ts = t0 + hs * np.arange(1, n + 1)
+        pres = prescribed_motion(case, ts)
+        ga_r = (1.0 - ga[1]) / (1.0 - ga[0])
+        cv, cq = ga[2] * hs * ga_r, ga[3] * hs * hs * ga_r
+        Z, Zd, Zdd, Acc = (np.stack([a, a]) for a in (zk, zdk, zddk, acck))  # rows: previous, current
+        its = 0
+        ok = True
+        for i in range(n):
+            if i > 0:
+                Z[0], Zd[0], Zdd[0], Acc[0] = Z[1], Zd[1], Zdd[1], Acc[1]
+            if free0:
+                Z[1, 0], Zd[1, 0], Zdd[1, 0] = pres[i, 2], pres[i, 5], pres[i, 8]
+            fr = frame_rates(pres[i, 0], pres[i, 1], pres[i, 3], pres[i, 4], pres[i, 6], pres[i, 7])
+            converged = False
+            for it in range(s.newton_max_iter):
+                _newmark_update(Z, Zd, Zdd, Acc, 1, y, hs, ga)
+                with np.errstate(over="ignore", invalid="ignore"):
+                    Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, Z[1], Zd[1], Zdd[1], cv, cq)
+                    Rf = Rv[free]
+                    rel = np.linalg.norm(Rf) / max(np.linalg.norm(G[free]) + np.linalg.norm(Kf[free])
+                                                   + np.linalg.norm(A[free]), 1e-300)
+                if not np.all(np.isfinite(Rf)):
+                    break
+                if it > 0 and rel < 1e-12:
+                    converged = True
+                    break
+                J = newton_jacobian(Mm, AJ, H, out, cv, cq, pos)
+                try:
+                    dx = -np.linalg.solve(J[np.ix_(free, free)], Rf)
+                except np.linalg.LinAlgError:
+                    break
+                Z[1, ip] += dx[pf]
+                Zdd[1, ia] += dx[~pf]
+                its += 1
+                step = max(np.max(np.abs(dx[pf]) / EM.scale[ip], initial=0.0),
+                           np.max(np.abs(dx[~pf]) * cq / EM.scale[ia], initial=0.0))
+                if step < s.newton_tol:
+                    converged = True
+                    break
+            if not converged:
+                ok = False
+                break
+            Acc[1] = Zdd[1]
+            Acc[1, y] = _newmark_update(Z, Zd, Zdd, Acc, 1, y, hs, ga)
+        if ok:
+            return Z[1], Zd[1], Zdd[1], Acc[1], n, its
+        n *= 2
+    return None
 
 
 def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> EnrichedSimulationResult:
@@ -542,7 +917,10 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
     pres = prescribed_motion(case, t)
     nt, nz = t.size, EM.nz
     h = float(t[1] - t[0])
-    gam, beta = s.newmark_gamma, s.newmark_beta
+    ga = generalized_alpha(SPECTRAL_RADIUS if s.spectral_radius is None else s.spectral_radius)
+    gam, beta = ga[2], ga[3]
+    ga_r = (1.0 - ga[1]) / (1.0 - ga[0])  # d a_{n+1} / d z''_{n+1}
+    acc = np.zeros((nt, nz))  # pseudo-accelerations a (generalized_alpha)
     free0 = 1 if case.model.prescribed_pitch is not None else 0
     z, zd, zdd = np.zeros((nt, nz)), np.zeros((nt, nz)), np.zeros((nt, nz))
     if zd0 is not None:
@@ -551,6 +929,7 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
     free = np.arange(free0, nz)
     hist = np.zeros((nt, 12))
     iters = np.zeros(nt, dtype=int)
+    substeps = np.zeros(nt, dtype=int)  # sub-steps of a step redone by substep_recovery (0: not redone)
     Jinv = None  # the kept Jacobian's inverse (modified Newton; 44 x 44: a product is cheaper than a solve call)
     n_jac = 0  # Jacobian evaluations
     for k in range(nt):
@@ -565,7 +944,7 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
             if s.start == "relaxed":
                 pos |= np.array([kk != K_ETA for kk in EM.kind])
         else:
-            cv, cq = gam * h, beta * h * h
+            cv, cq = gam * h * ga_r, beta * h * h * ga_r
             pos = ~dyn
             for i in free:
                 if dyn[i]:
@@ -578,9 +957,7 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
         z_pred, zdd_pred = z[k].copy(), zdd[k].copy()
         while True:
             if k > 0:
-                y = dyn & (np.arange(nz) >= free0)
-                z[k, y] = z[k - 1, y] + h * zd[k - 1, y] + h * h * ((0.5 - beta) * zdd[k - 1, y] + beta * zdd[k, y])
-                zd[k, y] = zd[k - 1, y] + h * ((1 - gam) * zdd[k - 1, y] + gam * zdd[k, y])
+                _newmark_update(z, zd, zdd, acc, k, dyn & (np.arange(nz) >= free0), h, ga)
             new_J = k == 0 or not modified_newton or Jinv is None or full_step
             with np.errstate(over="ignore", invalid="ignore"):  # non-finite: handled below (the step redone)
                 Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k], cv, cq, jac=new_J)
@@ -598,6 +975,12 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
                     z[k], zdd[k] = z_pred, zdd_pred
                     z_pred, zdd_pred = z_pred.copy(), zdd_pred.copy()
                     continue
+                rec = substep_recovery(EM, case, t[k - 1], h, ga, free0, z[k - 1], zd[k - 1], zdd[k - 1],
+                                       acc[k - 1]) if k > 0 else None
+                if rec is not None:  # the step redone in sub-steps (substep_recovery)
+                    z[k], zd[k], zdd[k], acc[k], substeps[k], it = rec
+                    Jinv = None
+                    break
                 if not finite:
                     raise NewtonError(f"enriched model: non-finite residual at t = {t[k]:.6g} s (step {k})")
                 raise NewtonError(f"enriched model: Newton did not converge at t = {t[k]:.6g} s (step {k} of "
@@ -605,8 +988,7 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
             if not new_J:
                 dx = -(Jinv @ Rf)
             else:
-                J = Mm - AJ + cv * out["C"] + cq * (H + out["Kd"])
-                J[:, pos] = H[:, pos] + out["Kg"][:, pos] - out["AW"][:, pos]
+                J = newton_jacobian(Mm, AJ, H, out, cv, cq, pos)
                 if k == 0 and np.any(pos & dyn):  # relaxed start: position unknowns of dynamic coordinates
                     AJ1 = _forces(EM, fr, z[k], zd[k], zdd[k], 0.0, 1.0)[5] - AJ  # their load stiffness
                     sel = pos & dyn
@@ -633,10 +1015,12 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
             if modified_newton and not new_J and step > REFRESH_CONTRACTION * prev_step:
                 Jinv = None  # slow contraction: a fresh Jacobian at the next iteration
             prev_step = step
+        if not substeps[k]:  # (sub-steps: their own updates)
+            acc[k] = zdd[k]  # a_0 = z''_0; the prescribed and massless coordinates' a is not used
+            if k > 0:
+                y = dyn & (np.arange(nz) >= free0)
+                acc[k, y] = _newmark_update(z, zd, zdd, acc, k, y, h, ga)
         if k > 0:
-            y = dyn & (np.arange(nz) >= free0)
-            z[k, y] = z[k - 1, y] + h * zd[k - 1, y] + h * h * ((0.5 - beta) * zdd[k - 1, y] + beta * zdd[k, y])
-            zd[k, y] = zd[k - 1, y] + h * ((1 - gam) * zdd[k - 1, y] + gam * zdd[k, y])
             zd[k, ~dyn] = (z[k, ~dyn] - z[k - 1, ~dyn]) / h  # massless: for the power record only
         Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k], jac=False)
         iters[k] = it
@@ -670,4 +1054,5 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True) -> Enr
         power_inertial=hist[:, 7], power_elastic=hist[:, 8], kinetic_energy=hist[:, 9],
         potential_energy=hist[:, 10], newton_iterations=iters, wall_time_s=time.perf_counter() - t_wall)
     object.__setattr__(res, "jacobian_evaluations", n_jac)
+    object.__setattr__(res, "substeps", substeps)
     return res
