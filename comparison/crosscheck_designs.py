@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import sys
 from dataclasses import dataclass
 
 from rom.params import G0, Case, ModelParams, ParameterError, SolverSettings
@@ -149,6 +150,23 @@ def rom_metrics(design: Design, model: str, solver: SolverSettings) -> tuple[dic
         return None, f"{type(exc).__name__}: {exc}"
     vals = {f.name: getattr(m, f.name) for f in dataclasses.fields(m)}
     return {k: float(v) for k, v in vals.items() if isinstance(v, (int, float))}, ""  # numbers only (None: n/a)
+
+
+def rom_records(designs, outcomes, models, mesh: str, solver: SolverSettings, *, quiet: bool = False,
+                desc: str = "rom") -> list[dict]:
+    """compare() entries of every design (with its plate outcome) and rom model, in design order; a progress bar
+    over the rom runs (the enriched model takes seconds per run)."""
+    from tqdm.auto import tqdm
+
+    records = []
+    with tqdm(total=len(designs) * len(models), desc=desc, unit="run", disable=quiet or not designs,
+              file=sys.stderr, dynamic_ncols=True) as bar:
+        for d, o in zip(designs, outcomes):
+            for model in models:
+                rom, err = rom_metrics(d, model, solver)
+                records.append(compare(d, model, rom, err, o, mesh, solver))
+                bar.update()
+    return records
 
 
 def per_kg(power_W: float, lift_N: float) -> float:

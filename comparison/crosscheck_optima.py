@@ -25,7 +25,7 @@ from rom.io import save_figure, write_csv, write_json
 from rom.params import G0, ParameterError
 
 from .common import outdir_path, plt, rel_diff
-from .crosscheck_designs import Design, compare, csv_columns, per_kg, rom_metrics, solver_settings
+from .crosscheck_designs import Design, csv_columns, per_kg, rom_records, solver_settings
 from .tasks import ResultCache, open_executor, run_tasks
 
 #: polish: the plate's lift must be within this of the requirement [-] (the plate's mesh moves it by 0.05 %)
@@ -229,11 +229,7 @@ def run(outdir, designs, models=("paper",), *, mesh="8x4", steps_per_cycle=500, 
     if outcomes is None:
         outcomes = run_tasks([d.task(mesh, solver) for d in designs], executor, cache, quiet=quiet, desc="optima",
                              cached_only=cached_only)
-    records = []
-    for d, o in zip(designs, outcomes):
-        for model in models:
-            rom, err = rom_metrics(d, model, solver)
-            records.append(compare(d, model, rom, err, o, mesh, solver))
+    records = rom_records(designs, outcomes, models, mesh, solver, quiet=quiet, desc="rom, optima")
     res = OptimaResults(records=records, outcomes=list(outcomes))
     if do_polish:
         res.polish, extra = polish(designs, outcomes, executor, cache, mesh, solver, quiet, cached_only)

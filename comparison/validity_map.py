@@ -17,7 +17,7 @@ from rom.io import save_figure, write_csv
 from rom.params import G0, ParameterError
 
 from .common import outdir_path, plt
-from .crosscheck_designs import Design, compare, csv_columns, rom_metrics, solver_settings
+from .crosscheck_designs import Design, csv_columns, rom_records, solver_settings
 from .tasks import ResultCache, open_executor, run_tasks
 
 #: the error level of the 'trust' line [-] (issue 13: rom good enough where lift and power agree within 3 %)
@@ -119,13 +119,8 @@ def run(outdir, n: int, frequency: float, models=("paper",), *, k_bounds=None, E
     if outcomes is None:
         outcomes = run_tasks([d.task(mesh, solver) for d in designs], executor, cache, quiet=quiet, desc="map",
                              cached_only=cached_only)
-    records, by_model = [], {m: [] for m in models}
-    for d, o in zip(designs, outcomes):
-        for model in models:
-            rom, err = rom_metrics(d, model, solver)
-            rec = compare(d, model, rom, err, o, mesh, solver)
-            records.append(rec)
-            by_model[model].append(rec)
+    records = rom_records(designs, outcomes, models, mesh, solver, quiet=quiet, desc="rom, map")
+    by_model = {m: [r for r in records if r["model"] == m] for m in models}
     res = MapResults(n=n, frequency=float(frequency), records=records, outcomes=list(outcomes))
     for model, recs in by_model.items():
         res.grids[model] = _grids(recs, n)
