@@ -48,7 +48,7 @@ def per_call(fn, n=300, repeat=5):
 def breakdown(case, res):
     """Per-call CPU times of the kernels at the state of step 400 of ``res`` (rows: name, residual-only call [s],
     call with the Jacobian [s])."""
-    from rom.enriched.dynamics import EnrichedModel, aero, forces, inertia, work
+    from rom.enriched.dynamics import EnrichedModel, aero, forces, inertia, inertia_full, work
     from rom.enriched.structure import assemble_energy
     from rom.kinematics import frame_rates
     from rom.simulation import prescribed_motion, time_grid
@@ -57,19 +57,29 @@ def breakdown(case, res):
     EA = EM.arrays()
     k = min(400, res.t.size - 1)
     z, zd, zdd = (a[k, 2:].copy() for a in (res.q, res.qd, res.qdd))
+    zm, zdm, zddm = EM.T @ z, EM.T @ zd, EM.T @ zdd
     p = prescribed_motion(case, time_grid(case))[k]
     R_A, Om, Omd, _ = frame_rates(p[0], p[1], p[3], p[4], p[6], p[7])
     W = work(EM.nz)
     h = 1.0 / (case.kinematics.frequency * case.solver.steps_per_cycle)
     cv, cq = 0.5 * h, 0.25 * h * h
     q = z[1:].copy()
+    G, Mm, C, Kd, Kg, A, AJ, AW = (W.Xm[0][0].copy(),) + tuple(W.Xm[i].copy() for i in range(4)) + (
+        W.Xm[0][0].copy(), W.Xm[4].copy(), W.Xm[5].copy())
+    if EA.inplane:
+        iner = ("  inertia (full)", lambda jac: inertia_full(Om, Omd, zm, zdm, zddm, EA.kind, EA.pi, EA.pj, EA.R,
+                                                             EA.c, EA.xi_in, EA.zeta_in, EA.w_in, EA.PHI_in, G, Mm,
+                                                             C, Kd, jac))
+    else:
+        iner = ("  inertia", lambda jac: inertia(Om, Omd, zm, zdm, zddm, EA.kind, EA.pi, EA.pj, EA.dynamic, EA.R,
+                                                 EA.c, EA.xi_in, EA.zeta_in, EA.w_in, EA.PHI_in, G, Mm, C, Kd, Kg,
+                                                 jac))
     rows = []
     for name, fn in (
             ("forces (all)", lambda jac: forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W)),
-            ("  inertia", lambda jac: inertia(Om, Omd, z, zd, zdd, EA.first, EA.c, EA.x_in, EA.zeta_in, EA.w_in,
-                                              EA.PHI_inT, W.G, W.Mm, W.C, W.Kd, W.Kg, jac)),
-            ("  strip loads", lambda jac: aero(Om, Omd, R_A, z, zd, zdd, EA.first, EA.c, EA.xs, EA.ws, EA.PHI_s,
-                                               EA.PZ_s, EA.PZT_s, EA.K, EA.rho, cv, cq, W.A, W.AJ, W.AW, jac)),
+            iner,
+            ("  strip loads", lambda jac: aero(Om, Omd, R_A, zm, zdm, zddm, EA.kind, EA.pi, EA.pj, EA.R, EA.c, EA.xs,
+                                               EA.ws, EA.N_s, EA.PHI_s, EA.K, EA.rho, cv, cq, A, AJ, AW, jac)),
             ("  strain energy", lambda jac: assemble_energy(q, EA.Bc, EA.qw, EA.qz, EA.Dm, EA.Db, EA.nu, EA.rows,
                                                             EA.nrows, W.Kf[1:], W.H[1:, 1:], jac))):
         rows.append((name, per_call(lambda: fn(False)), per_call(lambda: fn(True), n=50)))

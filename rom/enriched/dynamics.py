@@ -1,54 +1,55 @@
-"""Dynamics of the enriched model (beyond the paper): inertia, strip loads and a Newmark loop (Eq. 11-16, 25-29).
+"""Dynamics of the enriched model (beyond the paper): inertia, strip loads and a time loop (Eq. 11-16, 25-29).
 
-Coordinates z = [eta, field coordinates of :class:`rom.enriched.field.EnrichedField`]. The root pitch, the twist
-and the camber are dynamic; the in-plane coordinates (u, v, u_tip among them) are treated as massless and solved
-with the others in each Newton iteration (condensed): their modes lie far above the flapping frequency.
+Coordinates z = [eta, field coordinates of :class:`rom.enriched.field.EnrichedField`]. By default
+(``ModelParams.inplane_inertia``) every coordinate is dynamic: the root pitch, the twist, the camber and the
+in-plane coordinates (u, v, u_tip among them) with their inertia (:func:`inertia_full`). The alternative treats u, v
+as massless, solved with the others in each Newton iteration (condensed, :func:`inertia`); it is not energy-
+consistent (below) and the soft wings blow up with it.
 
 Inertia (Eq. 12-16 on the enriched field). In frame A a material point is at
-r = (x + u) e_x + (z + v) n(psi) + d m(psi), psi = eta + e(x). With the in-plane rates dropped (massless u, v):
+r = (x + u) e_x + (z + v) n(psi) + d m(psi), psi = eta + e(x). With in-plane inertia (:func:`inertia_full`)
 
-    r'_rel  = psi' (d n - (z + v) m) + d' m
-    r''_rel = (-(z + v) psi'' + d'' - d psi'^2) m + (-(z + v) psi'^2 + 2 d' psi' + d psi'') n
+    r'_rel  = psi' (d n - (z + v) m) + d' m + u' e_x + v' n
+    r''_rel = (-(z + v) psi'' + d'' - d psi'^2 - 2 v' psi') m + (-(z + v) psi'^2 + 2 d' psi' + d psi'' + v'') n
+              + u'' e_x
     a       = Omd x r + Om x (Om x r) + 2 Om x r'_rel + r''_rel
 
 and the generalised inertial force on coordinate k is int mu a . dr/dq_k dA (d'Alembert; dr/dq_k = N_k (d n -
-(z + v) m) for eta and the twist, phi_k m for camber, phi_k e_x for u, phi_k n for v). The in-plane coordinates are
-loaded by the centrifugal, Coriolis and frame-acceleration forces only: a without its psi'' and d'' terms
-((-(z + v) psi'' + d'') m + d psi'' n). (With them, a massless row carries the others' accelerations, and its
-condensation gave the soft wing's pitch, twist and camber a non-symmetric mass that was not positive: E = 1e5
-blew up within 0.2 ms at any step size.) Chordwise Gauss rules exact for the polynomial
-integrands, spanwise Gauss.
+(z + v) m) for eta and the twist, phi_k m for camber, phi_k e_x for u, phi_k n for v): Lagrange's equations of
+the kinetic energy, so free vibration conserves E_k + E_p to the integration error (second order in the step).
+Massless u, v (:func:`inertia`): their rates dropped from r'_rel, r''_rel, and they are loaded by the centrifugal,
+Coriolis and frame-acceleration forces only: a without its psi'' and d'' terms ((-(z + v) psi'' + d'') m +
+d psi'' n). (With them, a massless row carries the others' accelerations, and its condensation gave the soft
+wing's pitch, twist and camber a non-symmetric mass that was not positive.) That condensation is not Lagrangian:
+its free-vibration energy error does not fall with the step, and at 35 deg of twist (trapezoidal rule) the energy
+grew 30-fold within three periods at 500 and at 2000 steps per period. Chordwise Gauss rules exact for the
+polynomial integrands, spanwise Gauss.
 
 Aerodynamics (Appendix A through rom.aero.qs_terms, as the plate reference takes its strips): per strip, the LE
 point at x + u(x, 0); the chord line from the LE to the chord point at fraction f of the chord behind it has the
-angle chi_f = psi + atan2(d_f, f c - v_f); the TE secant (f = 1) gives the angle of attack, the centres of pressure
-and the translational part; the rotational, coupling and added-mass parts read the rotation of the line through
-their own centre of pressure (0.75; 0.25 or 0.75; 0.5; 9/16). Each part's force acts along that line's normal at
-its material centre-of-pressure point, and its generalised force is through that point.
+angle chi_f = psi + atan2(d_f, f c - v_f) (its rates with the camber and v rates, :func:`_line`); the TE secant
+(f = 1) gives the angle of attack, the centres of pressure and the translational part; the rotational, coupling
+and added-mass parts read the rotation of the line through their own centre of pressure (0.75; 0.25 or 0.75;
+0.5; 9/16). Each part's force acts along that line's normal at its material centre-of-pressure point, and its
+generalised force is through that point. The LE's spanwise rate u' does not enter the (2-D) strip loads.
 
-Newton: unknowns are the accelerations of the dynamic coordinates and the positions of the massless ones; the
-Jacobian has the mass matrix (inertia and the added mass of am_II), gamma h times the inertial forces' velocity
-derivatives, beta h^2 times the strain-energy Hessian and the root spring, and the inertial forces' derivatives by
-the massless coordinates, beta h^2 times their position derivatives, and the strip loads' derivatives through the
-chord-line angles, the LE position and the load points; left out are the loads' turning directions and moving
-centres of pressure (beta h^2 times them is small against the mass terms), so Newton converges linearly but
-fast, on the coordinate update as rom's, or when the residual is below 1e-12 of the forces (the soft wing's
-near-singular directions can keep the update above the tolerance at a residual of round-off size). After the
-start the iteration is a modified Newton one: the Jacobian (inverted) is kept across iterations and steps while
-the updates contract by REFRESH_CONTRACTION or better, and the kernels are called without their derivative work
-(``jac=False``) in between; it stops on the same criteria, so the states are the same to the Newton tolerance.
-
-Loop: compiled in one kernel (:func:`integrate`: steps, Newton iterations, residual assembly :func:`forces`,
-LU factors, history), which returns a status code instead of raising (a failure policy can act on it;
-:func:`simulate_enriched` turns it into NewtonError). It records the forces of each step's last evaluation, at a
-state within the Newton tolerance of the converged one (as rom.newmark.integrate). The same iteration in Python
-(:func:`_integrate_python` on :func:`_forces`, the monomial tables and the T transforms, recording at the
-converged state) is kept to check it (``compiled=False``). Exact speed-ups (the same sums, reordered or with
-their zero terms skipped): T folded into the basis tables (the field is linear in the coordinates, and T maps
-each field's coordinates to that field's monomials only); the fields summed field by field with the points or
-strips innermost; the strip loads' generalised forces assembled from per-strip moments of the loads in zeta; the
-strain energy with its nonzero rows compacted (rom.enriched.structure) and a gradient-only density kernel for the
-residual-only calls; work arrays allocated once per simulation.
+Time integration: the generalised-alpha method (:func:`generalized_alpha`, Arnold & Bruels' form, spectral radius
+SolverSettings.spectral_radius, default SPECTRAL_RADIUS), implicit in all loads. Newton: unknowns are the
+accelerations of the dynamic coordinates (and the positions of massless ones); the Jacobian
+(:func:`newton_jacobian`) has the mass matrix (inertia and the added mass of am_II), gamma' h times the inertial
+forces' and loads' velocity derivatives, beta' h^2 times the strain-energy Hessian, the root spring and the
+inertial forces' and loads' position derivatives (gamma', beta': generalised-alpha's, times (1 - alpha_f) /
+(1 - alpha_m)): the strip loads' through the chord-line angles and rates, the LE position, the load points, the
+force directions turning with their lines and the translational part's moving centre of pressure
+(:func:`_load_stiffness`); only the loads' switches with the flow direction are left out, so Newton converges
+quadratically (a finite-difference Jacobian agrees to ~1e-7). It stops on the coordinate update as rom's, or
+when the residual is below 1e-12 of the forces (the soft wing's near-singular directions can keep the update above
+the tolerance at a residual of round-off size). After the start the iteration is a modified Newton one: the
+Jacobian (inverted) is kept across iterations and steps while the updates contract by REFRESH_CONTRACTION or
+better, and the kernels are called without their derivative work (``jac=False``) in between; it stops on the same
+criteria, so the states are the same to the Newton tolerance. A step whose Newton iteration fails (also with a
+fresh Jacobian) is redone in 2, 4, .. MAX_SUBSTEPS sub-steps (:func:`substep_recovery`); the outputs stay on the
+step grid.
 """
 from __future__ import annotations
 
@@ -89,11 +90,8 @@ class EnrichedModel:
         self.kind = np.array([K_ETA] + [kinds[k] for k, _, _ in fld.terms], dtype=np.int64)
         self.pi = np.array([0] + [i for _, i, _ in fld.terms], dtype=np.int64)
         self.pj = np.array([0] + [j for _, _, j in fld.terms], dtype=np.int64)
-        self.dynamic = np.array([k in (K_ETA, K_TWIST, K_D) for k in self.kind])
-        # the coordinates come field by field (eta, twist, u, v, d): the first of u, v and d
-        if np.any(np.diff(self.kind) < 0):
-            raise AssertionError("EnrichedModel: the field's coordinates must come field by field")
-        self.first = tuple(int(np.searchsorted(self.kind, kk)) for kk in (K_U, K_V, K_D))
+        self.inplane_inertia = bool(m.inplane_inertia)
+        self.dynamic = np.array([self.inplane_inertia or k in (K_ETA, K_TWIST, K_D) for k in self.kind])
         steady = getattr(s, "steady", "transient")  # SolverSettings.steady where the periodic solve exists
         if steady != "transient":
             raise ParameterError(f"SolverSettings.steady={steady!r} is not supported by the enriched model (its "
@@ -122,57 +120,24 @@ class EnrichedModel:
         self.T = np.eye(self.nz)  # z_monomial = T z (eta, then the field's T)
         self.T[1:, 1:] = fld.T
         # basis values at the fixed points (computed once; the kernels sum them with the coordinates): the inertia
-        # points, and per strip its LE (zeta = 0) and the chord-line points (zeta = -LINES); of the monomials
-        # (PHI_in, PHI_s: the Python loop maps the coordinates with T) and of the coordinates themselves
-        # (PHI_in_c, PHI_s_c = PHI T: exact, the field is linear in the coordinates, and T maps each field's
-        # coordinates to its own monomials only, so the kind of each column is unchanged)
-        self.PHI_in = self._basis_table(self.N_in, self.xi_in / R, self.zeta_in)
+        # points, and per strip its LE (zeta = 0) and the chord-line points (zeta = -LINES)
+        ks = range(self.nz)
+        self.PHI_in = np.array([[_basis(self.kind[k], self.pi[k], self.pj[k], self.N_in[p], self.xi_in[p] / R,
+                                        self.zeta_in[p]) for k in ks] for p in range(self.xi_in.size)])
         zl = np.concatenate([[0.0], -LINES])
-        xsr, zr = np.repeat(self.xs, zl.size), np.tile(zl, self.xs.size)
-        self.PHI_s = self._basis_table(np.repeat(self.N_s, zl.size, axis=0), xsr / R, zr).reshape(
-            self.xs.size, zl.size, self.nz)
-        # per strip the basis as polynomials in zeta (PZ_s[j, k, p]: coefficient of zeta^p), for the moving
-        # centre of pressure of the translational load
-        self.PZ_s = np.zeros((self.xs.size, self.nz, fld.chord_degree + 1))
-        for k in range(self.nz):
-            kk = self.kind[k]
-            if kk == K_ETA:
-                self.PZ_s[:, k, 0] = 1.0
-            elif kk == K_TWIST:
-                self.PZ_s[:, k, 0] = self.N_s[:, self.pi[k] - 1]
-            else:
-                self.PZ_s[:, k, self.pj[k]] = (self.xs / R) ** self.pi[k]
-        self.PHI_in_c = np.ascontiguousarray(self.PHI_in @ self.T)
-        self.PHI_inT = np.ascontiguousarray(self.PHI_in.T)  # the points innermost
-        self.PHI_inT_c = np.ascontiguousarray(self.PHI_in_c.T)
-        self.PHI_s_c = np.ascontiguousarray(self.PHI_s @ self.T)
-        self.PZ_s_c = np.ascontiguousarray(np.einsum("jkp,kl->jlp", self.PZ_s, self.T))
-        self.PZT_s = np.ascontiguousarray(self.PZ_s.transpose(1, 2, 0))  # [k, p, j]: the strips innermost
-        self.PZT_s_c = np.ascontiguousarray(self.PZ_s_c.transpose(1, 2, 0))
-
-    def _basis_table(self, N, xi, zeta):
-        """Monomial basis values at points (xi, zeta), shape (points, nz): 1 for eta, N_j(x) for a twist angle,
-        xi^i zeta^j otherwise."""
-        P = np.empty((xi.size, self.nz))
-        for k in range(self.nz):
-            kk = self.kind[k]
-            if kk == K_ETA:
-                P[:, k] = 1.0
-            elif kk == K_TWIST:
-                P[:, k] = N[:, self.pi[k] - 1]
-            else:
-                P[:, k] = xi ** self.pi[k] * zeta ** self.pj[k]
-        return P
+        self.PHI_s = np.array([[[_basis(self.kind[k], self.pi[k], self.pj[k], self.N_s[j], self.xs[j] / R, zz)
+                                 for k in ks] for zz in zl] for j in range(self.xs.size)])
 
     def arrays(self) -> "EnrichedArrays":
         """The arrays of the compiled loop (:func:`integrate`)."""
         w, q = self.case.wing, self.quad
         return EnrichedArrays(
-            kind=self.kind, first=self.first, dynamic=self.dynamic, scale=self.scale, c=float(self.c),
-            k_eta=float(self.k_eta), x_in=self.xi_in, zeta_in=self.zeta_in, w_in=self.w_in,
-            PHI_inT=self.PHI_inT_c, xs=self.xs, ws=self.ws, PHI_s=self.PHI_s_c, PZ_s=self.PZ_s_c,
-            PZT_s=self.PZT_s_c, K=float(self.K), rho=float(self.rho), Bc=compact_rows(q), qw=q.w, qz=q.z,
-            rows=q.rows, nrows=q.nrows, Dm=float(w.membrane_stiffness), Db=float(w.bending_stiffness),
+            kind=self.kind, pi=self.pi, pj=self.pj, dynamic=self.dynamic, inplane=self.inplane_inertia,
+            scale=self.scale, R=float(self.R), c=float(self.c), k_eta=float(self.k_eta), xi_in=self.xi_in,
+            zeta_in=self.zeta_in, w_in=self.w_in, PHI_in=np.ascontiguousarray(self.PHI_in), xs=self.xs,
+            ws=self.ws, N_s=self.N_s, PHI_s=np.ascontiguousarray(self.PHI_s), K=float(self.K),
+            rho=float(self.rho), T=np.ascontiguousarray(self.T), Bc=compact_rows(q), qw=q.w, qz=q.z, rows=q.rows,
+            nrows=q.nrows, Dm=float(w.membrane_stiffness), Db=float(w.bending_stiffness),
             nu=float(w.poisson_ratio))
 
     def elastic(self, z, jac=True):
@@ -190,35 +155,66 @@ class EnrichedModel:
 
 
 @njit
-def _basis_at(PZ, zeta, phi):
-    """phi[k] = coordinate k's basis value at chord coordinate zeta of a strip whose basis polynomials in zeta
-    are PZ[k, :] (EnrichedModel.PZ_s; Horner)."""
-    npow = PZ.shape[1]
-    for k in range(PZ.shape[0]):
-        f = PZ[k, npow - 1]
-        for p in range(npow - 2, -1, -1):
-            f = f * zeta + PZ[k, p]
-        phi[k] = f
+def _basis(kind, pi, pj, Nrow, xi, zeta):
+    """Value of coordinate k's field at (xi, zeta): 1 for eta, N_j(x) for a twist angle, xi^i zeta^j otherwise."""
+    if kind == K_ETA:
+        return 1.0
+    if kind == K_TWIST:
+        return Nrow[pi - 1]
+    return xi**pi * zeta**pj
 
 
 @njit
-def inertia(Om, Omd, z, zd, zdd, first, c, xi_in, zeta_in, w_in, PHI_inT, G, Mm, C, Kd, Kg, jac=True):
+def _fields(kind, pi, pj, Nrow, xi, zeta, z, zd, zdd, phi):
+    """psi, psi', psi'', u, v, d, d', d'' at a point; phi[k] the basis values there."""
+    for k in range(z.shape[0]):
+        phi[k] = _basis(kind[k], pi[k], pj[k], Nrow, xi, zeta)
+    return _sum_fields(kind, phi, z, zd, zdd)
+
+
+@njit
+def _sum_fields(kind, phi, z, zd, zdd):
+    """psi, psi', psi'', u, v, d, d', d'' at a point whose basis values phi are given (as :func:`_fields`)."""
+    psi = psid = psidd = u = v = d = dd = ddd = 0.0
+    for k in range(z.shape[0]):
+        f = phi[k]
+        kk = kind[k]
+        if kk == K_ETA or kk == K_TWIST:
+            psi += f * z[k]
+            psid += f * zd[k]
+            psidd += f * zdd[k]
+        elif kk == K_U:
+            u += f * z[k]
+        elif kk == K_V:
+            v += f * z[k]
+        else:
+            d += f * z[k]
+            dd += f * zd[k]
+            ddd += f * zdd[k]
+    return psi, psid, psidd, u, v, d, dd, ddd
+
+
+@njit
+def _virtual(kind, f, e_psi, m, n):
+    """dr/dq_k at a point with basis value f (module docstring)."""
+    if kind == K_ETA or kind == K_TWIST:
+        return (f * e_psi[0], f * e_psi[1], f * e_psi[2])
+    if kind == K_U:
+        return (f, 0.0, 0.0)
+    if kind == K_V:
+        return (f * n[0], f * n[1], f * n[2])
+    return (f * m[0], f * m[1], f * m[2])
+
+
+@njit
+def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_in, PHI_in, G, Mm, C, Kd, Kg,
+            jac=True):
     """Generalised inertial forces G (d'Alembert, module docstring) and their derivatives for Newton: the mass
     matrix Mm[k, l] = dG_k/dz''_l, C[k, l] = dG_k/dz'_l and Kd[k, l] = dG_k/dz_l (l dynamic; Coriolis and
     centrifugal forces), Kg[k, l] = dG_k/dz_l (l massless: the inertial forces move with the in-plane displacements). Returns
     the moment of the inertial forces about the origin (A components) and E_k (Eq. 12). Without ``jac`` only G
-    (the matrices are left untouched).
-
-    first = (iu, iv, id) as in :func:`aero` (eta, twist and camber have mass, u and v none); xi_in, zeta_in,
-    w_in: the points' span positions [m], chord fractions and masses [kg]; PHI_inT[k, p]: coordinate k's basis
-    value at point p (EnrichedModel.PHI_inT). Speed, exact (the same sums,
-    reordered): the fields at all points are summed field by field with the points innermost; G_k = sum_p
-    phi_k(p) w_p a_p . dir_k(p) is assembled at the end from the four projections of each point; and each
-    derivative's point term is phi_k phi_l times a product of the two coordinates' fields' vectors, so those
-    products are tabulated per point and field pair and the matrices summed over the points at the end."""
+    (the matrices are left untouched)."""
     nz = z.shape[0]
-    npt = w_in.shape[0]
-    iu, iv, id_ = first
     for i in range(nz):
         G[i] = 0.0
         if not jac:
@@ -228,31 +224,17 @@ def inertia(Om, Omd, z, zd, zdd, first, c, xi_in, zeta_in, w_in, PHI_inT, G, Mm,
             C[i, j] = 0.0
             Kd[i, j] = 0.0
             Kg[i, j] = 0.0
-    # per point the kind-pair factors of Mm, C, Kd and Kg (zero where the pair has none)
-    shape = (4, 4, npt) if jac else (1, 1, 1)
-    TM, TC, TK, TG = np.zeros(shape), np.zeros(shape), np.zeros(shape), np.zeros(shape)
+    vk = np.empty((nz, 3))
+    ak = np.empty((nz, 3))  # dA/dz'_l (dynamic l) or dA/dz_l (massless l), A the acceleration
+    bk = np.empty((nz, 3))  # dA/dz_l (dynamic l)
     GTh = np.zeros(3)
     Ek = 0.0
     ex = (1.0, 0.0, 0.0)
-    Fp = np.zeros((8, npt))  # psi, psi', psi'', u, v, d, d', d'' at every point
-    for k in range(nz):
-        if k < iu or k >= id_:  # eta, twist, camber: positions and rates
-            row = 0 if k < iu else 5
-            for p in range(npt):
-                f = PHI_inT[k, p]
-                Fp[row, p] += f * z[k]
-                Fp[row + 1, p] += f * zd[k]
-                Fp[row + 2, p] += f * zdd[k]
-        else:  # u, v: massless, positions only
-            row = 3 if k < iv else 4
-            for p in range(npt):
-                Fp[row, p] += PHI_inT[k, p] * z[k]
-    S = np.empty((4, npt))  # per point w (a . e_psi, aW . e_x, aW . n, a . m)
-    for p in range(npt):
+    for p in range(w_in.shape[0]):
         x = xi_in[p]
         zeta = zeta_in[p]
-        psi, psid, psidd, u, v, d, dd, ddd = Fp[0, p], Fp[1, p], Fp[2, p], Fp[3, p], Fp[4, p], Fp[5, p], \
-            Fp[6, p], Fp[7, p]
+        phi = PHI_in[p]  # basis values at the point (EnrichedModel.PHI_in)
+        psi, psid, psidd, u, v, d, dd, ddd = _sum_fields(kind, phi, z, zd, zdd)
         Z = zeta * c + v
         cs, sn = math.cos(psi), math.sin(psi)
         n = (0.0, -sn, cs)
@@ -266,17 +248,6 @@ def inertia(Om, Omd, z, zd, zdd, first, c, xi_in, zeta_in, w_in, PHI_inT, G, Mm,
         a = lin(1.0, a, 2.0, cross(Om, rr))
         a = lin(1.0, a, 1.0, rrr)
         V = lin(1.0, cross(Om, r), 1.0, rr)
-        # the massless in-plane coordinates are loaded without the relative accelerations psi'', d''
-        acc = lin(-Z * psidd + ddd, m, d * psidd, n)
-        aW = lin(1.0, a, -1.0, acc)
-        wp = w_in[p]
-        Ek += 0.5 * wp * dot(V, V)
-        mo = cross(r, a)
-        for i in range(3):
-            GTh[i] += wp * mo[i]
-        S[0, p], S[1, p], S[2, p], S[3, p] = wp * dot(a, e_psi), wp * aW[0], wp * dot(aW, n), wp * dot(a, m)
-        if not jac:
-            continue
         # derivatives of a: by psi' and d' (per unit basis value), by u and v
         a_psid = lin(1.0, lin(2.0, cross(Om, e_psi), -2.0 * d * psid, m), 2.0 * (dd - Z * psid), n)
         a_dd = lin(2.0, cross(Om, m), 2.0 * psid, n)
@@ -295,111 +266,236 @@ def inertia(Om, Omd, z, zd, zdd, first, c, xi_in, zeta_in, w_in, PHI_inT, G, Mm,
         a_d = lin(1.0, a_d, 2.0 * psid, cross(Om, n))
         a_d = lin(1.0, a_d, 1.0, lin(-psid * psid, m, psidd, n))
         a_n, a_epp = dot(a, n), dot(a, e_pp)
+        # the massless in-plane coordinates are loaded without the relative accelerations psi'', d''
+        acc = lin(-Z * psidd + ddd, m, d * psidd, n)
+        aW = lin(1.0, a, -1.0, acc)
         aW_psi = lin(1.0, a_psi, -1.0, lin(-Z * psidd + ddd, n, -d * psidd, m))
         aW_d = lin(1.0, a_d, -psidd, n)
         aW_v = lin(1.0, a_v, psidd, m)
-        a_m, aW_m = dot(a, m), dot(aW, m)
-        # every derivative is w phi_k phi_l times a product of the kinds' vectors: tabulate those per point
-        # (fields F = 0 eta and twist, 1 u, 2 v, 3 camber; dr/dq_k = phi_k dirs[F(k)])
-        dirs = (e_psi, ex, n, m)
-        for f in range(4):
-            dk = dirs[f]
-            if f == 0 or f == 3:  # dynamic rows: mass, and the derivatives of a
-                for g in (0, 3):
-                    dg = dirs[g]
-                    TM[f, g, p] = wp * dot(dk, dg)
-                    TC[f, g, p] = wp * dot(dk, a_psid if g == 0 else a_dd)
-                    # position derivative: a by z_l, and the virtual displacement dr/dq_k by z_l
-                    sp = dot(dk, a_psi if g == 0 else a_d)
-                    if f == 0:
-                        sp += a_epp if g == 0 else a_n
-                    elif g == 0:  # d m / d psi = n
-                        sp += a_n
-                    TK[f, g, p] = wp * sp
-                TG[f, 1, p] = wp * dot(dk, a_u)
-                TG[f, 2, p] = wp * (dot(dk, a_v) - (a_m if f == 0 else 0.0))  # d e_psi / dv = -m
-            else:  # massless rows: derivatives of aW
-                TC[f, 0, p] = wp * dot(dk, a_psid)
-                TK[f, 0, p] = wp * (dot(dk, aW_psi) - (aW_m if f == 2 else 0.0))  # d n / d psi = -m
-                TC[f, 3, p] = wp * dot(dk, a_dd)
-                TK[f, 3, p] = wp * dot(dk, aW_d)
-                TG[f, 1, p] = wp * dot(dk, a_u)
-                TG[f, 2, p] = wp * dot(dk, aW_v)
-    if jac:
-        # Mm, C, Kd (dynamic columns) and Kg (massless columns): sum_p phi_k(p) phi_l(p) T[F(k), F(l), p]
+        wp = w_in[p]
+        Ek += 0.5 * wp * dot(V, V)
+        mo = cross(r, a)
+        for i in range(3):
+            GTh[i] += wp * mo[i]
+        a_m = dot(a, m)
         for k in range(nz):
-            f = 0 if k < iu else (1 if k < iv else (2 if k < id_ else 3))
+            dk = _virtual(kind[k], phi[k], e_psi, m, n)
+            vk[k, 0], vk[k, 1], vk[k, 2] = dk
+            G[k] += wp * dot(a if dynamic[k] else aW, dk)
+            if not jac:
+                continue
+            kk = kind[k]
+            if kk == K_ETA or kk == K_TWIST:
+                t = lin(phi[k], a_psid, 0.0, a_psid)
+                b = lin(phi[k], a_psi, 0.0, a_psi)
+                bk[k, 0], bk[k, 1], bk[k, 2] = b
+            elif kk == K_D:
+                t = lin(phi[k], a_dd, 0.0, a_dd)
+                b = lin(phi[k], a_d, 0.0, a_d)
+                bk[k, 0], bk[k, 1], bk[k, 2] = b
+            elif kk == K_U:
+                t = lin(phi[k], a_u, 0.0, a_u)
+            else:
+                t = lin(phi[k], a_v, 0.0, a_v)
+            ak[k, 0], ak[k, 1], ak[k, 2] = t
+        if not jac:
+            continue
+        for k in range(nz):
+            psi_type = kind[k] == K_ETA or kind[k] == K_TWIST
+            if not dynamic[k]:  # massless row: no mass; derivatives of aW
+                for l in range(nz):
+                    fl = phi[l]
+                    if kind[l] == K_ETA or kind[l] == K_TWIST:
+                        C[k, l] += wp * fl * dot(vk[k], a_psid)
+                        Kd[k, l] += wp * fl * dot(vk[k], aW_psi)
+                        if kind[k] == K_V:  # d n / d psi = -m
+                            Kd[k, l] -= wp * fl * phi[k] * dot(aW, m)
+                    elif kind[l] == K_D:
+                        C[k, l] += wp * fl * dot(vk[k], a_dd)
+                        Kd[k, l] += wp * fl * dot(vk[k], aW_d)
+                    elif kind[l] == K_U:
+                        Kg[k, l] += wp * fl * dot(vk[k], a_u)
+                    else:
+                        Kg[k, l] += wp * fl * dot(vk[k], aW_v)
+                continue
             for l in range(nz):
-                g = 0 if l < iu else (1 if l < iv else (2 if l < id_ else 3))
-                if g == 0 or g == 3:
-                    sm = sc = sk = 0.0
-                    for p in range(npt):
-                        t = PHI_inT[k, p] * PHI_inT[l, p]
-                        sm += t * TM[f, g, p]
-                        sc += t * TC[f, g, p]
-                        sk += t * TK[f, g, p]
-                    Mm[k, l] = sm
-                    C[k, l] = sc
-                    Kd[k, l] = sk
+                s_ = vk[k, 0] * ak[l, 0] + vk[k, 1] * ak[l, 1] + vk[k, 2] * ak[l, 2]
+                if dynamic[l]:
+                    Mm[k, l] += wp * (vk[k, 0] * vk[l, 0] + vk[k, 1] * vk[l, 1] + vk[k, 2] * vk[l, 2])
+                    C[k, l] += wp * s_
+                    # position derivative (a by z_l, and the virtual displacement dr/dq_k by z_l)
+                    sp = vk[k, 0] * bk[l, 0] + vk[k, 1] * bk[l, 1] + vk[k, 2] * bk[l, 2]
+                    lpsi = kind[l] == K_ETA or kind[l] == K_TWIST
+                    if psi_type:
+                        sp += phi[k] * phi[l] * (a_epp if lpsi else a_n)
+                    elif lpsi and kind[k] == K_D:  # d m / d psi = n
+                        sp += phi[k] * phi[l] * a_n
+                    elif lpsi and kind[k] == K_V:  # d n / d psi = -m
+                        sp -= phi[k] * phi[l] * a_m
+                    Kd[k, l] += wp * sp
                 else:
-                    sg = 0.0
-                    for p in range(npt):
-                        sg += PHI_inT[k, p] * PHI_inT[l, p] * TG[f, g, p]
-                    Kg[k, l] = sg
-    # G_k = sum_p phi_k(p) w_p a_p . dir_k(p): dir e_psi (eta, twist), e_x (u), n (v), m (camber)
-    for k in range(nz):
-        row = 0 if k < iu else (1 if k < iv else (2 if k < id_ else 3))
-        g = 0.0
-        for p in range(npt):
-            g += PHI_inT[k, p] * S[row, p]
-        G[k] = g
+                    if psi_type and kind[l] == K_V:  # d e_psi / dv = -m
+                        s_ -= phi[k] * phi[l] * a_m
+                    Kg[k, l] += wp * s_
     return GTh, Ek
 
 
 @njit
-def _poly(C, zeta):
-    """sum_p C[p] zeta^p (Horner)."""
-    f = 0.0
-    for p in range(C.shape[0] - 1, -1, -1):
-        f = f * zeta + C[p]
-    return f
+def inertia_full(Om, Omd, z, zd, zdd, kind, pi, pj, R, c, xi_in, zeta_in, w_in, PHI_in, G, Mm, C, Kd, jac=True):
+    """:func:`inertia` with the in-plane coordinates u, v dynamic as well (ModelParams.inplane_inertia; beyond
+    the paper): their rates enter the motion, r'_rel = psi' e_psi + d' m + u' e_x + v' n and
+
+        r''_rel = (-(z + v) psi'' + d'' - d psi'^2 - 2 v' psi') m + (-(z + v) psi'^2 + 2 d' psi' + d psi'' + v'') n
+                  + u'' e_x,
+
+    and every coordinate is loaded by the full d'Alembert force int mu a . dr/dq_k dA, so the equations are
+    Lagrange's of the kinetic energy int mu |v|^2 / 2 dA and conserve E_k + E_p in free vibration (the
+    massless treatment does not: a free twist of 35 deg gained 30x its energy within three periods, docs/
+    validation/enriched_dynamic.md). Mm, C, Kd over all coordinates (no Kg); returns as :func:`inertia`."""
+    nz = z.shape[0]
+    for i in range(nz):
+        G[i] = 0.0
+        if not jac:
+            continue
+        for j in range(nz):
+            Mm[i, j] = 0.0
+            C[i, j] = 0.0
+            Kd[i, j] = 0.0
+    vk = np.empty((nz, 3))
+    ak = np.empty((nz, 3))  # dA/dz'_l
+    bk = np.empty((nz, 3))  # dA/dz_l
+    GTh = np.zeros(3)
+    Ek = 0.0
+    ex = (1.0, 0.0, 0.0)
+    for p in range(w_in.shape[0]):
+        x = xi_in[p]
+        zeta = zeta_in[p]
+        phi = PHI_in[p]
+        psi, psid, psidd, u, v, d, dd, ddd = _sum_fields(kind, phi, z, zd, zdd)
+        ud = vd = udd = vdd = 0.0
+        for k in range(nz):
+            if kind[k] == K_U:
+                ud += phi[k] * zd[k]
+                udd += phi[k] * zdd[k]
+            elif kind[k] == K_V:
+                vd += phi[k] * zd[k]
+                vdd += phi[k] * zdd[k]
+        Z = zeta * c + v
+        cs, sn = math.cos(psi), math.sin(psi)
+        n = (0.0, -sn, cs)
+        m = (0.0, cs, sn)
+        r = lin(Z, n, d, m)
+        r = (r[0] + x + u, r[1], r[2])
+        e_psi = lin(d, n, -Z, m)
+        rr = lin(psid, e_psi, dd, m)
+        rr = lin(1.0, rr, vd, n)
+        rr = (rr[0] + ud, rr[1], rr[2])
+        A1 = -Z * psidd + ddd - d * psid * psid - 2.0 * vd * psid
+        A2 = -Z * psid * psid + 2.0 * dd * psid + d * psidd + vdd
+        rrr = lin(A1, m, A2, n)
+        rrr = (rrr[0] + udd, rrr[1], rrr[2])
+        a = lin(1.0, cross(Omd, r), 1.0, cross(Om, cross(Om, r)))
+        a = lin(1.0, a, 2.0, cross(Om, rr))
+        a = lin(1.0, a, 1.0, rrr)
+        V = lin(1.0, cross(Om, r), 1.0, rr)
+        wp = w_in[p]
+        Ek += 0.5 * wp * dot(V, V)
+        mo = cross(r, a)
+        for i in range(3):
+            GTh[i] += wp * mo[i]
+        for k in range(nz):
+            dk = _virtual(kind[k], phi[k], e_psi, m, n)
+            vk[k, 0], vk[k, 1], vk[k, 2] = dk
+            G[k] += wp * dot(a, dk)
+        if not jac:
+            continue
+        # derivatives of a per unit basis value: by the rates (ak) and the positions (bk) of each kind
+        e_pp = lin(-d, m, -Z, n)  # d e_psi / d psi
+        a_psid = lin(1.0, lin(2.0, cross(Om, e_psi), -2.0 * (d * psid + vd), m), 2.0 * (dd - Z * psid), n)
+        a_dd = lin(2.0, cross(Om, m), 2.0 * psid, n)
+        a_ud = lin(2.0, cross(Om, ex), 0.0, ex)
+        a_vd = lin(2.0, cross(Om, n), -2.0 * psid, m)
+        a_psi = lin(1.0, cross(Omd, e_psi), 1.0, cross(Om, cross(Om, e_psi)))
+        a_psi = lin(1.0, a_psi, 2.0, cross(Om, lin(psid, e_pp, dd, n)))
+        a_psi = lin(1.0, a_psi, -2.0 * vd, cross(Om, m))
+        a_psi = lin(1.0, a_psi, 1.0, lin(A1, n, -A2, m))
+        a_d = lin(1.0, cross(Omd, m), 1.0, cross(Om, cross(Om, m)))
+        a_d = lin(1.0, a_d, 2.0 * psid, cross(Om, n))
+        a_d = lin(1.0, a_d, 1.0, lin(-psid * psid, m, psidd, n))
+        a_u = lin(1.0, cross(Omd, ex), 1.0, cross(Om, cross(Om, ex)))
+        a_v = lin(1.0, cross(Omd, n), 1.0, cross(Om, cross(Om, n)))
+        a_v = lin(1.0, a_v, -2.0 * psid, cross(Om, m))
+        a_v = lin(1.0, a_v, 1.0, lin(-psidd, m, -psid * psid, n))
+        a_n, a_m, a_epp = dot(a, n), dot(a, m), dot(a, e_pp)
+        for k in range(nz):
+            kk = kind[k]
+            f = phi[k]
+            if kk == K_ETA or kk == K_TWIST:
+                t_, b_ = a_psid, a_psi
+            elif kk == K_D:
+                t_, b_ = a_dd, a_d
+            elif kk == K_U:
+                t_, b_ = a_ud, a_u
+            else:
+                t_, b_ = a_vd, a_v
+            ak[k, 0], ak[k, 1], ak[k, 2] = f * t_[0], f * t_[1], f * t_[2]
+            bk[k, 0], bk[k, 1], bk[k, 2] = f * b_[0], f * b_[1], f * b_[2]
+        for k in range(nz):
+            kk = kind[k]
+            kpsi = kk == K_ETA or kk == K_TWIST
+            for l in range(nz):
+                kl = kind[l]
+                Mm[k, l] += wp * (vk[k, 0] * vk[l, 0] + vk[k, 1] * vk[l, 1] + vk[k, 2] * vk[l, 2])
+                C[k, l] += wp * (vk[k, 0] * ak[l, 0] + vk[k, 1] * ak[l, 1] + vk[k, 2] * ak[l, 2])
+                sp = vk[k, 0] * bk[l, 0] + vk[k, 1] * bk[l, 1] + vk[k, 2] * bk[l, 2]
+                # the virtual displacement dr/dq_k by z_l: e_psi by psi (e_pp), d (n), v (-m); n by psi (-m);
+                # m by psi (n)
+                lpsi = kl == K_ETA or kl == K_TWIST
+                if kpsi:
+                    if lpsi:
+                        sp += phi[k] * phi[l] * a_epp
+                    elif kl == K_D:
+                        sp += phi[k] * phi[l] * a_n
+                    elif kl == K_V:
+                        sp -= phi[k] * phi[l] * a_m
+                elif lpsi and kk == K_D:
+                    sp += phi[k] * phi[l] * a_n
+                elif lpsi and kk == K_V:
+                    sp -= phi[k] * phi[l] * a_m
+                Kd[k, l] += wp * sp
+    return GTh, Ek
 
 
 @njit
-def _line(f, c, v, d, dd, ddd, cs, sn, psid, psidd):
-    """Cosine and sine of the angle chi = psi + atan2(d, f c - v) of the chord line to fraction f whose point has
-    chordwise displacement v and camber d (rates dd, ddd), chi's rates, dchi/dd (= dchi''/dd'') and dchi/dv there
-    (massless v: v' = 0). cs, sn: cos psi, sin psi (chi itself is not needed: its cosine and sine by the angle sum,
-    exact, instead of atan2, cos and sin)."""
+def _line(kind, f, c, z, zd, zdd, phi, psi, psid, psidd):
+    """Angle chi and its rates of the chord line to fraction f (phi: the basis values at its point); dchi/dd
+    (= dchi''/dd'') and dchi/dv there. chi = psi + atan2(d, L), L = f c - v: chi' = psi' + N / D^2, chi'' = psi''
+    + (L d'' + d v'') / D^2 + 2 N Q / D^4 with D^2 = L^2 + d^2, N = L d' + d v', Q = L v' - d d' (the in-plane
+    rates v', v'' are zero for the massless in-plane field, :func:`_forces`)."""
+    _, _, _, _, v, d, dd, ddd = _sum_fields(kind, phi, z, zd, zdd)
+    vd = vdd = 0.0
+    for k in range(z.shape[0]):
+        if kind[k] == K_V:
+            vd += phi[k] * zd[k]
+            vdd += phi[k] * zdd[k]
     L = f * c - v
     D2 = L * L + d * d
-    rD = 1.0 / math.sqrt(D2)
-    ca, sa = L * rD, d * rD  # cos, sin of atan2(d, L)
-    chid = psid + L * dd / D2
-    chidd = psidd + L * ddd / D2 - 2.0 * L * d * dd * dd / (D2 * D2)
-    return cs * ca - sn * sa, sn * ca + cs * sa, chid, chidd, L / D2, d / D2
+    N = L * dd + d * vd
+    Q = L * vd - d * dd
+    chi = psi + math.atan2(d, L)
+    chid = psid + N / D2
+    chidd = psidd + (L * ddd + d * vdd) / D2 + 2.0 * N * Q / (D2 * D2)
+    return chi, chid, chidd, L / D2, d / D2
 
 
 @njit
-def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, PZT_s, K, rho, cv, cq, A, AJ, AW, jac=True):
+def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rho, cv, cq, A, AJ, AW, jac=True):
     """Generalised strip loads A (module docstring), their Newmark-effective derivative AJ = dA/dz'' + cv dA/dz'
     + cq dA/dz on the dynamic coordinates through the line angles (each part's force at its fixed point and
     direction), AW = dA/dz on the massless coordinates (line angles, LE position, load points), the moment of the
     loads about the origin (A components), lift and drag [N] (Eq. A.8). Without ``jac`` only A (AJ, AW are left
-    untouched).
-
-    first = (iu, iv, id): the first u, v and d coordinates (EnrichedModel.first: the coordinates are eta, the
-    twist angles, then u, v and d, each field's together). PZ_s[j, k, p] (and PZT_s[k, p, j], the same numbers)
-    are coordinate k's basis on strip j as a polynomial in zeta (EnrichedModel.PZ_s). Speed, all exact (the
-    same sums, reordered): the fields of every strip are first summed into their zeta polynomials, field by
-    field, over all strips at once, and evaluated at the chord lines' points (all strips at once) and at the
-    moving centre of pressure; the generalised forces sum_t phi_k(zeta_t)
-    f_t are assembled at the end as sum_p PZ[j, k, p] sum_t zeta_t^p f_t (the field is linear in the coordinates).
-    """
+    untouched)."""
     nz = z.shape[0]
-    iu, iv, id_ = first
-    ns = xs.shape[0]
-    npw = PZT_s.shape[1]
     for i in range(nz):
         A[i] = 0.0
         if not jac:
@@ -407,77 +503,36 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, PZT_s, K, rho,
         for j in range(nz):
             AJ[i, j] = 0.0
             AW[i, j] = 0.0
-    # per strip the fields as polynomials in zeta: psi, psi', psi'' (no zeta), u, v, d, d', d''
-    Cf = np.zeros((8, npw, ns))
-    for k in range(iu):
-        for j in range(ns):
-            f = PZT_s[k, 0, j]
-            Cf[0, 0, j] += f * z[k]
-            Cf[1, 0, j] += f * zd[k]
-            Cf[2, 0, j] += f * zdd[k]
-    for k in range(iu, id_):
-        row = 3 if k < iv else 4
-        for p in range(npw):
-            for j in range(ns):
-                Cf[row, p, j] += PZT_s[k, p, j] * z[k]
-    for k in range(id_, nz):
-        for p in range(npw):
-            for j in range(ns):
-                f = PZT_s[k, p, j]
-                Cf[5, p, j] += f * z[k]
-                Cf[6, p, j] += f * zd[k]
-                Cf[7, p, j] += f * zdd[k]
-    nl = LINES.shape[0]
-    Vl = np.zeros((nl, 5, ns))  # u, v, d, d', d'' at each chord line's point, every strip (the same polynomials)
-    for i in range(nl):
-        zp = 1.0
-        for p in range(npw):
-            for f in range(5):
-                for j in range(ns):
-                    Vl[i, f, j] += Cf[3 + f, p, j] * zp
-            zp *= -LINES[i]
-    Lf = np.zeros((3, npw, ns))  # per strip sum_t zeta_t^p (f_t . e_psi, f_t . n, f_t . m) over the load parts
+    phle = np.empty(nz)
     dchv = np.empty(LINES.shape[0])
     phi = np.empty(nz)
     ATh = np.zeros(3)
     lift = drag = 0.0
+    nl = LINES.shape[0]
     Fl = np.empty((nl, N_TERMS))
     dl = np.empty((nl, N_TERMS))
-    cchi = np.empty(nl)
-    schi = np.empty(nl)
+    chis = np.empty(nl)
     dchi = np.empty(nl)
     kin = np.empty((nl, 6))  # per line: v_ye, v_ze, omega_xe, a_ye, alpha_xe, d a_ye / d chi
     pq = math.pi * rho * c * c
     F = np.empty(N_TERMS)
     dcp = np.empty(N_TERMS)
-    # the derivatives' factors per (strip, line) q = j nl + li (jac only): the rows' basis at the load point, the
-    # LE's and the line point's basis (columns), the coefficients per row field (eta/twist, v, camber)
-    Q = ns * nl if jac else 1
-    RP, PHL = np.zeros((nz, Q)), np.empty((nz, Q))
-    PH0 = np.empty((nz, ns if jac else 1))
-    CJ, CU, CW = np.zeros((3, Q)), np.zeros((3, Q)), np.zeros((3, Q))
-    FMq, DCH = np.zeros(Q), np.zeros(Q)
-    if jac:
-        for jj in range(ns):
-            for k in range(nz):
-                PH0[k, jj] = PHI_s[jj, 0, k]
-            for i in range(nl):
-                for k in range(nz):
-                    PHL[k, jj * nl + i] = PHI_s[jj, 1 + i, k]
-                    RP[k, jj * nl + i] = PHI_s[jj, 1 + i, k]  # the line's point (the moving one overwrites)
-    for j in range(ns):
+    dpsi = np.empty(nz)
+    for j in range(xs.shape[0]):
         x = xs[j]
-        psi, psid, psidd = Cf[0, 0, j], Cf[1, 0, j], Cf[2, 0, j]
-        s = x + Cf[3, 0, j]  # the LE's spanwise position; ds/du there: the LE's basis on the u coordinates
-        cs, sn = math.cos(psi), math.sin(psi)  # once per strip: every load point of the strip has this psi
-        n = (0.0, -sn, cs)
-        m = (0.0, cs, sn)
+        xi = x / R
+        ph0 = PHI_s[j, 0]  # basis values at the strip's LE, then at its chord-line points (EnrichedModel.PHI_s)
+        psi, psid, psidd, uLE, _, _, _, _ = _sum_fields(kind, ph0, z, zd, zdd)
+        for k in range(nz):
+            dpsi[k] = ph0[k] if (kind[k] == K_ETA or kind[k] == K_TWIST) else 0.0
+            phle[k] = ph0[k] if kind[k] == K_U else 0.0  # ds/du at the LE
+        s = x + uLE
         for i in range(nl):
-            cchi[i], schi[i], chid, chidd, gL, gv = _line(LINES[i], c, Vl[i, 1, j], Vl[i, 2, j], Vl[i, 3, j],
-                                                          Vl[i, 4, j], cs, sn, psid, psidd)
+            chi, chid, chidd, gL, gv = _line(kind, LINES[i], c, z, zd, zdd, PHI_s[j, 1 + i], psi, psid, psidd)
+            chis[i] = chi
             dchi[i] = gL
             dchv[i] = gv
-            vy, vz, wx, ay, alx, _, _, day = chord_load_rates(Om, Omd, cchi[i], schi[i], chid, chidd, s)
+            vy, vz, wx, ay, alx, _, _, day = chord_load_rates(Om, Omd, math.cos(chi), math.sin(chi), chid, chidd, s)
             kin[i, 0], kin[i, 1], kin[i, 2], kin[i, 3], kin[i, 4], kin[i, 5] = vy, vz, wx, ay, alx, day
             qs_terms(vy, vz, wx, ay, alx, c, K, rho, F, dcp)
             for t in range(N_TERMS):
@@ -495,19 +550,19 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, PZT_s, K, rho,
             else:
                 li = 4
             Ft = Fl[li, t] * ws[j]
-            ey = (0.0, cchi[li], schi[li])
+            ey = (0.0, math.cos(chis[li]), math.sin(chis[li]))
             fv = (0.0, Ft * ey[1], Ft * ey[2])
             zc = -min(max(dl[0, t], 0.0), 1.0)
-            moving = not (t > 0 and dl[0, t] == LINES[li])  # only the translational part's (qs_terms)
-            if not moving:  # a fixed centre of pressure: its line's point
+            if t > 0 and dl[0, t] == LINES[li]:  # a fixed centre of pressure: its line's point, tabulated
                 ph = PHI_s[j, 1 + li]
-                u, v, d = Vl[li, 0, j], Vl[li, 1, j], Vl[li, 2, j]
+                _, _, _, u, v, d, _, _ = _sum_fields(kind, ph, z, zd, zdd)
             else:
                 ph = phi
-                if jac:
-                    _basis_at(PZ_s[j], zc, phi)
-                u, v, d = _poly(Cf[3, :, j], zc), _poly(Cf[4, :, j], zc), _poly(Cf[5, :, j], zc)
+                _, _, _, u, v, d, _, _ = _fields(kind, pi, pj, N_s[j], xi, zc, z, zd, zdd, phi)
             Z = zc * c + v
+            cs, sn = math.cos(psi), math.sin(psi)
+            n = (0.0, -sn, cs)
+            m = (0.0, cs, sn)
             e_psi = lin(d, n, -Z, m)
             rc = lin(Z, n, d, m)
             rc = (rc[0] + x + u, rc[1], rc[2])
@@ -516,24 +571,15 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, PZT_s, K, rho,
                 ATh[i] += mo[i]
             lift += R_A[2][1] * fv[1] + R_A[2][2] * fv[2]
             drag += R_A[1][1] * fv[1] + R_A[1][2] * fv[2]
-            # dr/dq_k is ph_k e_psi (eta, twist), ph_k e_x (u), ph_k n (v), ph_k m (d); fv has no e_x part
-            fe, fn, fm = dot(fv, e_psi), dot(fv, n), dot(fv, m)
-            Lf[0, 0, j] += fe
-            zp = 1.0
-            for p in range(npw):
-                Lf[1, p, j] += fn * zp
-                Lf[2, p, j] += fm * zp
-                zp *= zc
-            if not jac:
-                continue
-            # the derivatives are sums over (strip, line) of the load point's basis (rows) times the LE's or the
-            # line point's basis (columns): their factors are collected here, the sums made after the strips
-            q = j * nl + li
-            if moving:  # the moving point's basis, computed above (alone on its line: t = 0 on the TE secant)
-                for k in range(nz):
-                    RP[k, q] = ph[k]
-            FMq[q] += fm  # d e_psi / dv = -m
-            if rho > 0.0:
+            fm = dot(fv, m)
+            for k in range(nz):
+                dk = _virtual(kind[k], ph[k], e_psi, m, n)
+                A[k] += dot(fv, dk)
+                if jac and (kind[k] == K_ETA or kind[k] == K_TWIST):
+                    for l in range(nz):
+                        if kind[l] == K_V:
+                            AW[k, l] -= ph[k] * ph[l] * fm
+            if jac and rho > 0.0:
                 # dF_t / d(v_ye, v_ze, omega_xe, a_ye, alpha_xe) of this part on its line (Eq. A.2-A.7)
                 vy, vz, wx = kin[li, 0], kin[li, 1], kin[li, 2]
                 fy = fz = fw = fa = fal = 0.0
@@ -558,75 +604,118 @@ def aero(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PHI_s, PZ_s, PZT_s, K, rho,
                 eff = ws[j] * (fal + cv * fw + cq * dF_chi)
                 # the LE position s scales v_ye, v_ze, a_ye
                 dF_s = (fy * vy + fz * vz + fa * kin[li, 3]) / s
-                cu = ws[j] * dF_s
-                cw = ws[j] * dF_chi * dchv[li]
-                # projections on the rows' directions (eta, twist: e_psi; v: n; camber: m; u: none, ey has no
-                # e_x part)
-                ys = (dot(ey, e_psi), dot(ey, n), dot(ey, m))
-                for f in range(3):
-                    CJ[f, q] += eff * ys[f]
-                    CU[f, q] += cu * ys[f]
-                    CW[f, q] += cw * ys[f]
-                DCH[q] = dchi[li]
-    if jac:
-        # AJ[k, l] = sum_q RP[k, q] CJ[F(k), q] (PH0[l, j(q)] for eta, twist; dchi_q PHL[l, q] for camber);
-        # AW[k, l] = sum_q RP[k, q] (CU[F(k), q] PH0[l, j(q)] for u; CW[F(k), q] PHL[l, q] for v)
-        #            - sum_q RP[k, q] FM_q RP[l, q] (eta and twist rows, v columns)
-        wJ, wU, wW, wF = np.empty(Q), np.empty(Q), np.empty(Q), np.empty(Q)
-        wJj, wUj = np.empty(ns), np.empty(ns)
-        for k in range(nz):
-            if iu <= k < iv:
-                continue  # u rows: zero
-            f = 0 if k < iu else (1 if k < id_ else 2)
-            for qq in range(Q):
-                r = RP[k, qq]
-                wJ[qq] = r * CJ[f, qq]
-                wU[qq] = r * CU[f, qq]
-                wW[qq] = r * CW[f, qq]
-                wF[qq] = r * FMq[qq]
-            for jj in range(ns):
-                sj = su = 0.0
-                for i in range(nl):
-                    sj += wJ[jj * nl + i]
-                    su += wU[jj * nl + i]
-                wJj[jj], wUj[jj] = sj, su
-            for l in range(iu):
-                sa = 0.0
-                for jj in range(ns):
-                    sa += wJj[jj] * PH0[l, jj]
-                AJ[k, l] += sa
-            for l in range(iu, iv):
-                sa = 0.0
-                for jj in range(ns):
-                    sa += wUj[jj] * PH0[l, jj]
-                AW[k, l] += sa
-            for l in range(iv, id_):
-                sa = 0.0
-                for qq in range(Q):
-                    sa += wW[qq] * PHL[l, qq]
-                if k < iu:
-                    for qq in range(Q):
-                        sa -= wF[qq] * RP[l, qq]
-                AW[k, l] += sa
-            for l in range(id_, nz):
-                sa = 0.0
-                for qq in range(Q):
-                    sa += wJ[qq] * DCH[qq] * PHL[l, qq]
-                AJ[k, l] += sa
-    # the generalised forces: A_k = sum_j sum_p PZ[j, k, p] Lf[field of k, p, j]
-    for k in range(iu):
-        a = 0.0
-        for j in range(ns):
-            a += PZT_s[k, 0, j] * Lf[0, 0, j]
-        A[k] = a
-    for k in range(iv, nz):
-        fk = 1 if k < id_ else 2
-        a = 0.0
-        for p in range(npw):
-            for j in range(ns):
-                a += PZT_s[k, p, j] * Lf[fk, p, j]
-        A[k] = a
+                phl = PHI_s[j, 1 + li]
+                for k in range(nz):
+                    dk = _virtual(kind[k], ph[k], e_psi, m, n)
+                    pr = dot(ey, dk)
+                    proj = eff * pr
+                    for l in range(nz):
+                        kl = kind[l]
+                        if kl == K_U:
+                            AW[k, l] += ws[j] * pr * dF_s * phle[l]
+                        elif kl == K_V:
+                            AW[k, l] += ws[j] * pr * dF_chi * dchv[li] * phl[l]
+                        elif proj != 0.0:
+                            g = dpsi[l] + (dchi[li] * phl[l] if kl == K_D else 0.0)
+                            AJ[k, l] += proj * g
+                _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, PHI_s[j, 1 + li], dpsi, t, zc, li,
+                                dchi[li], dchv[li], kin[0, 0], Ft, ws[j] * fw, ws[j] * fal, ey, e_psi, d, Z, m, n,
+                                fv, AJ, AW)
     return ATh, lift, drag
+
+
+@njit
+def _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, phl, dpsi, t, zc, li, gL, gv, vy0, Ft, wfw, wfal,
+                    ey, e_psi, d, Z, m, n, fv, AJ, AW):
+    """The derivatives of one load part's generalised forces that :func:`aero`'s first ones leave out (beyond the
+    paper; measured: without them Newton contracts at 0.74 per iteration at E = 1e5 Pa, step 119, against
+    quadratic convergence with a finite-difference Jacobian): by the positions, the force direction e_y turning
+    with its line (d e_y / d chi), the virtual displacements' dependence on psi and camber (d e_psi, d n, d m),
+    the translational part's centre of pressure moving with the angle of attack (d_0 = alpha / pi,
+    d alpha / d chi = sgn v_ye), and the line rates' nonlinear dependence on v and camber (:func:`_line`); by the
+    rates and accelerations of v, those of chi' and chi'' (dynamic v, ModelParams.inplane_inertia), by the camber
+    rates, the d' terms of chi''. Added to AJ (times cq for positions, cv for rates) and AW (massless positions). The
+    switches (the coupling parts' line and sign with the flow direction) have no derivative."""
+    nz = z.shape[0]
+    en = (0.0, -ey[2], ey[1])  # d e_y / d chi
+    # the line's angle by the positions (per coordinate), its point's fields
+    gch = np.empty(nz)
+    for l in range(nz):
+        kl = kind[l]
+        gch[l] = dpsi[l] + (gL * phl[l] if kl == K_D else (gv * phl[l] if kl == K_V else 0.0))
+    _, _, _, _, vl, dl_, ddl, dddl = _sum_fields(kind, phl, z, zd, zdd)
+    vdl = vddl = 0.0
+    for l in range(nz):
+        if kind[l] == K_V:
+            vdl += phl[l] * zd[l]
+            vddl += phl[l] * zdd[l]
+    D2 = 1.0 / (gL * gL + gv * gv)  # gL = L / D^2, gv = d / D^2
+    L = gL * D2
+    N = L * ddl + dl_ * vdl
+    Q = L * vdl - dl_ * ddl
+    R2 = L * dddl + dl_ * vddl
+    # chi' and chi'' (_line) by the positions d, v and the rates d', v' of the line's point
+    dchid_d = (vdl * D2 - 2.0 * dl_ * N) / D2**2
+    dchid_v = (2.0 * L * N - ddl * D2) / D2**2
+    dchidd_d = (-8.0 * dl_ * N * Q + vddl * D2**2 + 2.0 * D2 * (-dl_ * R2 - ddl * N + vdl * Q)) / D2**3
+    dchidd_v = (8.0 * L * N * Q - dddl * D2**2 + 2.0 * D2 * (L * R2 - ddl * Q - vdl * N)) / D2**3
+    dchidd_dd = 2.0 * (L * Q - dl_ * N) / D2**2
+    dchidd_vd = 2.0 * (L * N + dl_ * Q) / D2**2
+    # moving centre of pressure of the translational part: d zc / d chi_0
+    moving = t == 0 and -1.0 < zc < 0.0
+    dzc = -(1.0 if vy0 > 0.0 else -1.0) / math.pi if moving else 0.0
+    vz_ = dz_ = 0.0
+    dph = np.zeros(nz)
+    if moving:
+        for l in range(nz):
+            kl = kind[l]
+            if (kl == K_U or kl == K_V or kl == K_D) and pj[l] > 0:
+                dph[l] = xi ** pi[l] * pj[l] * zc ** (pj[l] - 1)
+                if kl == K_V:
+                    vz_ += dph[l] * z[l]
+                elif kl == K_D:
+                    dz_ += dph[l] * z[l]
+    e_z = lin(dz_, n, -(c + vz_), m)  # d e_psi / d zeta at the load point
+    e_pp = lin(-d, m, -Z, n)  # d e_psi / d psi
+    fn, fm_, fpp, fz = dot(fv, n), dot(fv, m), dot(fv, e_pp), dot(fv, e_z)
+    for k in range(nz):
+        kk = kind[k]
+        dk = _virtual(kk, ph[k], e_psi, m, n)
+        pr = dot(ey, dk)
+        turn = Ft * dot(en, dk)
+        # d dk / d zeta . f at the moving load point
+        if kk == K_ETA or kk == K_TWIST:
+            gz = ph[k] * fz
+        elif kk == K_U:
+            gz = dph[k] * fv[0]
+        elif kk == K_V:
+            gz = dph[k] * fn
+        else:
+            gz = dph[k] * fm_
+        for l in range(nz):
+            kl = kind[l]
+            P = (turn + gz * dzc) * gch[l]
+            if kl == K_ETA or kl == K_TWIST:
+                if kk == K_ETA or kk == K_TWIST:
+                    P += ph[k] * dpsi[l] * fpp
+                elif kk == K_V:
+                    P -= ph[k] * dpsi[l] * fm_
+                elif kk == K_D:
+                    P += ph[k] * dpsi[l] * fn
+            elif kl == K_D:
+                if kk == K_ETA or kk == K_TWIST:
+                    P += ph[k] * ph[l] * fn
+                P += pr * (wfw * dchid_d + wfal * dchidd_d) * phl[l]
+                AJ[k, l] += cv * pr * wfal * dchidd_dd * phl[l]
+            elif kl == K_V:
+                P += pr * (wfw * dchid_v + wfal * dchidd_v) * phl[l]
+                # rates and accelerations of v (dynamic with ModelParams.inplane_inertia; else these columns of AJ
+                # are not used): chi' by v' and chi'' by v'' are d / D^2
+                AJ[k, l] += pr * (wfal * gv + cv * (wfw * gv + wfal * dchidd_vd)) * phl[l]
+            if kl == K_U or kl == K_V:
+                AW[k, l] += P
+            else:
+                AJ[k, l] += cq * P
 
 
 def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0, jac=True):
@@ -640,16 +729,26 @@ def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0, jac=True):
     nz = EM.nz
     T = EM.T
     z_c = z
+    if not EM.inplane_inertia:  # massless in-plane field: its rates do not enter the motion (module docstring)
+        zd, zdd = np.where(EM.dynamic, zd, 0.0), np.where(EM.dynamic, zdd, 0.0)
     z, zd, zdd = T @ z, T @ zd, T @ zdd
     shape = (nz, nz) if jac else (1, 1)
     G, Mm, C, Kd, Kg = (np.empty(nz),) + tuple(np.empty(shape) for _ in range(4))
-    GTh, Ek = inertia(Om, Omd, z, zd, zdd, EM.first, EM.c, EM.xi_in, EM.zeta_in, EM.w_in, EM.PHI_inT, G, Mm, C,
-                      Kd, Kg, jac)
+    if EM.inplane_inertia:  # every coordinate dynamic (ModelParams.inplane_inertia)
+        Kg[...] = 0.0
+        GTh, Ek = inertia_full(Om, Omd, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.R, EM.c, EM.xi_in, EM.zeta_in,
+                               EM.w_in, EM.PHI_in, G, Mm, C, Kd, jac)
+    else:
+        GTh, Ek = inertia(Om, Omd, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.dynamic, EM.R, EM.c, EM.xi_in,
+                          EM.zeta_in, EM.w_in, EM.PHI_in, G, Mm, C, Kd, Kg, jac)
     A, AJ, AW = np.zeros(nz), np.zeros(shape), np.zeros(shape)
     ATh, lift, drag = np.zeros(3), 0.0, 0.0
     if EM.rho > 0.0:
-        ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EM.first, EM.c, EM.xs, EM.ws, EM.PHI_s, EM.PZ_s,
-                               EM.PZT_s, EM.K, EM.rho, cv, cq, A, AJ, AW, jac)
+        ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EM.kind, EM.pi, EM.pj, EM.R, EM.c, EM.xs, EM.ws, EM.N_s,
+                               EM.PHI_s, EM.K, EM.rho, cv, cq, A, AJ, AW, jac)
+        if jac and EM.inplane_inertia:  # u, v dynamic: their load derivatives (positions) times beta h^2
+            AJ += cq * AW
+            AW[...] = 0.0
     G, A = T.T @ G, T.T @ A
     if jac:
         Mm, AJ, AW, C, Kd, Kg = (T.T @ X @ T for X in (Mm, AJ, AW, C, Kd, Kg))
@@ -660,30 +759,42 @@ def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0, jac=True):
     return G + Kf - A, G, Kf, A, Mm, AJ, H, out
 
 
+def newton_jacobian(Mm, AJ, H, out, cv, cq, pos):
+    """The Newton Jacobian of the step residual (module docstring) from :func:`_forces`' matrices: by the
+    accelerations of the dynamic coordinates (z = z_pred + cq z'', z' = z'_pred + cv z''), by the positions of the
+    massless ones (``pos``)."""
+    J = Mm - AJ + cv * out["C"] + cq * (H + out["Kd"])
+    J[:, pos] = H[:, pos] + out["Kg"][:, pos] - out["AW"][:, pos]
+    return J
+
+
 # --------------------------------------------------------------------------------------------------
-# the compiled Newmark / modified-Newton loop (the same iteration as _integrate_python, in one kernel)
+# the compiled time loop (the iteration of _integrate_python, in one kernel)
 # --------------------------------------------------------------------------------------------------
 class EnrichedArrays(NamedTuple):
-    """What the compiled loop needs of an :class:`EnrichedModel` (SI units); basis tables in the coordinates."""
+    """What the compiled loop needs of an :class:`EnrichedModel` (SI units)."""
 
     kind: np.ndarray  # (nz,) K_ETA, K_TWIST, K_U, K_V or K_D per coordinate
-    first: tuple  # (iu, iv, id): the first u, v and d coordinates (EnrichedModel.first)
-    dynamic: np.ndarray  # (nz,) bool: has mass (eta, twist, camber)
+    pi: np.ndarray  # (nz,) spanwise power of each monomial
+    pj: np.ndarray  # (nz,) chordwise power
+    dynamic: np.ndarray  # (nz,) bool: has mass
+    inplane: bool  # ModelParams.inplane_inertia
     scale: np.ndarray  # (nz,) coordinate sizes of the convergence test [rad or m]
+    R: float  # span [m]
     c: float  # chord [m]
     k_eta: float  # root spring [N m/rad]
-    x_in: np.ndarray  # inertia points: span position [m]
+    xi_in: np.ndarray  # inertia points: span position [m]
     zeta_in: np.ndarray  # and chord fraction [-]
     w_in: np.ndarray  # their masses [kg]
-    PHI_inT: np.ndarray  # (nz, points) basis values there (EnrichedModel.PHI_inT_c)
+    PHI_in: np.ndarray  # (points, nz) monomial basis values there (EnrichedModel.PHI_in)
     xs: np.ndarray  # strip centres [m]
     ws: np.ndarray  # strip widths [m]
-    PHI_s: np.ndarray  # (strips, 1 + lines, nz) (EnrichedModel.PHI_s_c)
-    PZ_s: np.ndarray  # (strips, nz, powers) (EnrichedModel.PZ_s_c)
-    PZT_s: np.ndarray  # the same, (nz, powers, strips)
+    N_s: np.ndarray  # twist shape functions at the strips
+    PHI_s: np.ndarray  # (strips, 1 + lines, nz) (EnrichedModel.PHI_s)
     K: float  # C_trans slope (Eq. A.3) [-]
     rho: float  # fluid density [kg/m^3]
-    Bc: np.ndarray  # strain-energy quadrature (rom.enriched.structure.EnergyQuadrature, compact_rows)
+    T: np.ndarray  # (nz, nz) monomial coefficients = T z
+    Bc: np.ndarray  # strain-energy quadrature (rom.enriched.structure.compact_rows)
     qw: np.ndarray  # [m^2]
     qz: np.ndarray  # [m]
     rows: np.ndarray
@@ -693,21 +804,21 @@ class EnrichedArrays(NamedTuple):
     nu: float  # Poisson's ratio [-]
 
 
-#: status codes of :func:`integrate` (the caller turns them into NewtonError; a step policy can act on them)
+#: status codes of :func:`integrate` (the caller acts on a failure: sub-steps, then NewtonError)
 ST_OK, ST_NONFINITE, ST_NOT_CONVERGED, ST_SINGULAR = range(4)
-#: entries of the scalar outputs of :func:`forces`: moments of the inertial and aerodynamic forces about the
-#: origin (A components), lift, drag, E_k, E_p
+#: entries of Work.out: moments of the inertial and aerodynamic forces about the origin (A components), lift,
+#: drag, E_k, E_p
 O_GTH, O_ATH, O_LIFT, O_DRAG, O_EK, O_EP, O_SIZE = 0, 3, 6, 7, 8, 9, 10
 
 
 class Work(NamedTuple):
-    """Preallocated force vectors and matrices of :func:`forces` (allocated once per simulation)."""
+    """Preallocated vectors and matrices of :func:`forces` (allocated once per simulation)."""
 
-    Rv: np.ndarray  # residual G + Kf - A
+    Rv: np.ndarray  # residual G + Kf - A (coordinates)
     G: np.ndarray  # inertial forces
-    Kf: np.ndarray  # elastic forces (root spring and strain-energy gradient)
+    Kf: np.ndarray  # elastic forces
     A: np.ndarray  # strip loads
-    Mm: np.ndarray  # (nz, nz) the derivatives of :func:`inertia`, :func:`aero` and the strain-energy Hessian
+    Mm: np.ndarray  # (nz, nz) the matrices of _forces (coordinates)
     C: np.ndarray
     Kd: np.ndarray
     Kg: np.ndarray
@@ -715,6 +826,10 @@ class Work(NamedTuple):
     AW: np.ndarray
     H: np.ndarray
     out: np.ndarray  # (O_SIZE,)
+    zm: np.ndarray  # (3, nz) monomial z, z', z''
+    Gm: np.ndarray  # (2, nz) monomial G, A
+    Xm: np.ndarray  # (6, nz, nz) monomial Mm, C, Kd, Kg, AJ, AW
+    TX: np.ndarray  # (nz, nz) T^T X
 
 
 @njit
@@ -722,26 +837,78 @@ def work(nz):
     """A :class:`Work` for nz coordinates."""
     return Work(np.empty(nz), np.empty(nz), np.empty(nz), np.empty(nz), np.empty((nz, nz)), np.empty((nz, nz)),
                 np.empty((nz, nz)), np.empty((nz, nz)), np.empty((nz, nz)), np.empty((nz, nz)), np.empty((nz, nz)),
-                np.empty(O_SIZE))
+                np.empty(O_SIZE), np.empty((3, nz)), np.empty((2, nz)), np.empty((6, nz, nz)), np.empty((nz, nz)))
+
+
+@njit
+def _to_coordinates(T, Xm, X, TX):
+    """X = T^T Xm T (a matrix over the monomials to the coordinates)."""
+    nz = T.shape[0]
+    for i in range(nz):
+        for j in range(nz):
+            s = 0.0
+            for a in range(nz):
+                s += T[a, i] * Xm[a, j]
+            TX[i, j] = s
+    for i in range(nz):
+        for j in range(nz):
+            s = 0.0
+            for b in range(nz):
+                s += TX[i, b] * T[b, j]
+            X[i, j] = s
 
 
 @njit
 def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W):
-    """Residual R = G + K - A (Eq. 33 on the enriched field) and, with ``jac``, the matrices of its Jacobian, in
-    W; the same quantities as :func:`_forces`, with the kernels summing the coordinates directly (W.out: the
-    moments, lift, drag and energies)."""
+    """:func:`_forces` compiled, into W: the residual R = G + K - A and, with ``jac``, the matrices (W.out: the
+    moments, lift, drag and energies). The same kernels on the monomial coefficients, mapped back with T."""
     nz = z.shape[0]
-    GTh, Ek = inertia(Om, Omd, z, zd, zdd, EA.first, EA.c, EA.x_in, EA.zeta_in, EA.w_in, EA.PHI_inT, W.G, W.Mm,
-                      W.C, W.Kd, W.Kg, jac)
-    if EA.rho > 0.0:
-        ATh, lift, drag = aero(Om, Omd, R_A, z, zd, zdd, EA.first, EA.c, EA.xs, EA.ws, EA.PHI_s, EA.PZ_s,
-                               EA.PZT_s, EA.K, EA.rho, cv, cq, W.A, W.AJ, W.AW, jac)
-    else:
-        ATh, lift, drag = np.zeros(3), 0.0, 0.0
-        W.A[:] = 0.0
+    T = EA.T
+    zm, zdm, zddm = W.zm[0], W.zm[1], W.zm[2]
+    for i in range(nz):
+        a = b = cc = 0.0
+        for j in range(nz):
+            a += T[i, j] * z[j]
+            if EA.inplane or EA.dynamic[j]:  # massless in-plane field: its rates do not enter the motion
+                b += T[i, j] * zd[j]
+                cc += T[i, j] * zdd[j]
+        zm[i], zdm[i], zddm[i] = a, b, cc
+    Gm, Am = W.Gm[0], W.Gm[1]
+    Mm, C, Kd, Kg, AJ, AW = W.Xm[0], W.Xm[1], W.Xm[2], W.Xm[3], W.Xm[4], W.Xm[5]
+    if EA.inplane:  # every coordinate dynamic (ModelParams.inplane_inertia)
         if jac:
-            W.AJ[:, :] = 0.0
-            W.AW[:, :] = 0.0
+            Kg[:, :] = 0.0
+        GTh, Ek = inertia_full(Om, Omd, zm, zdm, zddm, EA.kind, EA.pi, EA.pj, EA.R, EA.c, EA.xi_in, EA.zeta_in,
+                               EA.w_in, EA.PHI_in, Gm, Mm, C, Kd, jac)
+    else:
+        GTh, Ek = inertia(Om, Omd, zm, zdm, zddm, EA.kind, EA.pi, EA.pj, EA.dynamic, EA.R, EA.c, EA.xi_in,
+                          EA.zeta_in, EA.w_in, EA.PHI_in, Gm, Mm, C, Kd, Kg, jac)
+    Am[:] = 0.0
+    if jac:
+        AJ[:, :] = 0.0
+        AW[:, :] = 0.0
+    ATh, lift, drag = np.zeros(3), 0.0, 0.0
+    if EA.rho > 0.0:
+        ATh, lift, drag = aero(Om, Omd, R_A, zm, zdm, zddm, EA.kind, EA.pi, EA.pj, EA.R, EA.c, EA.xs, EA.ws,
+                               EA.N_s, EA.PHI_s, EA.K, EA.rho, cv, cq, Am, AJ, AW, jac)
+        if jac and EA.inplane:  # u, v dynamic: their load derivatives (positions) times beta h^2
+            for i in range(nz):
+                for j in range(nz):
+                    AJ[i, j] += cq * AW[i, j]
+                    AW[i, j] = 0.0
+    for i in range(nz):
+        g = a = 0.0
+        for j in range(nz):
+            g += T[j, i] * Gm[j]
+            a += T[j, i] * Am[j]
+        W.G[i], W.A[i] = g, a
+    if jac:
+        _to_coordinates(T, Mm, W.Mm, W.TX)
+        _to_coordinates(T, C, W.C, W.TX)
+        _to_coordinates(T, Kd, W.Kd, W.TX)
+        _to_coordinates(T, Kg, W.Kg, W.TX)
+        _to_coordinates(T, AJ, W.AJ, W.TX)
+        _to_coordinates(T, AW, W.AW, W.TX)
     U = assemble_energy(z[1:], EA.Bc, EA.qw, EA.qz, EA.Dm, EA.Db, EA.nu, EA.rows, EA.nrows, W.Kf[1:],
                         W.H[1:, 1:], jac)
     W.Kf[0] = EA.k_eta * z[0]  # root spring (Eq. 18)
@@ -805,27 +972,28 @@ def lu_solve(LU, piv, b):
 
 
 @njit
-def _newmark_update(k, free0, dyn, h, gam, beta, z, zd, zdd):
-    """Newmark's positions and velocities of the dynamic coordinates at step k from their accelerations."""
+def _ga_update(z, zd, zdd, acc, k, free0, dyn, h, am, af, gam, beta, a_k):
+    """:func:`_newmark_update` for the dynamic coordinates from free0 on (a_k: their pseudo-accelerations)."""
     for i in range(free0, z.shape[1]):
         if dyn[i]:
-            z[k, i] = z[k - 1, i] + h * zd[k - 1, i] + h * h * ((0.5 - beta) * zdd[k - 1, i] + beta * zdd[k, i])
-            zd[k, i] = zd[k - 1, i] + h * ((1 - gam) * zdd[k - 1, i] + gam * zdd[k, i])
+            a = ((1.0 - af) * zdd[k, i] + af * zdd[k - 1, i] - am * acc[k - 1, i]) / (1.0 - am)
+            z[k, i] = z[k - 1, i] + h * zd[k - 1, i] + h * h * ((0.5 - beta) * acc[k - 1, i] + beta * a)
+            zd[k, i] = zd[k - 1, i] + h * ((1 - gam) * acc[k - 1, i] + gam * a)
+            a_k[i] = a
 
 
 @njit
-def integrate(EA, pres, free0, relaxed, h, gam, beta, tol, maxit, modified, z, zd, zdd, hist, iters):
-    """Newmark-Newton time loop of the enriched model over the steps of ``pres`` (in place; the iteration of
-    :func:`_integrate_python`, see :func:`simulate_enriched`).
-
-    pres[k] = (phi, theta, eta, phid, thetad, etad, phidd, thetadd, etadd); free0 = 1 if the pitch is
-    prescribed; relaxed: the start in equilibrium with the loads at t = 0; modified: the modified Newton
-    iteration (the LU factors kept across iterations and steps while the updates contract by
-    REFRESH_CONTRACTION or better). z, zd, zdd (nt, nz) with row 0 the initial state; hist (nt, 12), iters (nt,).
-    Returns (status, step, residual norm, Jacobian evaluations): status ST_OK, or the reason Newton stopped at
-    ``step`` (ST_NONFINITE, ST_NOT_CONVERGED, ST_SINGULAR: a failure policy acts on it; nothing is raised here).
-    """
+def integrate(EA, pres, k0, free0, relaxed, h, ga, tol, maxit, modified, z, zd, zdd, acc, hist, iters):
+    """The time loop of :func:`_integrate_python` from step k0 on, compiled (in place): generalised-alpha
+    (ga = (alpha_m, alpha_f, gamma, beta)), Newton with the modified iteration (``modified``: the LU factors kept
+    across iterations and steps while the updates contract by REFRESH_CONTRACTION or better, a full-Newton
+    retry of a step that fails so), the forces recorded from each step's last evaluation (within the Newton
+    tolerance of the converged state, as rom.newmark.integrate). Returns (status, step, residual norm, Jacobian
+    evaluations): ST_OK, or the reason Newton stopped at ``step`` (ST_NONFINITE, ST_NOT_CONVERGED, ST_SINGULAR;
+    nothing is raised: the caller redoes the step in sub-steps and resumes at step + 1, or raises)."""
     nt, nz = z.shape
+    am, af, gam, beta = ga
+    ga_r = (1.0 - af) / (1.0 - am)  # d a_{n+1} / d z''_{n+1}
     W = work(nz)
     W1 = work(nz)  # the relaxed start's second evaluation (its load stiffness)
     dyn = EA.dynamic
@@ -835,22 +1003,21 @@ def integrate(EA, pres, free0, relaxed, h, gam, beta, tol, maxit, modified, z, z
     LU = np.empty((nf, nf))
     piv = np.empty(nf, dtype=np.int64)
     dx = np.empty(nf)
+    a_k = np.empty(nz)
     z_pred = np.empty(nz)
     zdd_pred = np.empty(nz)
     have_lu = False  # LU holds the kept Jacobian (modified Newton)
     n_jac = 0
-    for k in range(nt):
+    for k in range(k0, nt):
         if free0 == 1:
             z[k, 0], zd[k, 0], zdd[k, 0] = pres[k, 2], pres[k, 5], pres[k, 8]
         R_A, Om, Omd, dTh = frame_rates(pres[k, 0], pres[k, 1], pres[k, 3], pres[k, 4], pres[k, 6], pres[k, 7])
         if k == 0:
             cv = cq = 0.0
-            # unknown: accelerations of dynamic coordinates, positions of massless ones (and of the elastic
-            # dynamic ones for the relaxed start, with their accelerations 0)
             for i in range(nz):
                 pos[i] = not dyn[i] or (relaxed and EA.kind[i] != K_ETA)
         else:
-            cv, cq = gam * h, beta * h * h
+            cv, cq = gam * h * ga_r, beta * h * h * ga_r
             for i in range(nz):
                 pos[i] = not dyn[i]
             for i in range(free0, nz):
@@ -865,7 +1032,7 @@ def integrate(EA, pres, free0, relaxed, h, gam, beta, tol, maxit, modified, z, z
         zdd_pred[:] = zdd[k]
         while True:
             if k > 0:
-                _newmark_update(k, free0, dyn, h, gam, beta, z, zd, zdd)
+                _ga_update(z, zd, zdd, acc, k, free0, dyn, h, am, af, gam, beta, a_k)
             new_J = k == 0 or not modified or not have_lu or full_step
             forces(EA, R_A, Om, Omd, z[k], zd[k], zdd[k], cv, cq, new_J, W)
             n_jac += new_J
@@ -881,17 +1048,11 @@ def integrate(EA, pres, free0, relaxed, h, gam, beta, tol, maxit, modified, z, z
             rel = math.sqrt(rn) / max(math.sqrt(gn) + math.sqrt(kn) + math.sqrt(an), 1e-300)
             if it > 0 and rel < 1e-12:
                 break
-            if not finite or it >= (maxit if k > 0 else 10 * maxit):
-                if k > 0 and modified and not full_step:
-                    full_step, it, prev_step = True, 0, math.inf
-                    z[k] = z_pred
-                    zdd[k] = zdd_pred
-                    continue
-                return (ST_NONFINITE if not finite else ST_NOT_CONVERGED), k, math.sqrt(rn), n_jac
-            if new_J:
+            singular = False
+            if finite and it < (maxit if k > 0 else 10 * maxit) and new_J:
                 for i in range(nz):
                     for l in range(nz):
-                        if pos[l]:
+                        if pos[l]:  # newton_jacobian
                             J[i, l] = W.H[i, l] + W.Kg[i, l] - W.AW[i, l]
                         else:
                             J[i, l] = W.Mm[i, l] - W.AJ[i, l] + cv * W.C[i, l] + cq * (W.H[i, l] + W.Kd[i, l])
@@ -908,9 +1069,17 @@ def integrate(EA, pres, free0, relaxed, h, gam, beta, tol, maxit, modified, z, z
                 for i in range(nf):
                     for l in range(nf):
                         LU[i, l] = J[free0 + i, free0 + l]
-                if not lu_factor(LU, piv):
-                    return ST_SINGULAR, k, math.sqrt(rn), n_jac
-                have_lu = k > 0 and modified
+                singular = not lu_factor(LU, piv)
+                have_lu = k > 0 and modified and not singular
+            if not finite or singular or it >= (maxit if k > 0 else 10 * maxit):
+                if k > 0 and modified and not full_step:
+                    full_step, it, prev_step = True, 0, math.inf
+                    z[k] = z_pred
+                    zdd[k] = zdd_pred
+                    continue
+                if not finite:
+                    return ST_NONFINITE, k, math.sqrt(rn), n_jac
+                return (ST_SINGULAR if singular else ST_NOT_CONVERGED), k, math.sqrt(rn), n_jac
             for i in range(nf):
                 dx[i] = -W.Rv[free0 + i]
             lu_solve(LU, piv, dx)
@@ -938,13 +1107,17 @@ def integrate(EA, pres, free0, relaxed, h, gam, beta, tol, maxit, modified, z, z
             if modified and not new_J and step > REFRESH_CONTRACTION * prev_step:
                 have_lu = False  # slow contraction: a fresh Jacobian at the next iteration
             prev_step = step
+        acc[k] = zdd[k]  # a_0 = z''_0; the prescribed and massless coordinates' a is not used
         if k > 0:
-            _newmark_update(k, free0, dyn, h, gam, beta, z, zd, zdd)
+            _ga_update(z, zd, zdd, acc, k, free0, dyn, h, am, af, gam, beta, a_k)
+            for i in range(free0, nz):
+                if dyn[i]:
+                    acc[k, i] = a_k[i]
             for i in range(nz):
                 if not dyn[i]:
                     zd[k, i] = (z[k, i] - z[k - 1, i]) / h  # massless: for the power record only
         # recorded: the forces of the last evaluation, at a state within the Newton tolerance of the converged
-        # one (as rom.newmark.integrate records; an evaluation at the converged state would cost 1 in 6)
+        # one (as rom.newmark.integrate records; an evaluation at the converged state would cost 1 in 5)
         iters[k] = it
         _record(k, free0, pres, zd, W, dTh, it, hist)
     return ST_OK, nt - 1, 0.0, n_jac
@@ -999,11 +1172,121 @@ class EnrichedSimulationResult(SimulationResult):
 #: modified Newton: the Jacobian is kept (inverted) across iterations and steps while the updates contract at
 #: least by this factor per iteration; a slower iteration refreshes it at once
 REFRESH_CONTRACTION = 0.25
+#: default generalised-alpha spectral radius at infinity (SolverSettings.spectral_radius None; see
+#: generalized_alpha). The plate reference's 0.8 leaves the enriched field's camber-twist modes at omega h ~ 1
+#: (2-3 kHz, 500 steps per cycle) ringing until a step fails (E = 1e6 Pa in vacuo, cycle 2, with sub-steps too);
+#: 0.5 fails at E = 1e5 in vacuo; 0.3 runs both, and moves no metric of the Fig. 4 wings in air at E = 1e6..1e8
+#: by more than 0.1 % against 0.8 (docs/validation/enriched_dynamic.md)
+SPECTRAL_RADIUS = 0.3
+
+
+def generalized_alpha(rho_inf: float):
+    """(alpha_m, alpha_f, gamma, beta) of the generalised-alpha method for spectral radius rho_inf at infinity
+    (Chung & Hulbert 1993; beyond the paper, whose Newmark trapezoidal rule is rho_inf = 1: (1/2, 1/2, 1/2, 1/4)).
+
+    Arnold & Bruels' form (2007): the equations of motion hold at t_{n+1} with the true accelerations z'';
+    Newmark's updates advance with pseudo-accelerations a, (1 - alpha_m) a_{n+1} + alpha_m a_n =
+    (1 - alpha_f) z''_{n+1} + alpha_f z''_n, a_0 = z''_0; second order, and rho_inf < 1 damps the modes the step
+    does not resolve (omega h >> 1). Why: without that damping the soft wings' unresolved camber and twist modes
+    ring step to step (the trapezoidal rule keeps their energy) until the nonlinear coupling blows up (E = 1e6 Pa
+    in vacuo at cycle 2), as the plate reference does with rho_inf = 1 (docs/validation/enriched_dynamic.md).
+    """
+    am = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0)
+    af = rho_inf / (rho_inf + 1.0)
+    gam = 0.5 + af - am
+    return am, af, gam, 0.25 * (gam + 0.5) ** 2
+
+
+def _newmark_update(z, zd, zdd, acc, k, y, h, ga):
+    """Positions and rates of the coordinates y at step k from the accelerations zdd[k] (generalised-alpha,
+    :func:`generalized_alpha`); returns the pseudo-accelerations a_k of those coordinates."""
+    am, af, gam, beta = ga
+    a_k = ((1.0 - af) * zdd[k, y] + af * zdd[k - 1, y] - am * acc[k - 1, y]) / (1.0 - am)
+    z[k, y] = z[k - 1, y] + h * zd[k - 1, y] + h * h * ((0.5 - beta) * acc[k - 1, y] + beta * a_k)
+    zd[k, y] = zd[k - 1, y] + h * ((1 - gam) * acc[k - 1, y] + gam * a_k)
+    return a_k
+
+
+#: step subdivision on a Newton failure (substep_recovery): the failed step is redone as 2, 4, ... this many
+#: generalised-alpha sub-steps
+MAX_SUBSTEPS = 16
+
+
+def substep_recovery(EM: EnrichedModel, case: Case, t0: float, h: float, ga, free0: int, zk, zdk, zddk, acck,
+                     max_sub: int = MAX_SUBSTEPS):
+    """A step t0 -> t0 + h that Newton could not take, redone as n = 2, 4, ..., max_sub sub-steps of h / n
+    (beyond the paper; the outputs stay on the step grid). zk, zdk, zddk, acck: the state (and the generalised-
+    alpha pseudo-accelerations) at t0. Each sub-step is Newton's with a fresh Jacobian at every iteration, on the
+    same residual, unknowns and stopping rule as :func:`simulate_enriched`'s. Returns (z, zd, zdd, acc, n, iterations)
+    at t0 + h, or None if every subdivision fails.
+
+    Why: the soft wings' fast camber-twist modes (2-3 kHz at E = 1e5 Pa, omega h ~ 1 at 500 steps per cycle)
+    can make a step's Newton iteration diverge from its predictor; the shorter sub-step starts closer to the
+    solution (measured: docs/validation/enriched_dynamic.md)."""
+    s = case.solver
+    nz = EM.nz
+    dyn = EM.dynamic
+    pos = ~dyn
+    free = np.arange(free0, nz)
+    y = dyn & (np.arange(nz) >= free0)
+    pf = pos[free]
+    ip, ia = free[pf], free[~pf]
+    n = 2
+    while n <= max_sub:
+        hs = h / n
+        ts = t0 + hs * np.arange(1, n + 1)
+        pres = prescribed_motion(case, ts)
+        ga_r = (1.0 - ga[1]) / (1.0 - ga[0])
+        cv, cq = ga[2] * hs * ga_r, ga[3] * hs * hs * ga_r
+        Z, Zd, Zdd, Acc = (np.stack([a, a]) for a in (zk, zdk, zddk, acck))  # rows: previous, current
+        its = 0
+        ok = True
+        for i in range(n):
+            if i > 0:
+                Z[0], Zd[0], Zdd[0], Acc[0] = Z[1], Zd[1], Zdd[1], Acc[1]
+            if free0:
+                Z[1, 0], Zd[1, 0], Zdd[1, 0] = pres[i, 2], pres[i, 5], pres[i, 8]
+            fr = frame_rates(pres[i, 0], pres[i, 1], pres[i, 3], pres[i, 4], pres[i, 6], pres[i, 7])
+            converged = False
+            for it in range(s.newton_max_iter):
+                _newmark_update(Z, Zd, Zdd, Acc, 1, y, hs, ga)
+                with np.errstate(over="ignore", invalid="ignore"):
+                    Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, Z[1], Zd[1], Zdd[1], cv, cq)
+                    Rf = Rv[free]
+                    rel = np.linalg.norm(Rf) / max(np.linalg.norm(G[free]) + np.linalg.norm(Kf[free])
+                                                   + np.linalg.norm(A[free]), 1e-300)
+                if not np.all(np.isfinite(Rf)):
+                    break
+                if it > 0 and rel < 1e-12:
+                    converged = True
+                    break
+                J = newton_jacobian(Mm, AJ, H, out, cv, cq, pos)
+                try:
+                    dx = -np.linalg.solve(J[np.ix_(free, free)], Rf)
+                except np.linalg.LinAlgError:
+                    break
+                Z[1, ip] += dx[pf]
+                Zdd[1, ia] += dx[~pf]
+                its += 1
+                step = max(np.max(np.abs(dx[pf]) / EM.scale[ip], initial=0.0),
+                           np.max(np.abs(dx[~pf]) * cq / EM.scale[ia], initial=0.0))
+                if step < s.newton_tol:
+                    converged = True
+                    break
+            if not converged:
+                ok = False
+                break
+            Acc[1] = Zdd[1]
+            Acc[1, y] = _newmark_update(Z, Zd, Zdd, Acc, 1, y, hs, ga)
+        if ok:
+            return Z[1], Zd[1], Zdd[1], Acc[1], n, its
+        n *= 2
+    return None
 
 
 def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True,
                       compiled: bool = True) -> EnrichedSimulationResult:
-    """Newmark-Newton time integration of the enriched model (module docstring); same outputs as rom.simulate.
+    """Time integration of the enriched model (module docstring); same outputs as rom.simulate.
 
     zd0: initial body rates (default: at rest, the sweep at its prescribed velocity). The start is undeformed,
     or (``solver.start == 'relaxed'``) with the elastic coordinates in equilibrium with the loads at t = 0.
@@ -1011,57 +1294,110 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True,
     contract by REFRESH_CONTRACTION per iteration or better (the converged state is the same to the Newton
     tolerance; residual-only evaluations skip most of the kernels' work). False: the Jacobian at every iteration
     (the loop as first written; for benchmarks).
-    compiled: the loop compiled in one kernel (:func:`integrate`); False: the same iteration in Python
-    (:func:`_integrate_python`, on the monomial tables and the T transforms: kept to check the compiled loop).
-    Raises NewtonError with the time and step if a step does not converge.
+    compiled: the loop in one compiled kernel (:func:`integrate`; a step it cannot take is redone in sub-steps
+    here, :func:`substep_recovery`, and the kernel resumes after it); False: the same iteration in Python
+    (:func:`_simulate_python`, kept to check the compiled one). Raises NewtonError if a step fails also so.
     """
     from ..newmark import NewtonError
 
+    if not compiled:
+        return _simulate_python(case, zd0, modified_newton)
     t_wall = time.perf_counter()
+    EM, zd0 = _model_and_rates(case, zd0)
+    s = case.solver
+    t = time_grid(case)
+    pres = prescribed_motion(case, t)
+    nt, nz = t.size, EM.nz
+    h = float(t[1] - t[0])
+    ga = generalized_alpha(SPECTRAL_RADIUS if s.spectral_radius is None else s.spectral_radius)
+    acc = np.zeros((nt, nz))  # pseudo-accelerations a (generalized_alpha)
+    free0 = 1 if case.model.prescribed_pitch is not None else 0
+    z, zd, zdd = np.zeros((nt, nz)), np.zeros((nt, nz)), np.zeros((nt, nz))
+    if zd0 is not None:
+        zd[0] = zd0
+    dyn = EM.dynamic
+    hist = np.zeros((nt, 12))
+    iters = np.zeros(nt, dtype=np.int64)
+    substeps = np.zeros(nt, dtype=int)  # sub-steps of a step redone by substep_recovery (0: not redone)
+    EA = EM.arrays()
+    k0 = n_jac = 0
+    while k0 < nt:
+        status, kf, res, nj = integrate(EA, pres, k0, free0, s.start == "relaxed", h, ga, s.newton_tol,
+                                        s.newton_max_iter, modified_newton, z, zd, zdd, acc, hist, iters)
+        n_jac += nj
+        if status == ST_OK:
+            break
+        rec = substep_recovery(EM, case, t[kf - 1], h, ga, free0, z[kf - 1], zd[kf - 1], zdd[kf - 1],
+                               acc[kf - 1]) if kf > 0 else None
+        if rec is None:
+            if status == ST_NONFINITE:
+                raise NewtonError(f"enriched model: non-finite residual at t = {t[kf]:.6g} s (step {kf})")
+            if status == ST_SINGULAR:
+                raise NewtonError(f"enriched model: singular Jacobian at t = {t[kf]:.6g} s (step {kf})")
+            raise NewtonError(f"enriched model: Newton did not converge at t = {t[kf]:.6g} s (step {kf} of "
+                              f"{nt - 1}); residual norm {res:.3e}")
+        z[kf], zd[kf], zdd[kf], acc[kf], substeps[kf], iters[kf] = rec  # the step redone in sub-steps
+        zd[kf, ~dyn] = (z[kf, ~dyn] - z[kf - 1, ~dyn]) / h  # massless: for the power record only
+        fr = frame_rates(pres[kf, 0], pres[kf, 1], pres[kf, 3], pres[kf, 4], pres[kf, 6], pres[kf, 7])
+        hist[kf] = _record_python(EM, fr, pres[kf], free0, z[kf], zd[kf], zdd[kf], iters[kf])
+        k0 = kf + 1  # the compiled loop resumes after it (with a fresh Jacobian)
+    return _result(EM, case, t, pres, z, zd, zdd, hist, iters, substeps, n_jac, t_wall)
+
+
+def _model_and_rates(case: Case, zd0):
+    """The EnrichedModel of ``case`` and the checked initial rates (None or an (nz,) array)."""
     EM = EnrichedModel(case)
     if zd0 is not None:
         zd0 = np.asarray(zd0, float)
         if zd0.shape != (EM.nz,) or not np.all(np.isfinite(zd0)):
             raise ParameterError(f"simulate_enriched: zd0 must be {EM.nz} finite rates [eta, field coordinates], "
                                  f"got shape {zd0.shape}")
+    return EM, zd0
+
+
+def _record_python(EM, fr, p, free0, zk, zdk, zddk, it):
+    """The history row of a step (as :func:`_record`) from a :func:`_forces` evaluation at its state."""
+    Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, zk, zdk, zddk, jac=False)
+    dTh = out["dTh"]
+    GTh, ATh = out["GTh"], out["ATh"]
+    Qphi_I = float(np.dot(dTh, GTh))
+    Qphi_A = float(np.dot(dTh, ATh))
+    Q_phi = Qphi_I - Qphi_A
+    Q_th = GTh[1] - ATh[1]
+    Q_eta = G[0] + Kf[0] - A[0] if free0 else 0.0
+    phid, thd = p[3], p[4]
+    p_iner = phid * Qphi_I + thd * GTh[1] + float(G @ zdk)
+    p_aero = -(phid * Qphi_A + thd * ATh[1]) - float(A @ zdk)
+    p_ela = float(Kf @ zdk)
+    return (out["lift"], out["drag"], Q_phi, Q_th, Q_eta, phid * Q_phi + thd * Q_th + zdk[0] * Q_eta, p_aero,
+            p_iner, p_ela, out["Ek"], out["Ep"], it)
+
+
+def _simulate_python(case: Case, zd0, modified_newton: bool) -> EnrichedSimulationResult:
+    """:func:`simulate_enriched`'s loop in Python on :func:`_forces` (kept to check the compiled one); records
+    each step at its converged state."""
+    from ..newmark import NewtonError
+
+    t_wall = time.perf_counter()
+    EM, zd0 = _model_and_rates(case, zd0)
     s = case.solver
     t = time_grid(case)
     pres = prescribed_motion(case, t)
     nt, nz = t.size, EM.nz
+    h = float(t[1] - t[0])
+    ga = generalized_alpha(SPECTRAL_RADIUS if s.spectral_radius is None else s.spectral_radius)
+    gam, beta = ga[2], ga[3]
+    ga_r = (1.0 - ga[1]) / (1.0 - ga[0])  # d a_{n+1} / d z''_{n+1}
+    acc = np.zeros((nt, nz))  # pseudo-accelerations a (generalized_alpha)
+    free0 = 1 if case.model.prescribed_pitch is not None else 0
     z, zd, zdd = np.zeros((nt, nz)), np.zeros((nt, nz)), np.zeros((nt, nz))
     if zd0 is not None:
-        zd[0] = zd0
-    hist = np.zeros((nt, 12))
-    iters = np.zeros(nt, dtype=np.int64)
-    if compiled:
-        free0 = 1 if case.model.prescribed_pitch is not None else 0
-        status, kf, res, n_jac = integrate(EM.arrays(), pres, free0, s.start == "relaxed", float(t[1] - t[0]),
-                                           s.newmark_gamma, s.newmark_beta, s.newton_tol, s.newton_max_iter,
-                                           modified_newton, z, zd, zdd, hist, iters)
-        if status == ST_NONFINITE:
-            raise NewtonError(f"enriched model: non-finite residual at t = {t[kf]:.6g} s (step {kf})")
-        if status == ST_SINGULAR:
-            raise NewtonError(f"enriched model: singular Jacobian at t = {t[kf]:.6g} s (step {kf})")
-        if status != ST_OK:
-            raise NewtonError(f"enriched model: Newton did not converge at t = {t[kf]:.6g} s (step {kf} of "
-                              f"{nt - 1}); residual norm {res:.3e}")
-    else:
-        n_jac = _integrate_python(EM, case, t, pres, z, zd, zdd, hist, iters, modified_newton)
-    return _result(EM, case, t, pres, z, zd, zdd, hist, iters, n_jac, t_wall)
-
-
-def _integrate_python(EM, case, t, pres, z, zd, zdd, hist, iters, modified_newton):
-    """The loop of :func:`integrate` in Python on :func:`_forces` (monomial tables, T transforms); returns the
-    number of Jacobian evaluations. Raises NewtonError."""
-    from ..newmark import NewtonError
-
-    s = case.solver
-    nt, nz = t.size, EM.nz
-    h = float(t[1] - t[0])
-    gam, beta = s.newmark_gamma, s.newmark_beta
-    free0 = 1 if case.model.prescribed_pitch is not None else 0
+        zd[0] = np.asarray(zd0, float).reshape(nz)
     dyn = EM.dynamic.copy()
     free = np.arange(free0, nz)
+    hist = np.zeros((nt, 12))
+    iters = np.zeros(nt, dtype=int)
+    substeps = np.zeros(nt, dtype=int)  # sub-steps of a step redone by substep_recovery (0: not redone)
     Jinv = None  # the kept Jacobian's inverse (modified Newton; 44 x 44: a product is cheaper than a solve call)
     n_jac = 0  # Jacobian evaluations
     for k in range(nt):
@@ -1076,7 +1412,7 @@ def _integrate_python(EM, case, t, pres, z, zd, zdd, hist, iters, modified_newto
             if s.start == "relaxed":
                 pos |= np.array([kk != K_ETA for kk in EM.kind])
         else:
-            cv, cq = gam * h, beta * h * h
+            cv, cq = gam * h * ga_r, beta * h * h * ga_r
             pos = ~dyn
             for i in free:
                 if dyn[i]:
@@ -1089,9 +1425,7 @@ def _integrate_python(EM, case, t, pres, z, zd, zdd, hist, iters, modified_newto
         z_pred, zdd_pred = z[k].copy(), zdd[k].copy()
         while True:
             if k > 0:
-                y = dyn & (np.arange(nz) >= free0)
-                z[k, y] = z[k - 1, y] + h * zd[k - 1, y] + h * h * ((0.5 - beta) * zdd[k - 1, y] + beta * zdd[k, y])
-                zd[k, y] = zd[k - 1, y] + h * ((1 - gam) * zdd[k - 1, y] + gam * zdd[k, y])
+                _newmark_update(z, zd, zdd, acc, k, dyn & (np.arange(nz) >= free0), h, ga)
             new_J = k == 0 or not modified_newton or Jinv is None or full_step
             with np.errstate(over="ignore", invalid="ignore"):  # non-finite: handled below (the step redone)
                 Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k], cv, cq, jac=new_J)
@@ -1109,6 +1443,12 @@ def _integrate_python(EM, case, t, pres, z, zd, zdd, hist, iters, modified_newto
                     z[k], zdd[k] = z_pred, zdd_pred
                     z_pred, zdd_pred = z_pred.copy(), zdd_pred.copy()
                     continue
+                rec = substep_recovery(EM, case, t[k - 1], h, ga, free0, z[k - 1], zd[k - 1], zdd[k - 1],
+                                       acc[k - 1]) if k > 0 else None
+                if rec is not None:  # the step redone in sub-steps (substep_recovery)
+                    z[k], zd[k], zdd[k], acc[k], substeps[k], it = rec
+                    Jinv = None
+                    break
                 if not finite:
                     raise NewtonError(f"enriched model: non-finite residual at t = {t[k]:.6g} s (step {k})")
                 raise NewtonError(f"enriched model: Newton did not converge at t = {t[k]:.6g} s (step {k} of "
@@ -1116,8 +1456,7 @@ def _integrate_python(EM, case, t, pres, z, zd, zdd, hist, iters, modified_newto
             if not new_J:
                 dx = -(Jinv @ Rf)
             else:
-                J = Mm - AJ + cv * out["C"] + cq * (H + out["Kd"])
-                J[:, pos] = H[:, pos] + out["Kg"][:, pos] - out["AW"][:, pos]
+                J = newton_jacobian(Mm, AJ, H, out, cv, cq, pos)
                 if k == 0 and np.any(pos & dyn):  # relaxed start: position unknowns of dynamic coordinates
                     AJ1 = _forces(EM, fr, z[k], zd[k], zdd[k], 0.0, 1.0)[5] - AJ  # their load stiffness
                     sel = pos & dyn
@@ -1144,30 +1483,19 @@ def _integrate_python(EM, case, t, pres, z, zd, zdd, hist, iters, modified_newto
             if modified_newton and not new_J and step > REFRESH_CONTRACTION * prev_step:
                 Jinv = None  # slow contraction: a fresh Jacobian at the next iteration
             prev_step = step
+        if not substeps[k]:  # (sub-steps: their own updates)
+            acc[k] = zdd[k]  # a_0 = z''_0; the prescribed and massless coordinates' a is not used
+            if k > 0:
+                y = dyn & (np.arange(nz) >= free0)
+                acc[k, y] = _newmark_update(z, zd, zdd, acc, k, y, h, ga)
         if k > 0:
-            y = dyn & (np.arange(nz) >= free0)
-            z[k, y] = z[k - 1, y] + h * zd[k - 1, y] + h * h * ((0.5 - beta) * zdd[k - 1, y] + beta * zdd[k, y])
-            zd[k, y] = zd[k - 1, y] + h * ((1 - gam) * zdd[k - 1, y] + gam * zdd[k, y])
             zd[k, ~dyn] = (z[k, ~dyn] - z[k - 1, ~dyn]) / h  # massless: for the power record only
-        Rv, G, Kf, A, Mm, AJ, H, out = _forces(EM, fr, z[k], zd[k], zdd[k], jac=False)
         iters[k] = it
-        dTh = out["dTh"]
-        GTh, ATh = out["GTh"], out["ATh"]
-        Qphi_I = float(np.dot(dTh, GTh))
-        Qphi_A = float(np.dot(dTh, ATh))
-        Q_phi = Qphi_I - Qphi_A
-        Q_th = GTh[1] - ATh[1]
-        Q_eta = G[0] + Kf[0] - A[0] if free0 else 0.0
-        phid, thd = pres[k, 3], pres[k, 4]
-        p_iner = phid * Qphi_I + thd * GTh[1] + float(G @ zd[k])
-        p_aero = -(phid * Qphi_A + thd * ATh[1]) - float(A @ zd[k])
-        p_ela = float(Kf @ zd[k])
-        hist[k] = (out["lift"], out["drag"], Q_phi, Q_th, Q_eta, phid * Q_phi + thd * Q_th + zd[k, 0] * Q_eta,
-                   p_aero, p_iner, p_ela, out["Ek"], out["Ep"], it)
-    return n_jac
+        hist[k] = _record_python(EM, fr, pres[k], free0, z[k], zd[k], zdd[k], it)
+    return _result(EM, case, t, pres, z, zd, zdd, hist, iters, substeps, n_jac, t_wall)
 
 
-def _result(EM, case, t, pres, z, zd, zdd, hist, iters, n_jac, t_wall):
+def _result(EM, case, t, pres, z, zd, zdd, hist, iters, substeps, n_jac, t_wall):
     """The EnrichedSimulationResult of a finished loop."""
     fld = EM.field
     R, c = EM.R, EM.c
@@ -1186,4 +1514,5 @@ def _result(EM, case, t, pres, z, zd, zdd, hist, iters, n_jac, t_wall):
         power_inertial=hist[:, 7], power_elastic=hist[:, 8], kinetic_energy=hist[:, 9],
         potential_energy=hist[:, 10], newton_iterations=iters, wall_time_s=time.perf_counter() - t_wall)
     object.__setattr__(res, "jacobian_evaluations", n_jac)
+    object.__setattr__(res, "substeps", substeps)
     return res
