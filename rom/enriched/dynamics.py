@@ -131,12 +131,15 @@ class EnrichedModel:
     def arrays(self) -> "EnrichedArrays":
         """The arrays of the compiled loop (:func:`integrate`)."""
         w, q = self.case.wing, self.quad
+        nzr = [np.flatnonzero(self.T[:, i]) for i in range(self.nz)]
+        tlo = np.array([r.min() for r in nzr], dtype=np.int64)
+        thi = np.array([r.max() + 1 for r in nzr], dtype=np.int64)
         return EnrichedArrays(
             kind=self.kind, pi=self.pi, pj=self.pj, dynamic=self.dynamic, inplane=self.inplane_inertia,
             scale=self.scale, R=float(self.R), c=float(self.c), k_eta=float(self.k_eta), xi_in=self.xi_in,
             zeta_in=self.zeta_in, w_in=self.w_in, PHI_in=np.ascontiguousarray(self.PHI_in), xs=self.xs,
             ws=self.ws, N_s=self.N_s, PHI_s=np.ascontiguousarray(self.PHI_s), K=float(self.K),
-            rho=float(self.rho), T=np.ascontiguousarray(self.T), Bc=compact_rows(q), qw=q.w, qz=q.z, rows=q.rows,
+            rho=float(self.rho), T=np.ascontiguousarray(self.T), tlo=tlo, thi=thi, Bc=compact_rows(q), qw=q.w, qz=q.z, rows=q.rows,
             nrows=q.nrows, Dm=float(w.membrane_stiffness), Db=float(w.bending_stiffness),
             nu=float(w.poisson_ratio))
 
@@ -794,6 +797,8 @@ class EnrichedArrays(NamedTuple):
     K: float  # C_trans slope (Eq. A.3) [-]
     rho: float  # fluid density [kg/m^3]
     T: np.ndarray  # (nz, nz) monomial coefficients = T z
+    tlo: np.ndarray  # (nz,) T[a, i] is zero outside tlo[i] <= a < thi[i] (T maps each field to its own monomials)
+    thi: np.ndarray
     Bc: np.ndarray  # strain-energy quadrature (rom.enriched.structure.compact_rows)
     qw: np.ndarray  # [m^2]
     qz: np.ndarray  # [m]
@@ -841,19 +846,20 @@ def work(nz):
 
 
 @njit
-def _to_coordinates(T, Xm, X, TX):
-    """X = T^T Xm T (a matrix over the monomials to the coordinates)."""
+def _to_coordinates(T, tlo, thi, Xm, X, TX):
+    """X = T^T Xm T (a matrix over the monomials to the coordinates); T[a, i] is zero outside tlo[i] <= a <
+    thi[i] (each field's block), so the sums skip those zeros (exact)."""
     nz = T.shape[0]
     for i in range(nz):
         for j in range(nz):
             s = 0.0
-            for a in range(nz):
+            for a in range(tlo[i], thi[i]):
                 s += T[a, i] * Xm[a, j]
             TX[i, j] = s
     for i in range(nz):
         for j in range(nz):
             s = 0.0
-            for b in range(nz):
+            for b in range(tlo[j], thi[j]):
                 s += TX[i, b] * T[b, j]
             X[i, j] = s
 
@@ -866,13 +872,14 @@ def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W):
     T = EA.T
     zm, zdm, zddm = W.zm[0], W.zm[1], W.zm[2]
     for i in range(nz):
-        a = b = cc = 0.0
-        for j in range(nz):
-            a += T[i, j] * z[j]
-            if EA.inplane or EA.dynamic[j]:  # massless in-plane field: its rates do not enter the motion
-                b += T[i, j] * zd[j]
-                cc += T[i, j] * zdd[j]
-        zm[i], zdm[i], zddm[i] = a, b, cc
+        zm[i] = zdm[i] = zddm[i] = 0.0
+    for j in range(nz):  # z_m = T z: column j of T is nonzero on tlo[j]..thi[j] only
+        rates = EA.inplane or EA.dynamic[j]  # massless in-plane field: its rates do not enter the motion
+        for i in range(EA.tlo[j], EA.thi[j]):
+            zm[i] += T[i, j] * z[j]
+            if rates:
+                zdm[i] += T[i, j] * zd[j]
+                zddm[i] += T[i, j] * zdd[j]
     Gm, Am = W.Gm[0], W.Gm[1]
     Mm, C, Kd, Kg, AJ, AW = W.Xm[0], W.Xm[1], W.Xm[2], W.Xm[3], W.Xm[4], W.Xm[5]
     if EA.inplane:  # every coordinate dynamic (ModelParams.inplane_inertia)
@@ -898,17 +905,22 @@ def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W):
                     AW[i, j] = 0.0
     for i in range(nz):
         g = a = 0.0
-        for j in range(nz):
+        for j in range(EA.tlo[i], EA.thi[i]):
             g += T[j, i] * Gm[j]
             a += T[j, i] * Am[j]
         W.G[i], W.A[i] = g, a
     if jac:
-        _to_coordinates(T, Mm, W.Mm, W.TX)
-        _to_coordinates(T, C, W.C, W.TX)
-        _to_coordinates(T, Kd, W.Kd, W.TX)
-        _to_coordinates(T, Kg, W.Kg, W.TX)
-        _to_coordinates(T, AJ, W.AJ, W.TX)
-        _to_coordinates(T, AW, W.AW, W.TX)
+        lo, hi = EA.tlo, EA.thi
+        _to_coordinates(T, lo, hi, Mm, W.Mm, W.TX)
+        _to_coordinates(T, lo, hi, C, W.C, W.TX)
+        _to_coordinates(T, lo, hi, Kd, W.Kd, W.TX)
+        _to_coordinates(T, lo, hi, AJ, W.AJ, W.TX)
+        if EA.inplane:  # no massless coordinates: Kg and AW are zero (exact)
+            W.Kg[:, :] = 0.0
+            W.AW[:, :] = 0.0
+        else:
+            _to_coordinates(T, lo, hi, Kg, W.Kg, W.TX)
+            _to_coordinates(T, lo, hi, AW, W.AW, W.TX)
     U = assemble_energy(z[1:], EA.Bc, EA.qw, EA.qz, EA.Dm, EA.Db, EA.nu, EA.rows, EA.nrows, W.Kf[1:],
                         W.H[1:, 1:], jac)
     W.Kf[0] = EA.k_eta * z[0]  # root spring (Eq. 18)
