@@ -477,6 +477,32 @@ def test_modified_newton_reaches_the_full_newton_states():
         assert getattr(mn, k) == pytest.approx(getattr(mo, k), rel=1e-8), k
 
 
+def test_fast_strip_loads_equal_the_general_kernel():
+    """aero_loads (the residual-only strip loads: the fields summed as zeta polynomials, the generalised forces
+    from the loads' zeta moments, the line angles by the angle sum) gives aero's loads, moment, lift and drag at
+    a random deformed, moving state (rates of every field, the in-plane ones too) to round-off; a wrong
+    polynomial row, power or line would differ at O(1)."""
+    from rom.enriched.dynamics import EnrichedModel, aero, aero_loads
+
+    case = _dyn_case(1e6, DEFAULT_ENRICHED, strips=12)
+    EM = EnrichedModel(case)
+    rng = np.random.default_rng(7)
+    nz = EM.nz
+    z = np.concatenate([[0.4], _random_state(EM.field, rng, twist=0.3, rel=2e-2)])
+    zd, zdd = rng.normal(size=nz) * 30.0 * EM.scale, rng.normal(size=nz) * 3e3 * EM.scale
+    zm, zdm, zddm = EM.T @ z, EM.T @ zd, EM.T @ zdd
+    Om, Omd = tuple(rng.normal(size=3) * 50.0), tuple(rng.normal(size=3) * 5e3)
+    R_A = tuple(tuple(r) for r in np.linalg.qr(rng.normal(size=(3, 3)))[0])
+    A1, A2, X = np.empty(nz), np.empty(nz), np.empty((1, 1))
+    out1 = aero(Om, Omd, R_A, zm, zdm, zddm, EM.kind, EM.pi, EM.pj, EM.R, EM.c, EM.xs, EM.ws, EM.N_s, EM.PHI_s,
+                EM.K, EM.rho, 0.0, 0.0, A1, X, X, False)
+    out2 = aero_loads(Om, Omd, R_A, zm, zdm, zddm, EM.first, EM.c, EM.xs, EM.ws, EM.zeta_polynomials(), EM.K,
+                      EM.rho, A2)
+    np.testing.assert_allclose(A2, A1, rtol=0, atol=1e-12 * np.abs(A1).max())
+    np.testing.assert_allclose(out2[0], out1[0], rtol=0, atol=1e-12 * np.abs(out1[0]).max())
+    assert out2[1] == pytest.approx(out1[1], rel=1e-12) and out2[2] == pytest.approx(out1[2], rel=1e-12)
+
+
 @pytest.mark.parametrize("vacuum", [False, True])
 def test_compiled_loop_equals_the_python_loop(vacuum):
     """The compiled time loop (rom.enriched.dynamics.integrate: the kernels and the T transforms in one compiled

@@ -92,6 +92,10 @@ class EnrichedModel:
         self.pj = np.array([0] + [j for _, _, j in fld.terms], dtype=np.int64)
         self.inplane_inertia = bool(m.inplane_inertia)
         self.dynamic = np.array([self.inplane_inertia or k in (K_ETA, K_TWIST, K_D) for k in self.kind])
+        # the coordinates come field by field (eta, twist, u, v, d): the first of u, v and d (aero_loads)
+        if np.any(np.diff(self.kind) < 0):
+            raise AssertionError("EnrichedModel: the field's coordinates must come field by field")
+        self.first = tuple(int(np.searchsorted(self.kind, kk)) for kk in (K_U, K_V, K_D))
         steady = getattr(s, "steady", "transient")  # SolverSettings.steady where the periodic solve exists
         if steady != "transient":
             raise ParameterError(f"SolverSettings.steady={steady!r} is not supported by the enriched model (its "
@@ -128,6 +132,20 @@ class EnrichedModel:
         self.PHI_s = np.array([[[_basis(self.kind[k], self.pi[k], self.pj[k], self.N_s[j], self.xs[j] / R, zz)
                                  for k in ks] for zz in zl] for j in range(self.xs.size)])
 
+    def zeta_polynomials(self) -> np.ndarray:
+        """PZT[k, p, j]: monomial coordinate k's basis on strip j as a polynomial in zeta (coefficient of
+        zeta^p): N_j(x) or 1 for the twist and eta, xi^i at p = j for xi^i zeta^j (aero_loads)."""
+        PZT = np.zeros((self.nz, self.field.chord_degree + 1, self.xs.size))
+        for k in range(self.nz):
+            kk = self.kind[k]
+            if kk == K_ETA:
+                PZT[k, 0] = 1.0
+            elif kk == K_TWIST:
+                PZT[k, 0] = self.N_s[:, self.pi[k] - 1]
+            else:
+                PZT[k, self.pj[k]] = (self.xs / self.R) ** self.pi[k]
+        return PZT
+
     def arrays(self) -> "EnrichedArrays":
         """The arrays of the compiled loop (:func:`integrate`)."""
         w, q = self.case.wing, self.quad
@@ -135,7 +153,8 @@ class EnrichedModel:
         tlo = np.array([r.min() for r in nzr], dtype=np.int64)
         thi = np.array([r.max() + 1 for r in nzr], dtype=np.int64)
         return EnrichedArrays(
-            kind=self.kind, pi=self.pi, pj=self.pj, dynamic=self.dynamic, inplane=self.inplane_inertia,
+            kind=self.kind, pi=self.pi, pj=self.pj, first=self.first, dynamic=self.dynamic,
+            inplane=self.inplane_inertia, PZT_s=self.zeta_polynomials(),
             scale=self.scale, R=float(self.R), c=float(self.c), k_eta=float(self.k_eta), xi_in=self.xi_in,
             zeta_in=self.zeta_in, w_in=self.w_in, PHI_in=np.ascontiguousarray(self.PHI_in), xs=self.xs,
             ws=self.ws, N_s=self.N_s, PHI_s=np.ascontiguousarray(self.PHI_s), K=float(self.K),
@@ -628,6 +647,146 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
 
 
 @njit
+def aero_loads(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PZT_s, K, rho, A):
+    """The loads of :func:`aero` without its derivatives: A, the moment of the loads about the origin (A
+    components), lift and drag [N], the same numbers (the residual-only evaluations call this).
+
+    first = (iu, iv, id): the first u, v and d coordinates (the coordinates come field by field: eta, twist, u,
+    v, d); PZT_s[k, p, j]: coordinate k's basis on strip j as a polynomial in zeta (EnrichedModel.PZT_s). Speed,
+    exact (the same sums, reordered, their zero terms skipped): per strip the fields are summed into their zeta
+    polynomials (all strips at once) and evaluated at the five chord lines (all strips at once) and at the moving
+    centre of pressure; the generalised forces are assembled at the end from the loads' zeta moments per strip,
+    A_k = sum_j sum_p PZ[j, k, p] sum_t zeta_t^p f_t (the field is linear in the coordinates); each line's angle
+    enters by its cosine and sine, from the angle sum (no atan2, cos, sin per line)."""
+    nz = z.shape[0]
+    iu, iv, id_ = first
+    ns = xs.shape[0]
+    npw = PZT_s.shape[1]
+    nl = LINES.shape[0]
+    # per strip the fields as polynomials in zeta: psi, psi', psi'' (no zeta), u, v, v', v'', d, d', d''
+    Cf = np.zeros((10, npw, ns))
+    for k in range(iu):
+        for j in range(ns):
+            f = PZT_s[k, 0, j]
+            Cf[0, 0, j] += f * z[k]
+            Cf[1, 0, j] += f * zd[k]
+            Cf[2, 0, j] += f * zdd[k]
+    for k in range(iu, iv):
+        for p in range(npw):
+            for j in range(ns):
+                Cf[3, p, j] += PZT_s[k, p, j] * z[k]
+    for k in range(iv, nz):
+        row = 4 if k < id_ else 7
+        for p in range(npw):
+            for j in range(ns):
+                f = PZT_s[k, p, j]
+                Cf[row, p, j] += f * z[k]
+                Cf[row + 1, p, j] += f * zd[k]
+                Cf[row + 2, p, j] += f * zdd[k]
+    Vl = np.zeros((nl, 7, ns))  # u, v, v', v'', d, d', d'' at each chord line's point, every strip
+    for i in range(nl):
+        zp = 1.0
+        for p in range(npw):
+            for f in range(7):
+                for j in range(ns):
+                    Vl[i, f, j] += Cf[3 + f, p, j] * zp
+            zp *= -LINES[i]
+    Lf = np.zeros((3, npw, ns))  # per strip sum_t zeta_t^p (f_t . e_psi, f_t . n, f_t . m) over the load parts
+    ATh = np.zeros(3)
+    lift = drag = 0.0
+    Fl = np.empty((nl, N_TERMS))
+    dl = np.empty((nl, N_TERMS))
+    cchi = np.empty(nl)
+    schi = np.empty(nl)
+    F = np.empty(N_TERMS)
+    dcp = np.empty(N_TERMS)
+    for j in range(ns):
+        x = xs[j]
+        psi, psid, psidd = Cf[0, 0, j], Cf[1, 0, j], Cf[2, 0, j]
+        s = x + Cf[3, 0, j]  # the LE's spanwise position
+        cs, sn = math.cos(psi), math.sin(psi)  # once per strip: every load point of the strip has this psi
+        n = (0.0, -sn, cs)
+        m = (0.0, cs, sn)
+        for i in range(nl):
+            v, vd, vdd, d, dd, ddd = Vl[i, 1, j], Vl[i, 2, j], Vl[i, 3, j], Vl[i, 4, j], Vl[i, 5, j], Vl[i, 6, j]
+            L = LINES[i] * c - v  # as _line
+            D2 = L * L + d * d
+            N = L * dd + d * vd
+            Q = L * vd - d * dd
+            rD = 1.0 / math.sqrt(D2)
+            ca, sa = L * rD, d * rD  # cos, sin of atan2(d, L)
+            cchi[i], schi[i] = cs * ca - sn * sa, sn * ca + cs * sa
+            chid = psid + N / D2
+            chidd = psidd + (L * ddd + d * vdd) / D2 + 2.0 * N * Q / (D2 * D2)
+            vy, vz, wx, ay, alx, _, _, _ = chord_load_rates(Om, Omd, cchi[i], schi[i], chid, chidd, s)
+            qs_terms(vy, vz, wx, ay, alx, c, K, rho, F, dcp)
+            for t in range(N_TERMS):
+                Fl[i, t] = F[t]
+                dl[i, t] = dcp[t]
+        for t in range(N_TERMS):
+            if t == 0:
+                li = 0
+            elif t == 1:
+                li = 1
+            elif t == 2 or t == 3:
+                li = 2 if dl[0, t] < 0.5 else 1
+            elif t == 4:
+                li = 3
+            else:
+                li = 4
+            Ft = Fl[li, t] * ws[j]
+            ey = (0.0, cchi[li], schi[li])
+            fv = (0.0, Ft * ey[1], Ft * ey[2])
+            zc = -min(max(dl[0, t], 0.0), 1.0)
+            if t > 0 and dl[0, t] == LINES[li]:  # a fixed centre of pressure: its line's point
+                u, v, d = Vl[li, 0, j], Vl[li, 1, j], Vl[li, 4, j]
+            else:
+                u, v, d = _poly(Cf[3, :, j], zc), _poly(Cf[4, :, j], zc), _poly(Cf[7, :, j], zc)
+            Z = zc * c + v
+            e_psi = lin(d, n, -Z, m)
+            rc = lin(Z, n, d, m)
+            rc = (rc[0] + x + u, rc[1], rc[2])
+            mo = cross(rc, fv)
+            for i in range(3):
+                ATh[i] += mo[i]
+            lift += R_A[2][1] * fv[1] + R_A[2][2] * fv[2]
+            drag += R_A[1][1] * fv[1] + R_A[1][2] * fv[2]
+            # dr/dq_k is ph_k e_psi (eta, twist), ph_k e_x (u), ph_k n (v), ph_k m (d); fv has no e_x part
+            fe, fn, fm = dot(fv, e_psi), dot(fv, n), dot(fv, m)
+            Lf[0, 0, j] += fe
+            zp = 1.0
+            for p in range(npw):
+                Lf[1, p, j] += fn * zp
+                Lf[2, p, j] += fm * zp
+                zp *= zc
+    # the generalised forces: A_k = sum_j sum_p PZ[j, k, p] Lf[field of k, p, j] (u: zero)
+    for k in range(nz):
+        A[k] = 0.0
+    for k in range(iu):
+        a = 0.0
+        for j in range(ns):
+            a += PZT_s[k, 0, j] * Lf[0, 0, j]
+        A[k] = a
+    for k in range(iv, nz):
+        fk = 1 if k < id_ else 2
+        a = 0.0
+        for p in range(npw):
+            for j in range(ns):
+                a += PZT_s[k, p, j] * Lf[fk, p, j]
+        A[k] = a
+    return ATh, lift, drag
+
+
+@njit
+def _poly(C, zeta):
+    """sum_p C[p] zeta^p (Horner)."""
+    f = 0.0
+    for p in range(C.shape[0] - 1, -1, -1):
+        f = f * zeta + C[p]
+    return f
+
+
+@njit
 def _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, phl, dpsi, t, zc, li, gL, gv, vy0, Ft, wfw, wfal,
                     ey, e_psi, d, Z, m, n, fv, AJ, AW):
     """The derivatives of one load part's generalised forces that :func:`aero`'s first ones leave out (beyond the
@@ -780,6 +939,8 @@ class EnrichedArrays(NamedTuple):
     kind: np.ndarray  # (nz,) K_ETA, K_TWIST, K_U, K_V or K_D per coordinate
     pi: np.ndarray  # (nz,) spanwise power of each monomial
     pj: np.ndarray  # (nz,) chordwise power
+    first: tuple  # (iu, iv, id): the first u, v and d coordinates (EnrichedModel.first)
+    PZT_s: np.ndarray  # (nz, powers, strips) (EnrichedModel.zeta_polynomials)
     dynamic: np.ndarray  # (nz,) bool: has mass
     inplane: bool  # ModelParams.inplane_inertia
     scale: np.ndarray  # (nz,) coordinate sizes of the convergence test [rad or m]
@@ -895,7 +1056,10 @@ def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W):
         AJ[:, :] = 0.0
         AW[:, :] = 0.0
     ATh, lift, drag = np.zeros(3), 0.0, 0.0
-    if EA.rho > 0.0:
+    if EA.rho > 0.0 and not jac:  # the loads alone (the same numbers as aero's)
+        ATh, lift, drag = aero_loads(Om, Omd, R_A, zm, zdm, zddm, EA.first, EA.c, EA.xs, EA.ws, EA.PZT_s, EA.K,
+                                     EA.rho, Am)
+    elif EA.rho > 0.0:
         ATh, lift, drag = aero(Om, Omd, R_A, zm, zdm, zddm, EA.kind, EA.pi, EA.pj, EA.R, EA.c, EA.xs, EA.ws,
                                EA.N_s, EA.PHI_s, EA.K, EA.rho, cv, cq, Am, AJ, AW, jac)
         if jac and EA.inplane:  # u, v dynamic: their load derivatives (positions) times beta h^2
