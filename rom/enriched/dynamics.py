@@ -384,8 +384,8 @@ def inertia_full(Om, Omd, z, zd, zdd, kind, pi, pj, R, c, xi_in, zeta_in, w_in, 
             C[i, j] = 0.0
             Kd[i, j] = 0.0
     vk = np.empty((nz, 3))
-    ak = np.empty((nz, 3))  # dA/dz'_l
-    bk = np.empty((nz, 3))  # dA/dz_l
+    shape = (4, 4, w_in.shape[0]) if jac else (1, 1, 1)
+    TM, TC, TK = np.empty(shape), np.empty(shape), np.empty(shape)  # per point and field pair (below)
     GTh = np.zeros(3)
     Ek = 0.0
     ex = (1.0, 0.0, 0.0)
@@ -449,42 +449,53 @@ def inertia_full(Om, Omd, z, zd, zdd, kind, pi, pj, R, c, xi_in, zeta_in, w_in, 
         a_v = lin(1.0, a_v, -2.0 * psid, cross(Om, m))
         a_v = lin(1.0, a_v, 1.0, lin(-psidd, m, -psid * psid, n))
         a_n, a_m, a_epp = dot(a, n), dot(a, m), dot(a, e_pp)
-        for k in range(nz):
-            kk = kind[k]
-            f = phi[k]
-            if kk == K_ETA or kk == K_TWIST:
-                t_, b_ = a_psid, a_psi
-            elif kk == K_D:
-                t_, b_ = a_dd, a_d
-            elif kk == K_U:
-                t_, b_ = a_ud, a_u
-            else:
-                t_, b_ = a_vd, a_v
-            ak[k, 0], ak[k, 1], ak[k, 2] = f * t_[0], f * t_[1], f * t_[2]
-            bk[k, 0], bk[k, 1], bk[k, 2] = f * b_[0], f * b_[1], f * b_[2]
-        for k in range(nz):
-            kk = kind[k]
-            kpsi = kk == K_ETA or kk == K_TWIST
-            for l in range(nz):
-                kl = kind[l]
-                Mm[k, l] += wp * (vk[k, 0] * vk[l, 0] + vk[k, 1] * vk[l, 1] + vk[k, 2] * vk[l, 2])
-                C[k, l] += wp * (vk[k, 0] * ak[l, 0] + vk[k, 1] * ak[l, 1] + vk[k, 2] * ak[l, 2])
-                sp = vk[k, 0] * bk[l, 0] + vk[k, 1] * bk[l, 1] + vk[k, 2] * bk[l, 2]
+        # every point term of Mm, C, Kd is w phi_k phi_l times a product of the two coordinates' fields'
+        # vectors: tabulated per field pair (F = 0 eta and twist, 1 u, 2 v, 3 camber; dr/dq_k = phi_k dirs[F])
+        dirs = (e_psi, ex, n, m)
+        rates = (a_psid, a_ud, a_vd, a_dd)
+        poss = (a_psi, a_u, a_v, a_d)
+        for f in range(4):
+            for g in range(4):
+                TM[f, g, p] = wp * dot(dirs[f], dirs[g])
+                TC[f, g, p] = wp * dot(dirs[f], rates[g])
                 # the virtual displacement dr/dq_k by z_l: e_psi by psi (e_pp), d (n), v (-m); n by psi (-m);
                 # m by psi (n)
-                lpsi = kl == K_ETA or kl == K_TWIST
-                if kpsi:
-                    if lpsi:
-                        sp += phi[k] * phi[l] * a_epp
-                    elif kl == K_D:
-                        sp += phi[k] * phi[l] * a_n
-                    elif kl == K_V:
-                        sp -= phi[k] * phi[l] * a_m
-                elif lpsi and kk == K_D:
-                    sp += phi[k] * phi[l] * a_n
-                elif lpsi and kk == K_V:
-                    sp -= phi[k] * phi[l] * a_m
-                Kd[k, l] += wp * sp
+                sp = dot(dirs[f], poss[g])
+                if f == 0:
+                    if g == 0:
+                        sp += a_epp
+                    elif g == 3:
+                        sp += a_n
+                    elif g == 2:
+                        sp -= a_m
+                elif g == 0 and f == 3:
+                    sp += a_n
+                elif g == 0 and f == 2:
+                    sp -= a_m
+                TK[f, g, p] = wp * sp
+    if jac:
+        # Mm, C, Kd: sum_p phi_k(p) phi_l(p) T[F(k), F(l), p] (the same sums, reordered)
+        npt = w_in.shape[0]
+        PT = np.empty((nz, npt))
+        fk = np.empty(nz, dtype=np.int64)
+        for k in range(nz):
+            kk = kind[k]
+            fk[k] = 0 if (kk == K_ETA or kk == K_TWIST) else (1 if kk == K_U else (2 if kk == K_V else 3))
+            for q in range(npt):
+                PT[k, q] = PHI_in[q, k]
+        for k in range(nz):
+            f = fk[k]
+            for l in range(nz):
+                g = fk[l]
+                sm = sc = sk = 0.0
+                for q in range(npt):
+                    t = PT[k, q] * PT[l, q]
+                    sm += t * TM[f, g, q]
+                    sc += t * TC[f, g, q]
+                    sk += t * TK[f, g, q]
+                Mm[k, l] = sm
+                C[k, l] = sc
+                Kd[k, l] = sk
     return GTh, Ek
 
 
