@@ -551,6 +551,30 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
     F = np.empty(N_TERMS)
     dcp = np.empty(N_TERMS)
     dpsi = np.empty(nz)
+    # the first derivatives' factors per (strip, line) q = j nl + li (jac only): the rows' basis at the load
+    # point, the LE's and the line point's basis (columns), the coefficients per row field (eta/twist, v, camber)
+    ns = xs.shape[0]
+    Q = ns * nl if jac else 1
+    RP, PHL = np.zeros((nz, Q)), np.empty((nz, Q))
+    PH0 = np.empty((nz, ns if jac else 1))
+    CJ, CU, CW = np.zeros((3, Q)), np.zeros((3, Q)), np.zeros((3, Q))
+    FMq, DCH = np.zeros(Q), np.zeros(Q)
+    iu = iv = id_ = nz  # the first u, v and camber coordinates (the coordinates come field by field)
+    for k in range(nz - 1, -1, -1):
+        if kind[k] >= K_U:
+            iu = k
+        if kind[k] >= K_V:
+            iv = k
+        if kind[k] >= K_D:
+            id_ = k
+    if jac:
+        for jj in range(ns):
+            for k in range(nz):
+                PH0[k, jj] = PHI_s[jj, 0, k]
+            for i in range(nl):
+                for k in range(nz):
+                    PHL[k, jj * nl + i] = PHI_s[jj, 1 + i, k]
+                    RP[k, jj * nl + i] = PHI_s[jj, 1 + i, k]  # the line's point (the moving one overwrites)
     for j in range(xs.shape[0]):
         x = xs[j]
         xi = x / R
@@ -586,7 +610,8 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
             ey = (0.0, math.cos(chis[li]), math.sin(chis[li]))
             fv = (0.0, Ft * ey[1], Ft * ey[2])
             zc = -min(max(dl[0, t], 0.0), 1.0)
-            if t > 0 and dl[0, t] == LINES[li]:  # a fixed centre of pressure: its line's point, tabulated
+            moving = not (t > 0 and dl[0, t] == LINES[li])
+            if not moving:  # a fixed centre of pressure: its line's point, tabulated
                 ph = PHI_s[j, 1 + li]
                 _, _, _, u, v, d, _, _ = _sum_fields(kind, ph, z, zd, zdd)
             else:
@@ -608,10 +633,15 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
             for k in range(nz):
                 dk = _virtual(kind[k], ph[k], e_psi, m, n)
                 A[k] += dot(fv, dk)
-                if jac and (kind[k] == K_ETA or kind[k] == K_TWIST):
-                    for l in range(nz):
-                        if kind[l] == K_V:
-                            AW[k, l] -= ph[k] * ph[l] * fm
+            if jac:
+                # the first derivatives are sums over (strip, line) of the load point's basis (rows) times the
+                # LE's or the line point's basis (columns): their factors are collected here, the sums made after
+                # the strips (the same sums, reordered: exact)
+                q = j * nl + li
+                if moving:  # the moving point's basis (alone on its line: t = 0 on the TE secant)
+                    for k in range(nz):
+                        RP[k, q] = ph[k]
+                FMq[q] += fm  # d e_psi / dv = -m
             if jac and rho > 0.0:
                 # dF_t / d(v_ye, v_ze, omega_xe, a_ye, alpha_xe) of this part on its line (Eq. A.2-A.7)
                 vy, vz, wx = kin[li, 0], kin[li, 1], kin[li, 2]
@@ -638,22 +668,64 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
                 # the LE position s scales v_ye, v_ze, a_ye
                 dF_s = (fy * vy + fz * vz + fa * kin[li, 3]) / s
                 phl = PHI_s[j, 1 + li]
-                for k in range(nz):
-                    dk = _virtual(kind[k], ph[k], e_psi, m, n)
-                    pr = dot(ey, dk)
-                    proj = eff * pr
-                    for l in range(nz):
-                        kl = kind[l]
-                        if kl == K_U:
-                            AW[k, l] += ws[j] * pr * dF_s * phle[l]
-                        elif kl == K_V:
-                            AW[k, l] += ws[j] * pr * dF_chi * dchv[li] * phl[l]
-                        elif proj != 0.0:
-                            g = dpsi[l] + (dchi[li] * phl[l] if kl == K_D else 0.0)
-                            AJ[k, l] += proj * g
+                cu = ws[j] * dF_s
+                cw = ws[j] * dF_chi * dchv[li]
+                # projections on the rows' directions (eta, twist: e_psi; v: n; camber: m; u: none, ey has no
+                # e_x part)
+                ys = (dot(ey, e_psi), dot(ey, n), dot(ey, m))
+                for f in range(3):
+                    CJ[f, q] += eff * ys[f]
+                    CU[f, q] += cu * ys[f]
+                    CW[f, q] += cw * ys[f]
+                DCH[q] = dchi[li]
                 _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, PHI_s[j, 1 + li], dpsi, t, zc, li,
                                 dchi[li], dchv[li], kin[0, 0], Ft, ws[j] * fw, ws[j] * fal, ey, e_psi, d, Z, m, n,
                                 fv, AJ, AW)
+    if jac:
+        # AJ[k, l] += sum_q RP[k, q] CJ[F(k), q] (PH0[l, j(q)] for eta, twist; dchi_q PHL[l, q] for camber);
+        # AW[k, l] += sum_q RP[k, q] (CU[F(k), q] PH0[l, j(q)] for u; CW[F(k), q] PHL[l, q] for v)
+        #             - sum_q RP[k, q] FM_q RP[l, q] (eta and twist rows, v columns)
+        wJ, wU, wW, wF = np.empty(Q), np.empty(Q), np.empty(Q), np.empty(Q)
+        wJj, wUj = np.empty(ns), np.empty(ns)
+        for k in range(nz):
+            if iu <= k < iv:
+                continue  # u rows: zero
+            f = 0 if k < iu else (1 if k < id_ else 2)
+            for qq in range(Q):
+                r = RP[k, qq]
+                wJ[qq] = r * CJ[f, qq]
+                wU[qq] = r * CU[f, qq]
+                wW[qq] = r * CW[f, qq]
+                wF[qq] = r * FMq[qq]
+            for jj in range(ns):
+                sj = su = 0.0
+                for i in range(nl):
+                    sj += wJ[jj * nl + i]
+                    su += wU[jj * nl + i]
+                wJj[jj], wUj[jj] = sj, su
+            for l in range(iu):
+                sa = 0.0
+                for jj in range(ns):
+                    sa += wJj[jj] * PH0[l, jj]
+                AJ[k, l] += sa
+            for l in range(iu, iv):
+                sa = 0.0
+                for jj in range(ns):
+                    sa += wUj[jj] * PH0[l, jj]
+                AW[k, l] += sa
+            for l in range(iv, id_):
+                sa = 0.0
+                for qq in range(Q):
+                    sa += wW[qq] * PHL[l, qq]
+                if k < iu:
+                    for qq in range(Q):
+                        sa -= wF[qq] * RP[l, qq]
+                AW[k, l] += sa
+            for l in range(id_, nz):
+                sa = 0.0
+                for qq in range(Q):
+                    sa += wJ[qq] * DCH[qq] * PHL[l, qq]
+                AJ[k, l] += sa
     return ATh, lift, drag
 
 
