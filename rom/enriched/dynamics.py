@@ -680,7 +680,7 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
                 DCH[q] = dchi[li]
                 _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, PHI_s[j, 1 + li], dpsi, t, zc, li,
                                 dchi[li], dchv[li], kin[0, 0], Ft, ws[j] * fw, ws[j] * fal, ey, e_psi, d, Z, m, n,
-                                fv, AJ, AW)
+                                fv, AJ, AW, iu, iv, id_)
     if jac:
         # AJ[k, l] += sum_q RP[k, q] CJ[F(k), q] (PH0[l, j(q)] for eta, twist; dchi_q PHL[l, q] for camber);
         # AW[k, l] += sum_q RP[k, q] (CU[F(k), q] PH0[l, j(q)] for u; CW[F(k), q] PHL[l, q] for v)
@@ -871,7 +871,7 @@ def _poly(C, zeta):
 
 @njit
 def _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, phl, dpsi, t, zc, li, gL, gv, vy0, Ft, wfw, wfal,
-                    ey, e_psi, d, Z, m, n, fv, AJ, AW):
+                    ey, e_psi, d, Z, m, n, fv, AJ, AW, iu, iv, id_):
     """The derivatives of one load part's generalised forces that :func:`aero`'s first ones leave out (beyond the
     paper; measured: without them Newton contracts at 0.74 per iteration at E = 1e5 Pa, step 119, against
     quadratic convergence with a finite-difference Jacobian): by the positions, the force direction e_y turning
@@ -923,44 +923,43 @@ def _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, phl, dpsi, t, z
     e_z = lin(dz_, n, -(c + vz_), m)  # d e_psi / d zeta at the load point
     e_pp = lin(-d, m, -Z, n)  # d e_psi / d psi
     fn, fm_, fpp, fz = dot(fv, n), dot(fv, m), dot(fv, e_pp), dot(fv, e_z)
+    # the k, l loop field by field (iu, iv, id_: the first u, v, camber coordinates; the same terms as by kind)
     for k in range(nz):
         kk = kind[k]
         dk = _virtual(kk, ph[k], e_psi, m, n)
         pr = dot(ey, dk)
         turn = Ft * dot(en, dk)
-        # d dk / d zeta . f at the moving load point
+        # d dk / d zeta . f at the moving load point; the psi columns' term of dk by psi
         if kk == K_ETA or kk == K_TWIST:
             gz = ph[k] * fz
+            cpsi = fpp
         elif kk == K_U:
             gz = dph[k] * fv[0]
+            cpsi = 0.0
         elif kk == K_V:
             gz = dph[k] * fn
+            cpsi = -fm_
         else:
             gz = dph[k] * fm_
-        for l in range(nz):
-            kl = kind[l]
-            P = (turn + gz * dzc) * gch[l]
-            if kl == K_ETA or kl == K_TWIST:
-                if kk == K_ETA or kk == K_TWIST:
-                    P += ph[k] * dpsi[l] * fpp
-                elif kk == K_V:
-                    P -= ph[k] * dpsi[l] * fm_
-                elif kk == K_D:
-                    P += ph[k] * dpsi[l] * fn
-            elif kl == K_D:
-                if kk == K_ETA or kk == K_TWIST:
-                    P += ph[k] * ph[l] * fn
-                P += pr * (wfw * dchid_d + wfal * dchidd_d) * phl[l]
-                AJ[k, l] += cv * pr * wfal * dchidd_dd * phl[l]
-            elif kl == K_V:
-                P += pr * (wfw * dchid_v + wfal * dchidd_v) * phl[l]
-                # rates and accelerations of v (dynamic with ModelParams.inplane_inertia; else these columns of AJ
-                # are not used): chi' by v' and chi'' by v'' are d / D^2
-                AJ[k, l] += pr * (wfal * gv + cv * (wfw * gv + wfal * dchidd_vd)) * phl[l]
-            if kl == K_U or kl == K_V:
-                AW[k, l] += P
-            else:
-                AJ[k, l] += cq * P
+            cpsi = fn
+        base = turn + gz * dzc
+        fpk = ph[k] * cpsi
+        for l in range(iu):  # eta, twist columns
+            AJ[k, l] += cq * (base * gch[l] + fpk * dpsi[l])
+        for l in range(iu, iv):  # u columns
+            AW[k, l] += base * gch[l]
+        cv1 = pr * (wfw * dchid_v + wfal * dchidd_v)
+        # rates and accelerations of v (dynamic with ModelParams.inplane_inertia; else these columns of AJ are not
+        # used): chi' by v' and chi'' by v'' are d / D^2
+        cv2 = pr * (wfal * gv + cv * (wfw * gv + wfal * dchidd_vd))
+        for l in range(iv, id_):  # v columns
+            AW[k, l] += base * gch[l] + cv1 * phl[l]
+            AJ[k, l] += cv2 * phl[l]
+        cdp = ph[k] * fn if (kk == K_ETA or kk == K_TWIST) else 0.0
+        cd1 = pr * (wfw * dchid_d + wfal * dchidd_d)
+        cd2 = cv * pr * wfal * dchidd_dd
+        for l in range(id_, nz):  # camber columns
+            AJ[k, l] += cq * (base * gch[l] + cdp * ph[l] + cd1 * phl[l]) + cd2 * phl[l]
 
 
 def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0, jac=True):
