@@ -10,7 +10,8 @@ iteration (the default: the factored Jacobian kept across iterations and steps, 
 evaluations), the compiled loop with the Jacobian at every iteration, and the Python loop kept beside the compiled
 one (``compiled=False``: the same iteration and kernels, the loop and the T transforms in Python). Then the
 breakdown: CPU time per call of the residual and of the Jacobian evaluation and of each kernel (inertia, strip
-loads, strain energy) at a state of the run, times the number of calls the run made.
+loads: aero_loads for the residual, aero with the derivatives; strain energy) at a state of the run, times the
+number of calls the run made (the rest of an evaluation: the T transforms and the root spring).
 """
 from __future__ import annotations
 
@@ -48,7 +49,7 @@ def per_call(fn, n=300, repeat=5):
 def breakdown(case, res):
     """Per-call CPU times of the kernels at the state of step 400 of ``res`` (rows: name, residual-only call [s],
     call with the Jacobian [s])."""
-    from rom.enriched.dynamics import EnrichedModel, aero, forces, inertia, inertia_full, work
+    from rom.enriched.dynamics import EnrichedModel, aero, aero_loads, forces, inertia, inertia_full, work
     from rom.enriched.structure import assemble_energy
     from rom.kinematics import frame_rates
     from rom.simulation import prescribed_motion, time_grid
@@ -78,8 +79,10 @@ def breakdown(case, res):
     for name, fn in (
             ("forces (all)", lambda jac: forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W)),
             iner,
-            ("  strip loads", lambda jac: aero(Om, Omd, R_A, zm, zdm, zddm, EA.kind, EA.pi, EA.pj, EA.R, EA.c, EA.xs,
-                                               EA.ws, EA.N_s, EA.PHI_s, EA.K, EA.rho, cv, cq, A, AJ, AW, jac)),
+            ("  strip loads", lambda jac: (aero(Om, Omd, R_A, zm, zdm, zddm, EA.kind, EA.pi, EA.pj, EA.R, EA.c, EA.xs,
+                                                EA.ws, EA.N_s, EA.PHI_s, EA.K, EA.rho, cv, cq, A, AJ, AW, jac) if jac
+                                           else aero_loads(Om, Omd, R_A, zm, zdm, zddm, EA.first, EA.c, EA.xs,
+                                                           EA.ws, EA.PZT_s, EA.K, EA.rho, A))),
             ("  strain energy", lambda jac: assemble_energy(q, EA.Bc, EA.qw, EA.qz, EA.Dm, EA.Db, EA.nu, EA.rows,
                                                             EA.nrows, W.Kf[1:], W.H[1:, 1:], jac))):
         rows.append((name, per_call(lambda: fn(False)), per_call(lambda: fn(True), n=50)))

@@ -50,6 +50,18 @@ better, and the kernels are called without their derivative work (``jac=False``)
 criteria, so the states are the same to the Newton tolerance. A step whose Newton iteration fails (also with a
 fresh Jacobian) is redone in 2, 4, .. MAX_SUBSTEPS sub-steps (:func:`substep_recovery`); the outputs stay on the
 step grid.
+
+Loop (speed, beyond the paper): compiled in one kernel (:func:`integrate`: steps, Newton iterations, the residual
+assembly :func:`forces` with the T transforms, LU factors, history). It returns a status code instead of
+raising; :func:`simulate_enriched` redoes a failed step in sub-steps and resumes the kernel after it, or raises.
+It records the forces of each step's last evaluation, at a state within the Newton tolerance of the converged
+one (as rom.newmark.integrate). The same iteration in Python (:func:`_simulate_python`, recording at the
+converged state) is kept to check it (``compiled=False``). Exact speed-ups (the same sums, reordered or with
+their zero terms skipped): the residual-only strip loads by :func:`aero_loads` (fields as zeta polynomials of all
+strips, generalised forces from the loads' zeta moments, line angles by the angle sum); the load derivatives
+collected per (strip, chord line) and summed after the strips, and the load stiffness's loops by field; the
+inertia matrices from per-point field-pair factors; the T transforms skipping T's zero blocks; the strain energy
+with its nonzero rows compacted and a gradient-only density kernel (rom.enriched.structure).
 """
 from __future__ import annotations
 
@@ -158,8 +170,8 @@ class EnrichedModel:
             scale=self.scale, R=float(self.R), c=float(self.c), k_eta=float(self.k_eta), xi_in=self.xi_in,
             zeta_in=self.zeta_in, w_in=self.w_in, PHI_in=np.ascontiguousarray(self.PHI_in), xs=self.xs,
             ws=self.ws, N_s=self.N_s, PHI_s=np.ascontiguousarray(self.PHI_s), K=float(self.K),
-            rho=float(self.rho), T=np.ascontiguousarray(self.T), tlo=tlo, thi=thi, Bc=compact_rows(q), qw=q.w, qz=q.z, rows=q.rows,
-            nrows=q.nrows, Dm=float(w.membrane_stiffness), Db=float(w.bending_stiffness),
+            rho=float(self.rho), T=np.ascontiguousarray(self.T), tlo=tlo, thi=thi, Bc=compact_rows(q), qw=q.w,
+            qz=q.z, rows=q.rows, nrows=q.nrows, Dm=float(w.membrane_stiffness), Db=float(w.bending_stiffness),
             nu=float(w.poisson_ratio))
 
     def elastic(self, z, jac=True):
