@@ -118,7 +118,8 @@ def _run(out, st: RunSettings, reference, quiet: bool) -> dict:
                                 include_rigid=st.include_rigid, steps_per_cycle=st.dynamic_steps_per_cycle,
                                 cycles=st.dynamic_cycles, reference=reference, mesh_check=st.dynamic_mesh_check,
                                 quiet=quiet)
-    ed = enriched_dynamic.run(out, rows=dy.rows, young_moduli=(1e6,) if st.quick else None, quiet=quiet)
+    ed = enriched_dynamic.run(out, rows=dy.rows, young_moduli=(1e6,) if st.quick else None, quiet=quiet,
+                              vacuum=not st.quick)
     es["dynamic"] = ed
     tm = timing.run(out, static_results=sv, dynamic_results=dy, quiet=quiet)
     wall = time.perf_counter() - t0
