@@ -181,6 +181,10 @@ def _run(a) -> int:
 
         if case.model.rigid:
             raise ParameterError("simulate: --model enriched needs an elastic wing, not --rigid")
+        if (a.newmark_gamma, a.newmark_beta) != (_S.newmark_gamma, _S.newmark_beta):
+            raise ParameterError(f"simulate: --newmark-gamma/--newmark-beta ({a.newmark_gamma!r}, {a.newmark_beta!r})"
+                                 " apply to --model paper only; the enriched model integrates with the generalised-"
+                                 "alpha method (rom.params.SolverSettings.spectral_radius)")
         order = DEFAULT_ENRICHED.order if a.order is None else a.order
         case = dataclasses.replace(case, model=dataclasses.replace(DEFAULT_ENRICHED, order=order))
         label = f"rom-enriched-order{order}"

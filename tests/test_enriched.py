@@ -367,6 +367,9 @@ def test_simulate_refuses_bad_enriched_requests(capsys):
     with pytest.raises(SystemExit) as e:
         main(["simulate", "--model", "enriched", "--rigid"])
     assert e.value.code == 2 and "--model enriched needs an elastic wing" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as e:  # the enriched loop is generalised-alpha: not silently ignored
+        main(["simulate", "--model", "enriched", "--newmark-gamma", "0.6", "--newmark-beta", "0.3025"])
+    assert e.value.code == 2 and "apply to --model paper only" in capsys.readouterr().err
 
 
 # --------------------------------------------------------------------------------------------------
