@@ -123,7 +123,7 @@ def _plate_row(E):
 @pytest.mark.slow
 def test_soft_wing_E1e5_completes_and_twists_as_the_plate():
     """The Fig. 4 wing at E = 1e5 Pa (tip pitch past 90 deg) runs its 3 cycles of 500 steps (before: Newton failed
-    at step 119) and its tip twist meets the issue's 5 % (measured -2.0 %), the pitch 5 % (+3.6 %). The mean lift
+    at step 119) and its tip twist meets the issue's 5 % (measured -2.2 %), the pitch 5 % (+3.5 %). The mean lift
     does not meet its 3 % (measured -16.6 %, documented in docs/validation/enriched_dynamic.md); it is held within
     20 % here so that a regression shows."""
     from rom import simulate
