@@ -35,6 +35,8 @@ from .params import Case, ParameterError
 DEFAULT_WORKERS = 2
 #: largest chunk run in this process by default (about 0.3 s on 2 cores with the threaded kernel)
 IN_PROCESS_CHUNK = 128
+#: progress lines of a sweep at most this often [s] (besides the last; every chunk when chunk_size is given)
+PROGRESS_INTERVAL_S = 2.0
 
 
 def nan_metrics() -> CycleMetrics:
@@ -183,9 +185,11 @@ def evaluate_cases(cases: Iterable[Case], executor="local", *, workers: int = DE
                    progress: Callable[[str], None] | None = None, label: str = "batch") -> list[CycleMetrics]:
     """Cycle metrics of many cases, in input order, chunked over ``executor`` (see the module docstring).
 
-    chunk_size: cases per task (default: about four tasks per worker, so that the load balances).
+    chunk_size: cases per task (default: about four tasks per worker, so that the load balances; one case per task
+    when a case uses the enriched model).
     evaluate: ``case -> CycleMetrics``, picklable when an executor runs it in other processes.
-    progress: called with one line per finished chunk (e.g. ``print``), for long sweeps.
+    progress: called with a line per finished chunk (e.g. ``print``), for long sweeps: every chunk when chunk_size
+    is given, else at most every PROGRESS_INTERVAL_S and at the last.
     """
     cases = list(cases)
     for i, c in enumerate(cases):
@@ -204,18 +208,24 @@ def evaluate_cases(cases: Iterable[Case], executor="local", *, workers: int = DE
     ex = _as_executor(executor)
     n_workers = 1 if ex is None else _workers_of(ex)
     size = chunk_size or max(1, math.ceil(len(cases) / (4 * n_workers)))
+    if chunk_size is None and any(c.model.structure != "paper" for c in cases):
+        size = 1  # the enriched model takes seconds per case: one case per task balances, reports and stops best
     if ex is None and chunk_size is None:
         size = min(size, IN_PROCESS_CHUNK)  # Ctrl-C and progress act between chunks
     chunks = _chunks(cases, size)
     t0 = time.perf_counter()
     out: list[CycleMetrics] = []
     done = 0
+    last = [-math.inf]  # time of the last progress line
 
     def report(k):
-        if progress is not None:
-            el = time.perf_counter() - t0
+        now = time.perf_counter()
+        if progress is not None and (chunk_size is not None or k == len(chunks) - 1
+                                     or now - last[0] >= PROGRESS_INTERVAL_S):
+            last[0] = now
+            el = now - t0
             progress(f"[{label}] chunk {k + 1}/{len(chunks)}: {done}/{len(cases)} designs, {el:.1f} s"
-                     f" ({done / el if el > 0 else math.inf:.0f} designs/s)")
+                     f" ({done / el if el > 0 else math.inf:.3g} designs/s)")
 
     if ex is None:
         for k, ch in enumerate(chunks):

@@ -347,3 +347,21 @@ def test_cli_optimize_and_map_write_the_documented_records(tmp_path):
     ref = stiffness_map(OptimizationProblem(base=COARSE), 3, 22.0, None)
     np.testing.assert_array_equal(np.array(data["lift_mean_g"]), ref["lift_mean_g"])
     assert len(list(csv.DictReader(cm.open()))) == 9 and (tmp_path / "m.png").stat().st_size > 0
+
+
+def test_enriched_cases_run_one_per_task_and_report_as_they_go(monkeypatch):
+    """The enriched model takes seconds per case: a sweep of them runs a case per task (not 128 silent ones)."""
+    import rom.batch as batch
+    from rom.cases import fig4_case
+    from rom.enriched import DEFAULT_ENRICHED
+
+    seen = []
+    monkeypatch.setattr(batch, "_eval_chunk", lambda ev, ch: seen.append(len(ch)) or [batch.nan_metrics()] * len(ch))
+    monkeypatch.setattr(batch, "PROGRESS_INTERVAL_S", 0.0)  # a line per chunk
+    enr = dataclasses.replace(fig4_case(1e6), model=DEFAULT_ENRICHED)
+    lines = []
+    out = batch.evaluate_cases([enr] * 5, None, progress=lines.append)
+    assert seen == [1] * 5 and len(out) == 5 and len(lines) == 5
+    seen.clear()
+    batch.evaluate_cases([fig4_case(1e6)] * 5, None)
+    assert seen == [2, 2, 1]  # the paper model: about four chunks per worker (the threaded kernel takes a chunk)
