@@ -66,8 +66,9 @@ def sweep(case: int, wing: str, drive: str, values: Sequence[float] | None = Non
             x = prob.to_unit(prev)
             if np.all((x >= 0) & (x <= 1)):
                 extra = [prev]
+        slow = prob.base.model.structure != "paper"  # seconds per design: the grid's progress lines too
         r = optimize(prob, settings or default_settings(prob), executor, evaluate=evaluate, extra_starts=extra,
-                     progress=None)
+                     progress=progress if slow else None)
         out.append(r)
         say(f"[case {case} {wing}/{drive}] {i + 1}/{len(values)}: "
             f"{'f' if case == 2 else 'k_eta'} = {v:.4g}: {r.best.power_W_per_kg:.5g} W/kg, lift "
