@@ -506,6 +506,56 @@ def test_fast_strip_loads_equal_the_general_kernel():
     assert out2[1] == pytest.approx(out1[1], rel=1e-12) and out2[2] == pytest.approx(out1[2], rel=1e-12)
 
 
+def test_strip_load_derivatives_against_finite_differences():
+    """aero's derivatives of the generalised strip loads (beyond the paper's; collected per strip and chord line
+    and summed after the strips, rom.enriched.dynamics) are the loads' derivatives, term by term: by the
+    accelerations (AJ at cv = cq = 0), the rates (the cv part of AJ) and the positions (its cq part, and AW),
+    against central differences of aero's loads in the coordinates at a soft wing's state in full stroke, away
+    from the flow-direction switches (which have no derivative). Each within 1e-5 of its largest entry (the
+    differences' own error ~1e-8); Newton's contraction test (test_enriched_soft.py) cannot see the small
+    position terms, this one does (a dropped camber term of the psi rows shows at 5e-3)."""
+    from rom.enriched.dynamics import EnrichedModel, aero
+    from rom.kinematics import frame_rates
+    from rom.simulation import prescribed_motion
+
+    case = _dyn_case(1e5, DEFAULT_ENRICHED, strips=12)
+    EM = EnrichedModel(case)
+    rng = np.random.default_rng(3)
+    nz = EM.nz
+    z = rng.normal(size=nz) * EM.scale * 0.3
+    z[:5] = [0.5, 0.4, -0.3, 0.2, 0.1]
+    zd = 150.0 * rng.normal(size=nz) * EM.scale * 0.3
+    zdd = 2e4 * rng.normal(size=nz) * EM.scale * 0.3
+    p = prescribed_motion(case, np.array([0.2 * case.kinematics.period]))[0]
+    R_A, Om, Omd, _ = frame_rates(p[0], p[1], p[3], p[4], p[6], p[7])
+    T = EM.T
+
+    def run(zc, zdc, zddc, cv, cq):
+        A, AJ, AW = np.zeros(nz), np.zeros((nz, nz)), np.zeros((nz, nz))
+        aero(Om, Omd, R_A, T @ zc, T @ zdc, T @ zddc, EM.kind, EM.pi, EM.pj, EM.R, EM.c, EM.xs, EM.ws, EM.N_s,
+             EM.PHI_s, EM.K, EM.rho, cv, cq, A, AJ, AW, True)
+        return A, AJ @ T, AW @ T  # columns in the coordinates (rows stay the monomials' generalised forces)
+
+    _, J0, W0 = run(z, zd, zdd, 0.0, 0.0)
+    _, Jv, _ = run(z, zd, zdd, 1.0, 0.0)
+    _, Jq, _ = run(z, zd, zdd, 0.0, 1.0)
+    want = {"zdd": J0, "zd": Jv - J0, "z": Jq - J0 + W0}
+    for name, base in (("zdd", zdd), ("zd", zd), ("z", z)):
+        fd = np.empty((nz, nz))
+        for l in range(nz):
+            h = 1e-6 * max(np.abs(base[l]), EM.scale[l] * 1e-3)
+            e = np.zeros(nz)
+            e[l] = h
+            args = {"z": z, "zd": zd, "zdd": zdd}
+            args[name] = base + e
+            Ap = run(args["z"], args["zd"], args["zdd"], 0.0, 0.0)[0]
+            args[name] = base - e
+            Am = run(args["z"], args["zd"], args["zdd"], 0.0, 0.0)[0]
+            fd[:, l] = (Ap - Am) / (2 * h)
+        np.testing.assert_allclose(want[name], fd, rtol=0, atol=1e-5 * np.abs(fd).max(),
+                                   err_msg=name)
+
+
 @pytest.mark.parametrize("vacuum", [False, True])
 def test_compiled_loop_equals_the_python_loop(vacuum):
     """The compiled time loop (rom.enriched.dynamics.integrate: the kernels and the T transforms in one compiled

@@ -571,6 +571,9 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
     PH0 = np.empty((nz, ns if jac else 1))
     CJ, CU, CW = np.zeros((3, Q)), np.zeros((3, Q)), np.zeros((3, Q))
     FMq, DCH = np.zeros(Q), np.zeros(Q)
+    # _load_stiffness's row factors: per strip (LE columns; the moving point's camber columns), per (strip, line)
+    SP, SDm = np.zeros((nz, ns if jac else 1)), np.zeros((nz, ns if jac else 1))
+    SV, SV2, SD = np.zeros((nz, Q)), np.zeros((nz, Q)), np.zeros((nz, Q))
     iu = iv = id_ = nz  # the first u, v and camber coordinates (the coordinates come field by field)
     for k in range(nz - 1, -1, -1):
         if kind[k] >= K_U:
@@ -692,7 +695,7 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
                 DCH[q] = dchi[li]
                 _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, PHI_s[j, 1 + li], dpsi, t, zc, li,
                                 dchi[li], dchv[li], kin[0, 0], Ft, ws[j] * fw, ws[j] * fal, ey, e_psi, d, Z, m, n,
-                                fv, AJ, AW, iu, iv, id_)
+                                fv, j, q, moving, SP, SV, SV2, SD, SDm)
     if jac:
         # AJ[k, l] += sum_q RP[k, q] CJ[F(k), q] (PH0[l, j(q)] for eta, twist; dchi_q PHL[l, q] for camber);
         # AW[k, l] += sum_q RP[k, q] (CU[F(k), q] PH0[l, j(q)] for u; CW[F(k), q] PHL[l, q] for v)
@@ -737,6 +740,26 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
                 sa = 0.0
                 for qq in range(Q):
                     sa += wJ[qq] * DCH[qq] * PHL[l, qq]
+                AJ[k, l] += sa
+            # _load_stiffness's terms (its row factors times the columns' basis)
+            for l in range(iu):
+                sa = 0.0
+                for jj in range(ns):
+                    sa += SP[k, jj] * PH0[l, jj]
+                AJ[k, l] += sa
+            for l in range(iv, id_):
+                sa = sb = 0.0
+                for qq in range(Q):
+                    sa += SV[k, qq] * PHL[l, qq]
+                    sb += SV2[k, qq] * PHL[l, qq]
+                AW[k, l] += sa
+                AJ[k, l] += sb
+            for l in range(id_, nz):
+                sa = 0.0
+                for qq in range(Q):
+                    sa += SD[k, qq] * PHL[l, qq]
+                for jj in range(ns):
+                    sa += SDm[k, jj] * RP[l, jj * nl]  # the moving point's basis (t = 0, line 0)
                 AJ[k, l] += sa
     return ATh, lift, drag
 
@@ -883,7 +906,7 @@ def _poly(C, zeta):
 
 @njit
 def _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, phl, dpsi, t, zc, li, gL, gv, vy0, Ft, wfw, wfal,
-                    ey, e_psi, d, Z, m, n, fv, AJ, AW, iu, iv, id_):
+                    ey, e_psi, d, Z, m, n, fv, j, q, moving_pt, SP, SV, SV2, SD, SDm):
     """The derivatives of one load part's generalised forces that :func:`aero`'s first ones leave out (beyond the
     paper; measured: without them Newton contracts at 0.74 per iteration at E = 1e5 Pa, step 119, against
     quadratic convergence with a finite-difference Jacobian): by the positions, the force direction e_y turning
@@ -935,9 +958,14 @@ def _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, phl, dpsi, t, z
     e_z = lin(dz_, n, -(c + vz_), m)  # d e_psi / d zeta at the load point
     e_pp = lin(-d, m, -Z, n)  # d e_psi / d psi
     fn, fm_, fpp, fz = dot(fv, n), dot(fv, m), dot(fv, e_pp), dot(fv, e_z)
-    # the k, l loop field by field (iu, iv, id_: the first u, v, camber coordinates; the same terms as by kind)
+    # every term is a row factor (per coordinate k) times the LE's basis (eta, twist columns), the line point's
+    # (v, camber columns) or the load point's (camber columns): the row factors are collected per strip (SP),
+    # per (strip, line) q (SV, SV2, SD) and per strip for the moving point (SDm), and :func:`aero` makes the sums
+    # after the strips (the same terms, summed in another order; the u columns get none: gch is zero there)
     for k in range(nz):
         kk = kind[k]
+        if kk == K_U:
+            continue  # u rows: dk = phi e_x, and e_y, its turn and f have no e_x part
         dk = _virtual(kk, ph[k], e_psi, m, n)
         pr = dot(ey, dk)
         turn = Ft * dot(en, dk)
@@ -945,9 +973,6 @@ def _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, phl, dpsi, t, z
         if kk == K_ETA or kk == K_TWIST:
             gz = ph[k] * fz
             cpsi = fpp
-        elif kk == K_U:
-            gz = dph[k] * fv[0]
-            cpsi = 0.0
         elif kk == K_V:
             gz = dph[k] * fn
             cpsi = -fm_
@@ -955,23 +980,17 @@ def _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, phl, dpsi, t, z
             gz = dph[k] * fm_
             cpsi = fn
         base = turn + gz * dzc
-        fpk = ph[k] * cpsi
-        for l in range(iu):  # eta, twist columns
-            AJ[k, l] += cq * (base * gch[l] + fpk * dpsi[l])
-        for l in range(iu, iv):  # u columns
-            AW[k, l] += base * gch[l]
-        cv1 = pr * (wfw * dchid_v + wfal * dchidd_v)
+        SP[k, j] += cq * (base + ph[k] * cpsi)
+        SV[k, q] += base * gv + pr * (wfw * dchid_v + wfal * dchidd_v)
         # rates and accelerations of v (dynamic with ModelParams.inplane_inertia; else these columns of AJ are not
         # used): chi' by v' and chi'' by v'' are d / D^2
-        cv2 = pr * (wfal * gv + cv * (wfw * gv + wfal * dchidd_vd))
-        for l in range(iv, id_):  # v columns
-            AW[k, l] += base * gch[l] + cv1 * phl[l]
-            AJ[k, l] += cv2 * phl[l]
-        cdp = ph[k] * fn if (kk == K_ETA or kk == K_TWIST) else 0.0
-        cd1 = pr * (wfw * dchid_d + wfal * dchidd_d)
-        cd2 = cv * pr * wfal * dchidd_dd
-        for l in range(id_, nz):  # camber columns
-            AJ[k, l] += cq * (base * gch[l] + cdp * ph[l] + cd1 * phl[l]) + cd2 * phl[l]
+        SV2[k, q] += pr * (wfal * gv + cv * (wfw * gv + wfal * dchidd_vd))
+        SD[k, q] += cq * (base * gL + pr * (wfw * dchid_d + wfal * dchidd_d)) + cv * pr * wfal * dchidd_dd
+        if kk == K_ETA or kk == K_TWIST:  # d e_psi / d camber at the load point
+            if moving_pt:
+                SDm[k, j] += cq * ph[k] * fn
+            else:  # the load point is the line's point
+                SD[k, q] += cq * ph[k] * fn
 
 
 def _forces(EM: EnrichedModel, fr, z, zd, zdd, cv=0.0, cq=0.0, jac=True):
