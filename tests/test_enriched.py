@@ -603,7 +603,7 @@ def test_enriched_dynamics_refuse_unsupported_settings(solver, zd0, match):
 def test_dynamic_targets_against_the_plate_E1e7():
     """Fig. 4 wing E = 1e7 (f = 25 Hz, k_eta = 5e-4), 3 cycles, against the committed plate cross-check (8x4,
     within 0.05 % of 12x6): the issue's targets, twist 5 %, lift 3 %, KERS 3 %, non-KERS 5 % (measured +0.3,
-    -0.2, -0.1, -0.0 %; the paper model: -2.1 % in twist). About 0.6 s since the compiled loop (no longer slow)."""
+    -0.2, -0.1, -0.0 %; the paper model: -2.1 % in twist). About 0.5 s since the compiled loop (no longer slow)."""
     from rom import simulate
 
     cross = json.loads((Path(__file__).resolve().parent.parent / "docs" / "validation" /

@@ -59,9 +59,9 @@ one (as rom.newmark.integrate). The same iteration in Python (:func:`_simulate_p
 converged state) is kept to check it (``compiled=False``). Exact speed-ups (the same sums, reordered or with
 their zero terms skipped): the residual-only strip loads by :func:`aero_loads` (fields as zeta polynomials of all
 strips, generalised forces from the loads' zeta moments, line angles by the angle sum); the load derivatives
-collected per (strip, chord line) and summed after the strips, and the load stiffness's loops by field; the
-inertia matrices from per-point field-pair factors; the T transforms skipping T's zero blocks; the strain energy
-with its nonzero rows compacted and a gradient-only density kernel (rom.enriched.structure).
+and the load stiffness's terms collected as row factors per strip and (strip, chord line), summed after the
+strips; the inertia matrices from per-point field-pair factors; the T transforms skipping T's zero blocks; the
+strain energy with its nonzero rows compacted and a gradient-only density kernel (rom.enriched.structure).
 """
 from __future__ import annotations
 

@@ -50,7 +50,7 @@ def _add_common(p) -> None:
     g.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--model", choices=("paper", "enriched"), default="paper",
                    help="structural model: the paper's (default; threaded kernel) or the enriched one (rom.enriched: "
-                        "about 0.3-1.5 s CPU per design, run one by one; --workers N spreads them over N processes)")
+                        "about 0.3-1 s CPU per design, run one by one; --workers N spreads them over N processes)")
     add_case_arguments(p)
 
 
@@ -76,7 +76,7 @@ def _problem_kw(a) -> dict:
         order = DEFAULT_ENRICHED.order if a.order is None else a.order
         base = dataclasses.replace(base, model=dataclasses.replace(DEFAULT_ENRICHED, order=order))
         if not a.quiet:
-            print("note: --model enriched: each design is a full enriched simulation (about 0.3-1.5 s CPU for 3 cycles), "
+            print("note: --model enriched: each design is a full enriched simulation (about 0.3-1 s CPU for 3 cycles), "
                   "run one by one (the threaded kernel is the paper model's)")
     b = {}
     for opt, name in (("k_bounds", "root_stiffness"), ("E_bounds", "young_modulus"), ("f_bounds", "frequency")):
