@@ -79,10 +79,12 @@ def _wait_for(pred, timeout: float, step: float = 0.1) -> bool:
 # --------------------------------------------------------------------------------------------------
 INTERRUPTS = {
     # name: (argv after twistwing, line on stdout/stderr to wait for before the SIGINT, output that must not exist)
-    "map": (["map", "--grid", "30", "--frequency", "25", "--workers", "2", "--json", "{d}/m.json"] + FAST,
-            "[map 30x30] chunk", "m.json"),
-    "map-threaded": (["map", "--grid", "40", "--frequency", "25", "--json", "{d}/m.json"] + FAST,
-                     "[map 40x40] chunk", "m.json"),
+    # (the maps are large enough that the rest of the run after the first chunk's line takes seconds: with 900
+    # designs it took 0.4 s, and the SIGINT, sent within 0.2 s of the line, could miss it on a loaded machine)
+    "map": (["map", "--grid", "80", "--frequency", "25", "--workers", "2", "--json", "{d}/m.json"] + FAST,
+            "[map 80x80] chunk", "m.json"),
+    "map-threaded": (["map", "--grid", "100", "--frequency", "25", "--json", "{d}/m.json"] + FAST,
+                     "[map 100x100] chunk", "m.json"),
     "validate-static-reference": (["validate", "--quick", "--out", "{d}/v"], "static a: E = 1e4", "v/report.md"),
     "validate-dynamic-reference": (["validate", "--quick", "--out", "{d}/v"], "dynamic E=1e8:", "v/report.md"),
     "reference-simulate": (["reference", "simulate", "--mesh", "4x2", "--cycles", "3", "--json", "{d}/r.json"],
