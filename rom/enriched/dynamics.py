@@ -512,6 +512,20 @@ def inertia_full(Om, Omd, z, zd, zdd, kind, pi, pj, R, c, xi_in, zeta_in, w_in, 
 
 
 @njit
+def _part_line(t, cp):
+    """The chord line (index into LINES) whose rotation load part t reads: the TE secant for the translational
+    part, 0.75 for the rotational one, 0.25 or 0.75 for the coupling parts (their centre of pressure cp, as a
+    fraction of the chord, on the TE secant), 0.5 and 9/16 for the added-mass parts."""
+    if t == 0:
+        return 0
+    if t == 1:
+        return 1
+    if t == 2 or t == 3:
+        return 2 if cp < 0.5 else 1
+    return 3 if t == 4 else 4
+
+
+@njit
 def _line(kind, f, c, z, zd, zdd, phi, psi, psid, psidd):
     """Angle chi and its rates of the chord line to fraction f (phi: the basis values at its point); dchi/dd
     (= dchi''/dd'') and dchi/dv there. chi = psi + atan2(d, L), L = f c - v: chi' = psi' + N / D^2, chi'' = psi''
@@ -611,16 +625,7 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
                 Fl[i, t] = F[t]
                 dl[i, t] = dcp[t]
         for t in range(N_TERMS):
-            if t == 0:
-                li = 0
-            elif t == 1:
-                li = 1
-            elif t == 2 or t == 3:
-                li = 2 if dl[0, t] < 0.5 else 1
-            elif t == 4:
-                li = 3
-            else:
-                li = 4
+            li = _part_line(t, dl[0, t])
             Ft = Fl[li, t] * ws[j]
             ey = (0.0, math.cos(chis[li]), math.sin(chis[li]))
             fv = (0.0, Ft * ey[1], Ft * ey[2])
@@ -842,16 +847,7 @@ def aero_loads(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PZT_s, K, rho, A):
                 Fl[i, t] = F[t]
                 dl[i, t] = dcp[t]
         for t in range(N_TERMS):
-            if t == 0:
-                li = 0
-            elif t == 1:
-                li = 1
-            elif t == 2 or t == 3:
-                li = 2 if dl[0, t] < 0.5 else 1
-            elif t == 4:
-                li = 3
-            else:
-                li = 4
+            li = _part_line(t, dl[0, t])
             Ft = Fl[li, t] * ws[j]
             ey = (0.0, cchi[li], schi[li])
             fv = (0.0, Ft * ey[1], Ft * ey[2])
