@@ -79,12 +79,10 @@ def _wait_for(pred, timeout: float, step: float = 0.1) -> bool:
 # --------------------------------------------------------------------------------------------------
 INTERRUPTS = {
     # name: (argv after twistwing, line on stdout/stderr to wait for before the SIGINT, output that must not exist)
-    # (the maps are large enough that the rest of the run after the first chunk's line takes seconds: with 900
-    # designs it took 0.4 s, and the SIGINT, sent within 0.2 s of the line, could miss it on a loaded machine)
-    "map": (["map", "--grid", "80", "--frequency", "25", "--workers", "2", "--json", "{d}/m.json"] + FAST,
-            "[map 80x80] chunk", "m.json"),
-    "map-threaded": (["map", "--grid", "100", "--frequency", "25", "--json", "{d}/m.json"] + FAST,
-                     "[map 100x100] chunk", "m.json"),
+    "map": (["map", "--grid", "30", "--frequency", "25", "--workers", "2", "--json", "{d}/m.json"] + FAST,
+            "[map 30x30] chunk", "m.json"),
+    "map-threaded": (["map", "--grid", "40", "--frequency", "25", "--json", "{d}/m.json"] + FAST,
+                     "[map 40x40] chunk", "m.json"),
     "validate-static-reference": (["validate", "--quick", "--out", "{d}/v"], "static a: E = 1e4", "v/report.md"),
     "validate-dynamic-reference": (["validate", "--quick", "--out", "{d}/v"], "dynamic E=1e8:", "v/report.md"),
     "reference-simulate": (["reference", "simulate", "--mesh", "4x2", "--cycles", "3", "--json", "{d}/r.json"],
@@ -101,7 +99,10 @@ def test_ctrl_c_exits_130_without_a_success_report(tmp_path, name):
     argv = [a.format(d=tmp_path) for a in argv]
     log = tmp_path / "log.txt"
     with log.open("w") as f:
-        p = subprocess.Popen([TWISTWING, *argv], stdout=f, stderr=subprocess.STDOUT, cwd=tmp_path)
+        # the child gets the default SIGINT disposition, as in a terminal: a test run started in the background
+        # (nohup ... &) inherits SIGINT ignored, and Python then never raises KeyboardInterrupt
+        p = subprocess.Popen([TWISTWING, *argv], stdout=f, stderr=subprocess.STDOUT, cwd=tmp_path,
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         assert _wait_for(lambda: marker in log.read_text() or p.poll() is not None, 240, 0.2), log.read_text()
         assert p.poll() is None, f"finished before the interrupt: {log.read_text()}"
