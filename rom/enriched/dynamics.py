@@ -1040,7 +1040,7 @@ def newton_jacobian(Mm, AJ, H, out, cv, cq, pos):
 
 
 # --------------------------------------------------------------------------------------------------
-# the compiled time loop (the iteration of _integrate_python, in one kernel)
+# the compiled time loop (the iteration of _simulate_python, in one kernel)
 # --------------------------------------------------------------------------------------------------
 class EnrichedArrays(NamedTuple):
     """What the compiled loop needs of an :class:`EnrichedModel` (SI units)."""
@@ -1269,7 +1269,7 @@ def _ga_update(z, zd, zdd, acc, k, free0, dyn, h, am, af, gam, beta, a_k):
 
 @njit
 def integrate(EA, pres, k0, free0, relaxed, h, ga, tol, maxit, modified, z, zd, zdd, acc, hist, iters):
-    """The time loop of :func:`_integrate_python` from step k0 on, compiled (in place): generalised-alpha
+    """The time loop of :func:`_simulate_python` from step k0 on, compiled (in place): generalised-alpha
     (ga = (alpha_m, alpha_f, gamma, beta)), Newton with the modified iteration (``modified``: the LU factors kept
     across iterations and steps while the updates contract by REFRESH_CONTRACTION or better, a full-Newton
     retry of a step that fails so), the forces recorded from each step's last evaluation (within the Newton
