@@ -98,6 +98,8 @@ def test_generalized_alpha_on_a_linear_oscillator(rho_inf):
             # amplitude per step over steps 100..200; at infinity the root -rho_inf is double (a Jordan block), so
             # the amplitude goes as k rho_inf^k: divided out
             ratio = (energy[200] / energy[100]) ** (0.5 / 100) / (2.0 ** (1.0 / 100) if rho_inf < 1.0 else 1.0)
+            # within 3e-3: w h = 1e4 is large but finite, so the roots sit slightly off -rho_inf (measured
+            # -9.5e-4 at 0.3, -1.6e-4 at 0.8, 1e-11 at 1)
             assert ratio == pytest.approx(rho_inf, abs=3e-3)
         else:
             assert abs(energy[-1] / energy[0] - 1.0) < 2e-5
