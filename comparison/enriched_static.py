@@ -22,7 +22,7 @@ from rom.cases import static_case
 from rom.enriched import DEFAULT_ENRICHED
 from rom.enriched.statics import solve_static_enriched
 from rom.io import atomic_write_bytes, save_figure, write_csv, write_json
-from rom.params import ENRICHED_ORDER_RANGES, ModelParams, WingParams
+from rom.params import CURVATURES, ENRICHED_ORDER_RANGES, ModelParams, WingParams
 
 from .common import Timer, fmt_e, fmt_pct, outdir_path, plt, progress, rel_diff
 
@@ -31,10 +31,12 @@ PLATE_JSON = Path(__file__).resolve().parent.parent / "docs" / "validation" / "s
 
 #: the steps from the paper's field to the enriched one, for the table (name, ModelParams overrides)
 LADDER = (
-    ("paper field (Eq. 3)", dict(u_span_order=1, u_chord_order=0, v_span_order=0, camber_span_order=0, order=2)),
-    ("+ in-plane u, v", dict(camber_span_order=0, order=2)),
-    ("+ camber (orders default, twist n=2)", dict(order=2)),
-    ("default (twist n=4)", dict()),
+    ("paper field (Eq. 3)", dict(u_span_order=1, u_chord_order=0, v_span_order=0, camber_span_order=0, order=2,
+                                 curvature="paper")),
+    ("+ in-plane u, v", dict(camber_span_order=0, order=2, curvature="paper")),
+    ("+ camber (orders default, twist n=2)", dict(order=2, curvature="paper")),
+    ("+ twist n=4 (paper's bending measure)", dict(curvature="paper")),
+    ("default (the plate's bending measure)", dict()),
 )
 
 
@@ -66,7 +68,8 @@ def solve_rows(model: ModelParams, rows) -> list[dict]:
 
 
 def order_variants(base: ModelParams):
-    """(label, ModelParams): the default and each order one step down and up (within its range)."""
+    """(label, ModelParams): the default, each order one step down and up (within its range), the other bending
+    measures."""
     out = [("default", base)]
     ranges = (("order", 1, 5),) + ENRICHED_ORDER_RANGES
     for name, lo, hi in ranges:
@@ -74,6 +77,9 @@ def order_variants(base: ModelParams):
         for v in (v0 - 1, v0 + 1):
             if lo <= v <= hi:
                 out.append((f"{name}={v}", dataclasses.replace(base, **{name: v})))
+    for c in CURVATURES:
+        if c != base.curvature:
+            out.append((f"curvature={c}", dataclasses.replace(base, curvature=c)))
     return out
 
 

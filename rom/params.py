@@ -222,6 +222,8 @@ class FluidParams:
 
 #: structural models of :class:`ModelParams` (``structure``)
 STRUCTURES = ("paper", "enriched")
+#: bending measures of the enriched model (:class:`ModelParams` ``curvature``; rom.enriched.structure)
+CURVATURES = ("paper", "plate")
 #: (field, lowest, highest) of the enriched field's orders
 ENRICHED_ORDER_RANGES = (("u_span_order", 1, 5), ("u_chord_order", 0, 5), ("v_span_order", 0, 5),
                          ("v_chord_order", 1, 5), ("camber_span_order", 0, 5), ("camber_chord_order", 2, 6))
@@ -239,21 +241,27 @@ class ModelParams:
     # field's polynomial powers (xi = x/R, zeta = z/c in [-1, 0]); they are ignored by the paper model. Defaults
     # chosen by the convergence study of docs/validation/enriched_static.md (comparison/enriched_static.py).
     structure: str = "paper"
-    u_span_order: int = 3  # spanwise in-plane displacement u: xi^1..this [-] (xi^1 zeta^0 is the paper's u_tip)
+    u_span_order: int = 4  # spanwise in-plane displacement u: xi^1..this [-] (xi^1 zeta^0 is the paper's u_tip)
     u_chord_order: int = 4  # u: zeta^0..this [-]
-    v_span_order: int = 3  # chordwise in-plane displacement v: xi^1..this; 0 = no v [-]
-    v_chord_order: int = 4  # v: zeta^1..this (v = 0 on the LE) [-]
+    v_span_order: int = 4  # chordwise in-plane displacement v: xi^1..this; 0 = no v [-]
+    v_chord_order: int = 5  # v: zeta^1..this (v = 0 on the LE) [-]
     camber_span_order: int = 3  # camber d along the chord normal: xi^1..this; 0 = no camber [-]
     camber_chord_order: int = 5  # d: zeta^2..this (zero with zero slope on the LE) [-]
     # enriched model: True (default) gives the in-plane coordinates u, v their inertia (every coordinate dynamic);
     # False treats them as massless, condensed in each Newton iteration (not energy-consistent: soft wings blow
     # up, rom.enriched.dynamics)
     inplane_inertia: bool = True
+    # enriched model's bending measure: "paper" (Eq. 20's curvatures of the twisted chord plus the camber's; not
+    # invariant under rotation) or "plate" (the geometrically exact Kirchhoff measure of the reference's ANCF
+    # thin plate); derivation in rom/derivations/enriched_energy.py. Ignored by the paper model.
+    curvature: str = "plate"
 
     def __post_init__(self):
         integer("ModelParams", "order", self.order, 1, 5)
         if self.structure not in STRUCTURES:
             raise ParameterError(f"ModelParams.structure must be one of {STRUCTURES}, got {self.structure!r}")
+        if self.curvature not in CURVATURES:
+            raise ParameterError(f"ModelParams.curvature must be one of {CURVATURES}, got {self.curvature!r}")
         for name, lo, hi in ENRICHED_ORDER_RANGES:
             integer("ModelParams", name, getattr(self, name), lo, hi)
         if self.structure == "enriched" and self.rigid:

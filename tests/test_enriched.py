@@ -25,14 +25,15 @@ from rom.structure import assemble_strain_energy
 from rom.twist import shape_functions
 
 #: the enriched field reduced to the paper's coordinates (q_1..q_n, u_tip)
-PAPER_FIELD = dict(structure="enriched", u_span_order=1, u_chord_order=0, v_span_order=0, camber_span_order=0)
+PAPER_FIELD = dict(structure="enriched", u_span_order=1, u_chord_order=0, v_span_order=0, camber_span_order=0,
+                   curvature="paper")
 PLATE = json.loads((Path(__file__).resolve().parent.parent / "docs" / "validation" /
                     "static_validation.json").read_text())
 
 
 def _setup(wing=WingParams(young_modulus=1e5), model=DEFAULT_ENRICHED, ng=12):
     fld = EnrichedField.build(wing, model)
-    return fld, energy_quadrature(fld, ng)
+    return fld, energy_quadrature(fld, ng, model.curvature)
 
 
 def _random_state(fld, rng, twist=0.6, rel=1e-2):
@@ -53,7 +54,8 @@ def test_zero_enrichment_is_the_paper_energy(order):
     wing = WingParams(young_modulus=3e5)
     rng = np.random.default_rng(order)
     M = build_model(Case(wing=wing, model=ModelParams(order=order), solver=SolverSettings(gauss_points=12)))
-    for model in (ModelParams(order=order, **PAPER_FIELD), dataclasses.replace(DEFAULT_ENRICHED, order=order)):
+    for model in (ModelParams(order=order, **PAPER_FIELD),
+                  dataclasses.replace(DEFAULT_ENRICHED, order=order, curvature="paper")):
         fld, quad = _setup(wing, model)
         for _ in range(3):
             q = np.zeros(fld.nq)
@@ -121,25 +123,46 @@ def test_load_work_derivatives_against_finite_differences():
         np.testing.assert_allclose((gp - gm) / (2 * h), H[:, k], rtol=1e-5, atol=1e-7 * np.abs(H).max())
 
 
-def test_chordwise_rule_is_exact():
-    """The integrand is a polynomial of degree <= 4p in zeta: 2p+1 Gauss points and 2p+6 give the same energy,
-    gradient and Hessian to round-off (a rule that were not exact would differ at 1e-3..1e-6 here)."""
-    wing = WingParams(young_modulus=1e5)
-    fld = EnrichedField.build(wing, DEFAULT_ENRICHED)
-    q = _random_state(fld, np.random.default_rng(3), rel=3e-2)
-    quad = energy_quadrature(fld, 10)
-    # the same spanwise points with a finer chordwise rule
+def _fine_chord_rule(fld, quad, wing, extra=5):
+    """``quad`` with the same spanwise points and a chordwise rule of ``extra`` more points."""
     a, wa = np.polynomial.legendre.leggauss(10)
-    b, wb = np.polynomial.legendre.leggauss(chord_points(fld) + 5)
+    b, wb = np.polynomial.legendre.leggauss(chord_points(fld) + extra)
     X, Z = np.meshgrid(0.5 * wing.span * (a + 1), 0.5 * (b - 1), indexing="ij")
     W = (0.25 * wing.span * wa[:, None] * wb[None, :] * wing.chord).ravel()
-    fine = quad._replace(B=np.ascontiguousarray(fld.rows(X.ravel(), Z.ravel())), w=W, z=Z.ravel() * wing.chord,
+    return quad._replace(B=np.ascontiguousarray(fld.rows(X.ravel(), Z.ravel())), w=W, z=Z.ravel() * wing.chord,
                          x=X.ravel())
+
+
+def test_chordwise_rule_is_exact():
+    """With the paper's bending measure the integrand is a polynomial of degree <= 4p in zeta: 2p+1 Gauss points
+    and 2p+6 give the same energy, gradient and Hessian to round-off (a rule that were not exact would differ at
+    1e-3..1e-6 here)."""
+    wing = WingParams(young_modulus=1e5)
+    model = dataclasses.replace(DEFAULT_ENRICHED, curvature="paper")
+    fld = EnrichedField.build(wing, model)
+    q = _random_state(fld, np.random.default_rng(3), rel=3e-2)
+    quad = energy_quadrature(fld, 10, model.curvature)
     U1, g1, H1 = strain_energy(fld, quad, wing, q)
-    U2, g2, H2 = strain_energy(fld, fine, wing, q)
+    U2, g2, H2 = strain_energy(fld, _fine_chord_rule(fld, quad, wing), wing, q)
     assert U1 == pytest.approx(U2, rel=1e-12)
     np.testing.assert_allclose(g1, g2, rtol=1e-9, atol=1e-11 * np.abs(g2).max())
     np.testing.assert_allclose(H1, H2, rtol=1e-9, atol=1e-11 * np.abs(H2).max())
+
+
+def test_chordwise_rule_converges_for_the_plate_measure():
+    """The "plate" measure divides by |r_x x r_z|^3, so its integrand is rational in zeta and the 2p+1 rule is not
+    exact; at a large twist with the enrichment at 0.3 % of R and c it agrees with 2p+6 points to 1e-6 in the energy
+    and 1e-4 of the largest gradient entry (measured 2.5e-8 and 2.2e-6; the dynamic metrics of the Fig. 4 wings at
+    E = 1e5 and 1e6 moved by less than 1e-5 with 4 more points, measured)."""
+    wing = WingParams(young_modulus=1e5)
+    fld = EnrichedField.build(wing, DEFAULT_ENRICHED)
+    assert DEFAULT_ENRICHED.curvature == "plate"
+    q = _random_state(fld, np.random.default_rng(3), rel=3e-3)
+    quad = energy_quadrature(fld, 10, "plate")
+    U1, g1, _ = strain_energy(fld, quad, wing, q)
+    U2, g2, _ = strain_energy(fld, _fine_chord_rule(fld, quad, wing), wing, q)
+    assert U1 == pytest.approx(U2, rel=1e-6)
+    np.testing.assert_allclose(g1, g2, rtol=0, atol=1e-4 * np.abs(g2).max())
 
 
 def test_generated_kernel_matches_the_derivation_script():
@@ -149,21 +172,22 @@ def test_generated_kernel_matches_the_derivation_script():
     assert enriched_energy.KERNEL.read_text() == enriched_energy.generate()
 
 
-def test_gradient_only_kernel_and_assembly_equal_the_full_ones():
+@pytest.mark.parametrize("measure", [0, 1], ids=["paper", "plate"])
+def test_gradient_only_kernel_and_assembly_equal_the_full_ones(measure):
     """The residual-only path (energy_gradient, assemble_energy without ``jac``) gives the energy and gradient of
     the full path to round-off: pointwise (random point) and assembled on the default field; a mistyped kernel or
     a skipped row would differ at O(1)."""
-    from rom.enriched._energy_kernel import energy_density, energy_gradient
+    from rom.enriched._energy_kernel import CURVATURES, N_POINT, energy_density, energy_gradient
 
     rng = np.random.default_rng(5)
-    P = rng.normal(size=14) * 0.3
-    g1, g2, H = np.empty(14), np.empty(14), np.empty((14, 14))
-    w1 = energy_density(-0.013, P, 7.0, 0.3, 0.3, g1, H)
-    w2 = energy_gradient(-0.013, P, 7.0, 0.3, 0.3, g2)
+    P = rng.normal(size=N_POINT) * 0.3
+    g1, g2, H = np.empty(N_POINT), np.empty(N_POINT), np.empty((N_POINT, N_POINT))
+    w1 = energy_density(-0.013, P, 7.0, 0.3, 0.3, g1, H, measure)
+    w2 = energy_gradient(-0.013, P, 7.0, 0.3, 0.3, g2, measure)
     assert w2 == pytest.approx(w1, rel=1e-13)
     np.testing.assert_allclose(g2, g1, rtol=1e-12, atol=1e-14 * np.abs(g1).max())
     wing = WingParams(young_modulus=1e5)
-    fld, quad = _setup(wing)
+    fld, quad = _setup(wing, dataclasses.replace(DEFAULT_ENRICHED, curvature=CURVATURES[measure]))
     q = _random_state(fld, rng)
     U1, G1, _ = strain_energy(fld, quad, wing, q)
     U2, G2, H2 = strain_energy(fld, quad, wing, q, jac=False)
@@ -172,25 +196,49 @@ def test_gradient_only_kernel_and_assembly_equal_the_full_ones():
     np.testing.assert_allclose(G2, G1, rtol=0, atol=1e-12 * np.abs(G1).max())
 
 
-def test_kernel_matches_sympy_pointwise():
+@pytest.mark.parametrize("curvature", ["paper", "plate"])
+def test_kernel_matches_sympy_pointwise(curvature):
     """The compiled density, gradient and Hessian equal the sympy expressions evaluated directly (random point)."""
     import sympy as sp
 
-    from rom.derivations.enriched_energy import energy_density
+    from rom.derivations.enriched_energy import CURVATURES, energy_density
     from rom.enriched._energy_kernel import energy_density as kernel
 
-    w, P, z, Dm, Db, nu = energy_density()
+    w, P, z, Dm, Db, nu = energy_density(curvature)
     rng = np.random.default_rng(4)
     vals = rng.normal(size=len(P)) * 0.3
     subs = dict(zip(P, vals)) | {z: -0.013, Dm: 7.0, Db: 0.3, nu: 0.3}
     g, H = np.empty(len(P)), np.empty((len(P), len(P)))
-    wk = kernel(-0.013, vals, 7.0, 0.3, 0.3, g, H)
+    wk = kernel(-0.013, vals, 7.0, 0.3, 0.3, g, H, CURVATURES.index(curvature))
     assert wk == pytest.approx(float(w.subs(subs)), rel=1e-12)
     for i, p in enumerate(P):
         gi = sp.diff(w, p)
         assert g[i] == pytest.approx(float(gi.subs(subs)), rel=1e-10, abs=1e-12)
-        for j in (0, 5, 11, i):
+        for j in (0, 5, 11, 17, i):
             assert H[i, j] == pytest.approx(float(sp.diff(gi, P[j]).subs(subs)), rel=1e-10, abs=1e-12)
+
+
+def test_plate_curvature_is_invariant_and_exact_on_closed_forms():
+    """The "plate" bending measure (the reference element's n . r_ab / |n|^3, n = r_x x r_z): independent of the
+    chord's rotation psi (the paper's is not: its twist terms carry cos psi); a helicoid psi = k x with u = v =
+    d = 0 has |k_xz| = |k| / (1 + z^2 k^2)^(3/2) exactly (a = -m - z k e_x, a . r_xz = k); a camber d = a z^2
+    alone has |k_z| = 2 |a| / (1 + 4 a^2 z^2)^(3/2), the curvature of the parabola."""
+    import sympy as sp
+
+    from rom.derivations.enriched_energy import POINT_VARIABLES, strains, symbols
+
+    P, z, *_ = symbols()
+    S = dict(zip(POINT_VARIABLES, P))
+    _, _, _, kx, kz, kxz = strains(P, z, "plate")
+    assert all(S["psi"] not in e.free_symbols for e in (kx, kz, kxz))
+    _, _, _, _, _, kxz_paper = strains(P, z, "paper")
+    assert S["psi"] in kxz_paper.free_symbols
+    k, a = sp.symbols("k a", real=True)
+    helix = {p: 0 for p in P} | {S["psi_x"]: k}
+    assert sp.simplify(abs(kxz.subs(helix)) - abs(k) / (1 + z**2 * k**2) ** sp.Rational(3, 2)) == 0
+    assert sp.simplify(kx.subs(helix)) == 0 and sp.simplify(kz.subs(helix)) == 0
+    cyl = {p: 0 for p in P} | {S["d"]: a * z**2, S["d_z"]: 2 * a * z, S["d_zz"]: 2 * a}
+    assert sp.simplify(abs(kz.subs(cyl)) - 2 * abs(a) / (1 + 4 * a**2 * z**2) ** sp.Rational(3, 2)) == 0
 
 
 # --------------------------------------------------------------------------------------------------
@@ -435,16 +483,17 @@ def test_dynamics_on_the_paper_field_follow_rom():
 def test_free_vibration_conserves_energy():
     """Vacuum, frame at rest, a pitch and twist kick (10 deg of tip twist), Newmark's trapezoidal rule: with the
     in-plane inertia the equations are Lagrange's, so E_k + E_p deviates only by the integration error, which
-    falls at second order with the step (measured 9.3e-4 -> 2.5e-4 at 200 -> 400 steps per period). The massless
-    in-plane treatment leaves the in-plane kinetic energy out, so its deviation does not fall with the step
-    (measured 5.8e-4 -> 6.5e-4): a model error, which at 35 deg of twist grows the energy 30-fold within three
-    periods (docs/validation/enriched_dynamic.md)."""
+    falls at second order with the step (measured on the default field 4.1e-4 -> 8.3e-5 -> 1.7e-5 at 400 -> 800 ->
+    1600 steps per period; 200 steps, 1.0e-3, is not yet in the asymptotic range). The massless in-plane treatment
+    leaves the in-plane kinetic energy out, so its deviation does not fall with the step (measured 6.6e-4 ->
+    9.2e-4): a model error, which at 35 deg of twist grows the energy 30-fold within three periods
+    (docs/validation/enriched_dynamic.md)."""
     from rom.params import FluidParams, Kinematics
     from rom.enriched.dynamics import simulate_enriched
 
     dev = {}
     for ii in (True, False):
-        for spc in (200, 400):
+        for spc in (400, 800):
             base = dataclasses.replace(
                 _dyn_case(1e6, dataclasses.replace(DEFAULT_ENRICHED, inplane_inertia=ii), steps_per_cycle=spc,
                           cycles=2, start="undeformed", spectral_radius=1.0),
@@ -455,9 +504,9 @@ def test_free_vibration_conserves_energy():
             E = r.kinetic_energy + r.potential_energy
             assert r.kinetic_energy.min() < 0.05 * E[0]  # the energy really goes back and forth
             dev[ii, spc] = np.abs(E - E[0]).max() / E[0]
-    assert dev[True, 200] < 2e-3
-    assert dev[True, 200] / dev[True, 400] > 3.0  # second order: 4
-    assert dev[False, 200] / dev[False, 400] < 1.5
+    assert dev[True, 400] < 1e-3
+    assert dev[True, 400] / dev[True, 800] > 3.0  # second order: 4
+    assert dev[False, 400] / dev[False, 800] < 1.5
 
 
 def test_modified_newton_reaches_the_full_newton_states():
@@ -543,7 +592,11 @@ def test_strip_load_derivatives_against_finite_differences():
     for name, base in (("zdd", zdd), ("zd", zd), ("z", z)):
         fd = np.empty((nz, nz))
         for l in range(nz):
-            h = 1e-6 * max(np.abs(base[l]), EM.scale[l] * 1e-3)
+            # steps relative to the draw's size (an entry that happens to be near zero would otherwise get a step
+            # at round-off: 1e-6 of it left 2e-4 of the largest entry); the loads are linear in the accelerations,
+            # so there a large step is exact
+            size = EM.scale[l] * 0.3 * {"z": 1.0, "zd": 150.0, "zdd": 2e4}[name]
+            h = (1e-3 if name == "zdd" else 1e-6) * max(np.abs(base[l]), size)
             e = np.zeros(nz)
             e[l] = h
             args = {"z": z, "zd": zd, "zdd": zdd}
@@ -590,7 +643,7 @@ def test_compiled_loop_equals_the_python_loop(vacuum):
 
 @pytest.mark.parametrize("solver, zd0, match", [
     (dict(gauss_points=4), None, "SolverSettings.gauss_points must be >= 8"),
-    ({}, np.zeros(3), "zd0 must be 44 finite rates"),
+    ({}, np.zeros(3), "zd0 must be 57 finite rates"),
 ])
 def test_enriched_dynamics_refuse_unsupported_settings(solver, zd0, match):
     """Settings the enriched loop would otherwise ignore or change silently are refused by name."""

@@ -116,7 +116,7 @@ class EnrichedModel:
             raise ParameterError(f"SolverSettings.gauss_points must be >= 8 (or None) for the enriched model, got "
                                  f"{s.gauss_points!r}")
         ng = s.gauss_points or 2 * m.order + 4
-        self.quad = energy_quadrature(fld, max(ng, 8))
+        self.quad = energy_quadrature(fld, max(ng, 8), m.curvature)
         a, wa = np.polynomial.legendre.leggauss(max(ng, 8))
         b, wb = np.polynomial.legendre.leggauss(fld.chord_degree + 1)  # integrands of degree 2p
         xg, wx = 0.5 * R * (a + 1.0), 0.5 * R * wa
@@ -171,8 +171,8 @@ class EnrichedModel:
             zeta_in=self.zeta_in, w_in=self.w_in, PHI_in=np.ascontiguousarray(self.PHI_in), xs=self.xs,
             ws=self.ws, N_s=self.N_s, PHI_s=np.ascontiguousarray(self.PHI_s), K=float(self.K),
             rho=float(self.rho), T=np.ascontiguousarray(self.T), tlo=tlo, thi=thi, Bc=compact_rows(q), qw=q.w,
-            qz=q.z, rows=q.rows, nrows=q.nrows, Dm=float(w.membrane_stiffness), Db=float(w.bending_stiffness),
-            nu=float(w.poisson_ratio))
+            qz=q.z, rows=q.rows, nrows=q.nrows, measure=int(q.measure), Dm=float(w.membrane_stiffness),
+            Db=float(w.bending_stiffness), nu=float(w.poisson_ratio))
 
     def elastic(self, z, jac=True):
         """E_p [J] (root spring Eq. 18 + strain energy), its gradient and Hessian (None unless ``jac``) over z."""
@@ -1074,6 +1074,7 @@ class EnrichedArrays(NamedTuple):
     qz: np.ndarray  # [m]
     rows: np.ndarray
     nrows: np.ndarray
+    measure: int  # bending measure (rom.enriched.structure.EnergyQuadrature.measure)
     Dm: float  # membrane stiffness [N/m]
     Db: float  # bending stiffness [N m]
     nu: float  # Poisson's ratio [-]
@@ -1195,7 +1196,7 @@ def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W):
             _to_coordinates(T, lo, hi, Kg, W.Kg, W.TX)
             _to_coordinates(T, lo, hi, AW, W.AW, W.TX)
     U = assemble_energy(z[1:], EA.Bc, EA.qw, EA.qz, EA.Dm, EA.Db, EA.nu, EA.rows, EA.nrows, W.Kf[1:],
-                        W.H[1:, 1:], jac)
+                        W.H[1:, 1:], jac, EA.measure)
     W.Kf[0] = EA.k_eta * z[0]  # root spring (Eq. 18)
     if jac:
         W.H[0, :] = 0.0

@@ -122,20 +122,29 @@ class EnrichedField:
             f = _pw(xi, i) * _pw(zeta, j)
             f_x = i * _pw(xi, i - 1) * _pw(zeta, j) / R
             f_z = j * _pw(xi, i) * _pw(zeta, j - 1) / c
+            f_xx = i * (i - 1) * _pw(xi, i - 2) * _pw(zeta, j) / R**2
+            f_xz = i * j * _pw(xi, i - 1) * _pw(zeta, j - 1) / (R * c)
+            f_zz = j * (j - 1) * _pw(xi, i) * _pw(zeta, j - 2) / c**2
             if kind == "u":
                 B[:, ROW["u_x"], k] = f_x
                 B[:, ROW["u_z"], k] = f_z
+                B[:, ROW["u_xx"], k] = f_xx
+                B[:, ROW["u_xz"], k] = f_xz
+                B[:, ROW["u_zz"], k] = f_zz
             elif kind == "v":
                 B[:, ROW["v"], k] = f
                 B[:, ROW["v_x"], k] = f_x
                 B[:, ROW["v_z"], k] = f_z
+                B[:, ROW["v_xx"], k] = f_xx
+                B[:, ROW["v_xz"], k] = f_xz
+                B[:, ROW["v_zz"], k] = f_zz
             else:
                 B[:, ROW["d"], k] = f
                 B[:, ROW["d_x"], k] = f_x
                 B[:, ROW["d_z"], k] = f_z
-                B[:, ROW["d_xx"], k] = i * (i - 1) * _pw(xi, i - 2) * _pw(zeta, j) / R**2
-                B[:, ROW["d_xz"], k] = i * j * _pw(xi, i - 1) * _pw(zeta, j - 1) / (R * c)
-                B[:, ROW["d_zz"], k] = j * (j - 1) * _pw(xi, i) * _pw(zeta, j - 2) / c**2
+                B[:, ROW["d_xx"], k] = f_xx
+                B[:, ROW["d_xz"], k] = f_xz
+                B[:, ROW["d_zz"], k] = f_zz
         return B @ self.T
 
     def displacement(self, q, x, zeta):

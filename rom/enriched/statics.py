@@ -134,7 +134,7 @@ def solve_static_enriched(load: StaticLoadCase, wing: WingParams, model: ModelPa
                              f"got {model!r}")
     st = settings or StaticSettings()
     fld = EnrichedField.build(wing, model)
-    quad = energy_quadrature(fld, st.gauss_points)
+    quad = energy_quadrature(fld, st.gauss_points, model.curvature)
     loads = StaticLoads(load, wing, fld, quad, st.gauss_points)
 
     def pi_fn(q, factor):

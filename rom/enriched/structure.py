@@ -5,9 +5,11 @@ rom/derivations/enriched_energy.py (``_energy_kernel.energy_density``). The wing
 
     E_p^ela = int_0^R int_{-c}^0 w dz dx
 
-Chordwise the integrand is a polynomial in zeta = z/c of degree at most 4 p (p = EnrichedField.chord_degree: the
-strains are quadratic in positions of degree p), so the (p' = 2 p + 1)-point Gauss-Legendre rule in zeta is exact,
-i.e. the chordwise integral is closed form to round-off (checked against sympy's exact integral in the tests).
+Chordwise, with the paper's bending measure the integrand is a polynomial in zeta = z/c of degree at most 4 p
+(p = EnrichedField.chord_degree: the strains are quadratic in positions of degree p), so the (2 p + 1)-point
+Gauss-Legendre rule in zeta is exact, i.e. the chordwise integral is closed form to round-off. The plate's measure
+(the default) divides by |r_x x r_z|^3, which is close to 1 for small strains; the same rule then agrees with
+finer ones to ~1e-8 in the energy, and the Fig. 4 wings' metrics move by < 1e-5 with 4 more points (tests).
 Spanwise: Gauss-Legendre with ``gauss_points`` points (the integrand has sin/cos of the twist).
 """
 from __future__ import annotations
@@ -17,7 +19,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..jit import njit
-from ._energy_kernel import N_POINT, energy_density, energy_gradient
+from ._energy_kernel import CURVATURES, N_POINT, energy_density, energy_gradient
 from .field import EnrichedField
 
 
@@ -30,6 +32,7 @@ class EnergyQuadrature(NamedTuple):
     x: np.ndarray  # (points,) span coordinate [m]
     rows: np.ndarray  # (nq, N_POINT): the rows of B each coordinate enters (first nrows[k] entries)
     nrows: np.ndarray  # (nq,)
+    measure: int  # the bending measure, index into CURVATURES (ModelParams.curvature)
 
 
 def chord_points(field: EnrichedField) -> int:
@@ -37,8 +40,11 @@ def chord_points(field: EnrichedField) -> int:
     return 2 * field.chord_degree + 1
 
 
-def energy_quadrature(field: EnrichedField, gauss_points: int) -> EnergyQuadrature:
-    """Tensor Gauss rule: ``gauss_points`` spanwise times :func:`chord_points` chordwise."""
+def energy_quadrature(field: EnrichedField, gauss_points: int, curvature: str) -> EnergyQuadrature:
+    """Tensor Gauss rule: ``gauss_points`` spanwise times :func:`chord_points` chordwise, for the bending measure
+    ``curvature`` (one of CURVATURES)."""
+    if curvature not in CURVATURES:
+        raise ValueError(f"curvature must be one of {CURVATURES}, got {curvature!r}")
     R, c = field.span, field.chord
     a, wa = np.polynomial.legendre.leggauss(gauss_points)
     b, wb = np.polynomial.legendre.leggauss(chord_points(field))
@@ -52,7 +58,8 @@ def energy_quadrature(field: EnrichedField, gauss_points: int) -> EnergyQuadratu
     nrows = used.sum(axis=0).astype(np.int64)
     for k in range(field.nq):
         rows[k, :nrows[k]] = np.flatnonzero(used[:, k])
-    return EnergyQuadrature(B=np.ascontiguousarray(B), w=W, z=Z.ravel() * c, x=X.ravel(), rows=rows, nrows=nrows)
+    return EnergyQuadrature(B=np.ascontiguousarray(B), w=W, z=Z.ravel() * c, x=X.ravel(), rows=rows, nrows=nrows,
+                            measure=CURVATURES.index(curvature))
 
 
 def compact_rows(quad: EnergyQuadrature) -> np.ndarray:
@@ -68,7 +75,7 @@ def compact_rows(quad: EnergyQuadrature) -> np.ndarray:
 
 
 @njit
-def assemble_energy(q, Bc, w, z, Dm, Db, nu, rows, nrows, grad, hess, jac=True):
+def assemble_energy(q, Bc, w, z, Dm, Db, nu, rows, nrows, grad, hess, jac=True, measure=0):
     """E_p^ela [J], its gradient (Eq. 22) and Hessian (if ``jac``; else hess is left untouched) over the
     enriched coordinates q, in place.
 
@@ -96,12 +103,12 @@ def assemble_energy(q, Bc, w, z, Dm, Db, nu, rows, nrows, grad, hess, jac=True):
         for r in range(N_POINT):
             P[r] = Pm[r, p]
         if jac:
-            U += w[p] * energy_density(z[p], P, Dm, Db, nu, g, H)
+            U += w[p] * energy_density(z[p], P, Dm, Db, nu, g, H, measure)
             for r in range(N_POINT):
                 for t in range(N_POINT):
                     Hm[r, t, p] = w[p] * H[r, t]
         else:  # the generated gradient-only kernel: the same w and g without the Hessian's work
-            U += w[p] * energy_gradient(z[p], P, Dm, Db, nu, g)
+            U += w[p] * energy_gradient(z[p], P, Dm, Db, nu, g, measure)
         for r in range(N_POINT):
             Gm[r, p] = w[p] * g[r]
     for k in range(nq):
@@ -139,5 +146,5 @@ def strain_energy(field: EnrichedField, quad: EnergyQuadrature, wing, q, jac=Tru
     grad = np.empty(field.nq)
     hess = np.empty((field.nq, field.nq) if jac else (1, 1))
     U = assemble_energy(q, compact_rows(quad), quad.w, quad.z, wing.membrane_stiffness, wing.bending_stiffness,
-                        wing.poisson_ratio, quad.rows, quad.nrows, grad, hess, jac)
+                        wing.poisson_ratio, quad.rows, quad.nrows, grad, hess, jac, quad.measure)
     return U, grad, (hess if jac else None)
