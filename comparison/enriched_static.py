@@ -35,7 +35,7 @@ LADDER = (
                                  curvature="paper")),
     ("+ in-plane u, v", dict(camber_span_order=0, order=2, curvature="paper")),
     ("+ camber (orders default, twist n=2)", dict(order=2, curvature="paper")),
-    ("+ twist n=4 (paper's bending measure)", dict(curvature="paper")),
+    ("+ twist n=5 (paper's bending measure)", dict(curvature="paper")),
     ("default (the plate's bending measure)", dict()),
 )
 

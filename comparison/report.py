@@ -395,8 +395,9 @@ def _enriched_dynamic_section(es: dict | None) -> list[str]:
     if not ed:
         return []
     return ["## 3b. Dynamic cross-check, enriched model (issue 12) beside the paper model", "",
-            "`rom.enriched.dynamics` (camber dynamic, in-plane coordinates massless and condensed, strip kinematics "
-            "on the cambered chord lines as the plate takes them), same wings, steps and plate as section 3; "
+            "`rom.enriched.dynamics` (every coordinate dynamic, generalised-alpha with spectral radius 0.3, strip "
+            "kinematics on the cambered chord lines as the plate takes them), same wings, steps and plate as "
+            "section 3; "
             "differences (model - plate) / plate. Details: `enriched_dynamic.md` in docs/validation.", "",
             "![enriched dynamic](enriched_dynamic.png)", "", enriched_dynamic.tables(ed), ""]
 
@@ -407,7 +408,8 @@ def _enriched_section(es: dict | None) -> list[str]:
         return []
     return ["## 1b. Static plate validation, enriched model (issue 12) beside the paper model", "",
             "`rom.enriched` (beyond the paper: in-plane displacements u, v and chordwise camber over the paper's "
-            "twist, exact Green-Lagrange membrane strains; `rom.enriched.DEFAULT_ENRICHED`), same loads and the same "
+            "twist, exact Green-Lagrange membrane strains, the plate element's exact bending measure; "
+            "`rom.enriched.DEFAULT_ENRICHED`), same loads and the same "
             "plate as section 1; the paper model's errors in brackets. Details and the order study: "
             "`enriched_static.md` in docs/validation.", "",
             "![enriched static](enriched_static.png)", "", enriched_static.tables(es), ""]

@@ -225,8 +225,8 @@ STRUCTURES = ("paper", "enriched")
 #: bending measures of the enriched model (:class:`ModelParams` ``curvature``; rom.enriched.structure)
 CURVATURES = ("paper", "plate")
 #: (field, lowest, highest) of the enriched field's orders
-ENRICHED_ORDER_RANGES = (("u_span_order", 1, 5), ("u_chord_order", 0, 5), ("v_span_order", 0, 5),
-                         ("v_chord_order", 1, 5), ("camber_span_order", 0, 5), ("camber_chord_order", 2, 6))
+ENRICHED_ORDER_RANGES = (("u_span_order", 1, 6), ("u_chord_order", 0, 5), ("v_span_order", 0, 6),
+                         ("v_chord_order", 1, 5), ("camber_span_order", 0, 6), ("camber_chord_order", 2, 6))
 
 
 @dataclass(frozen=True)
@@ -243,7 +243,7 @@ class ModelParams:
     structure: str = "paper"
     u_span_order: int = 4  # spanwise in-plane displacement u: xi^1..this [-] (xi^1 zeta^0 is the paper's u_tip)
     u_chord_order: int = 4  # u: zeta^0..this [-]
-    v_span_order: int = 4  # chordwise in-plane displacement v: xi^1..this; 0 = no v [-]
+    v_span_order: int = 5  # chordwise in-plane displacement v: xi^1..this; 0 = no v [-]
     v_chord_order: int = 5  # v: zeta^1..this (v = 0 on the LE) [-]
     camber_span_order: int = 3  # camber d along the chord normal: xi^1..this; 0 = no camber [-]
     camber_chord_order: int = 5  # d: zeta^2..this (zero with zero slope on the LE) [-]

@@ -483,10 +483,10 @@ def test_dynamics_on_the_paper_field_follow_rom():
 def test_free_vibration_conserves_energy():
     """Vacuum, frame at rest, a pitch and twist kick (10 deg of tip twist), Newmark's trapezoidal rule: with the
     in-plane inertia the equations are Lagrange's, so E_k + E_p deviates only by the integration error, which
-    falls at second order with the step (measured on the default field 4.1e-4 -> 8.3e-5 -> 1.7e-5 at 400 -> 800 ->
-    1600 steps per period; 200 steps, 1.0e-3, is not yet in the asymptotic range). The massless in-plane treatment
-    leaves the in-plane kinetic energy out, so its deviation does not fall with the step (measured 6.6e-4 ->
-    9.2e-4): a model error, which at 35 deg of twist grows the energy 30-fold within three periods
+    falls at second order with the step (measured on the default field 1.4e-3, 3.7e-4, 7.0e-5, 2.7e-5 at 200, 400,
+    800, 1600 steps per period: 400 -> 800 is the clean pair; at 1600 Newton's tolerance begins to show). The
+    massless in-plane treatment leaves the in-plane kinetic energy out, so its deviation does not fall with the
+    step (measured 6.7e-4 -> 8.3e-4): a model error, which at 35 deg of twist grows the energy 30-fold within three periods
     (docs/validation/enriched_dynamic.md)."""
     from rom.params import FluidParams, Kinematics
     from rom.enriched.dynamics import simulate_enriched
@@ -592,11 +592,11 @@ def test_strip_load_derivatives_against_finite_differences():
     for name, base in (("zdd", zdd), ("zd", zd), ("z", z)):
         fd = np.empty((nz, nz))
         for l in range(nz):
-            # steps relative to the draw's size (an entry that happens to be near zero would otherwise get a step
-            # at round-off: 1e-6 of it left 2e-4 of the largest entry); the loads are linear in the accelerations,
-            # so there a large step is exact
+            # steps of 1e-4 of the draw's size: central differences then err ~1e-8 by truncation and ~1e-12 by
+            # round-off (1e-6 steps left round-off of 2e-5 of the largest entry on the default field, measured);
+            # the loads are linear in the accelerations, so there a larger step is exact
             size = EM.scale[l] * 0.3 * {"z": 1.0, "zd": 150.0, "zdd": 2e4}[name]
-            h = (1e-3 if name == "zdd" else 1e-6) * max(np.abs(base[l]), size)
+            h = (1e-3 if name == "zdd" else 1e-4) * max(np.abs(base[l]), size)
             e = np.zeros(nz)
             e[l] = h
             args = {"z": z, "zd": zd, "zdd": zdd}
@@ -643,7 +643,7 @@ def test_compiled_loop_equals_the_python_loop(vacuum):
 
 @pytest.mark.parametrize("solver, zd0, match", [
     (dict(gauss_points=4), None, "SolverSettings.gauss_points must be >= 8"),
-    ({}, np.zeros(3), "zd0 must be 57 finite rates"),
+    ({}, np.zeros(3), "zd0 must be 63 finite rates"),
 ])
 def test_enriched_dynamics_refuse_unsupported_settings(solver, zd0, match):
     """Settings the enriched loop would otherwise ignore or change silently are refused by name."""

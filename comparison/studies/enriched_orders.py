@@ -7,9 +7,10 @@ configuration that was the default before the plate's bending measure (``PREVIOU
 
 * the static rows of docs/validation/static_validation.json (largest |error| of u_A and u_B), and
 * the Fig. 4 wings at E = 1e5 and 1e6 Pa against the committed plate runs (dynamic_crosscheck.json, 8x4, 500
-  steps per cycle, cycle 3): tip-twist amplitude, mean lift, KERS and non-KERS power.
+  steps per cycle, cycle 3): tip-twist amplitude, mean lift, KERS and non-KERS power;
+* the same wings in vacuo (soft_wing_investigation.json): cycle 1's tip-twist maximum and fundamental harmonic.
 
-Run: ``python -m comparison.studies.enriched_orders --out DIR`` (about 2 minutes); writes enriched_orders.json,
+Run: ``python -m comparison.studies.enriched_orders --out DIR`` (about 6 minutes); writes enriched_orders.json,
 .csv, .png and enriched_orders_tables.md. Findings: docs/validation/enriched_dynamic.md.
 """
 from __future__ import annotations
@@ -17,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import sys
+import tempfile
 
 import numpy as np
 
@@ -35,6 +37,8 @@ PREVIOUS = dataclasses.replace(DEFAULT_ENRICHED, curvature="paper", u_span_order
 YOUNG_MODULI = (1e5, 1e6)
 #: the dynamic metrics, as named in enriched_dynamic's rows
 METRICS = ("twist_amplitude", "lift_mean_N", "power_kers_W", "power_nonkers_W")
+#: the in-vacuo measures of cycle 1's tip twist (enriched_dynamic.VACUUM_MEASURES)
+VACUUM = ("twist_max_deg", "twist_h1_deg")
 
 
 def variants(base: ModelParams = DEFAULT_ENRICHED):
@@ -44,13 +48,17 @@ def variants(base: ModelParams = DEFAULT_ENRICHED):
 
 def evaluate(label: str, model: ModelParams, outdir, quiet: bool = False) -> dict:
     """One variant: its coordinates, static worst errors and dynamic errors at YOUNG_MODULI."""
-    row = {"variant": label, "coordinates": EnrichedField.build(WingParams(), model).nq}
+    row = {"variant": label, "coordinates": 1 + EnrichedField.build(WingParams(), model).nq}  # with eta
     with Timer() as tm:
         st = enriched_static.solve_rows(model, enriched_static.plate_rows())
     row["static_max_abs_err_u_A"] = max(abs(r["err_u_A"]) for r in st)
     row["static_max_abs_err_u_B"] = max(abs(r["err_u_B"]) for r in st)
     row["static_wall_time_s"] = tm.s
-    dyn = enriched_dynamic.run(outdir, young_moduli=YOUNG_MODULI, model=model, quiet=True, vacuum=False)
+    dyn = enriched_dynamic.run(outdir, young_moduli=YOUNG_MODULI, model=model, quiet=True, vacuum=True)
+    for v in dyn["vacuum"]:
+        for k in VACUUM:
+            row[f"vacuum_{v['label']}_cycle1_rel_{k}"] = v.get(f"cycle1_rel_{k}", math.nan)
+        row[f"vacuum_{v['label']}_error"] = v["error"]
     for r in dyn["rows"]:
         for k in METRICS:
             row[f"{r['label']}_rel_{k}"] = r[f"rel_{k}"]
@@ -61,12 +69,12 @@ def evaluate(label: str, model: ModelParams, outdir, quiet: bool = False) -> dic
 
 def run(outdir, base: ModelParams = DEFAULT_ENRICHED, quiet: bool = False) -> dict:
     out = outdir_path(outdir)
-    scratch = out / "enriched_orders_runs"
     rows = []
     vs = variants(base)
-    for k, (label, m) in enumerate(vs):
-        progress(f"enriched orders: {k + 1}/{len(vs)} {label}", quiet)
-        rows.append(evaluate(label, m, scratch, quiet))
+    with tempfile.TemporaryDirectory() as scratch:  # each variant's enriched_dynamic files, not kept
+        for k, (label, m) in enumerate(vs):
+            progress(f"enriched orders: {k + 1}/{len(vs)} {label}", quiet)
+            rows.append(evaluate(label, m, scratch, quiet))
     summary = {"base": dataclasses.asdict(base) | {"prescribed_pitch": None}, "young_moduli": list(YOUNG_MODULI),
                "rows": rows, "targets": enriched_dynamic.TARGETS}
     write_json(out / "enriched_orders.json", summary)
@@ -82,13 +90,16 @@ def _pct(x) -> str:
 
 def tables(s: dict) -> str:
     L = ["| variant | coord. | static max abs u_A / u_B | E=1e6 twist / lift / KERS / non-KERS | "
-         "E=1e5 twist / lift / KERS / non-KERS |", "|---|---|---|---|---|"]
+         "E=1e5 twist / lift / KERS / non-KERS | in vacuo, cycle 1 twist max / H1: E=1e6; E=1e5 |",
+         "|---|---|---|---|---|---|"]
     for r in s["rows"]:
         cells = []
         for lab in ("E=1e6", "E=1e5"):
             cells.append(" / ".join(_pct(r.get(f"{lab}_rel_{k}", math.nan)) for k in METRICS))
+        vac = "; ".join(" / ".join(_pct(r.get(f"vacuum_{lab}_cycle1_rel_{k}", math.nan)) for k in VACUUM)
+                        for lab in ("E=1e6", "E=1e5"))
         L.append(f"| {r['variant']} | {r['coordinates']} | {100 * r['static_max_abs_err_u_A']:.2f} / "
-                 f"{100 * r['static_max_abs_err_u_B']:.2f} % | {cells[0]} | {cells[1]} |")
+                 f"{100 * r['static_max_abs_err_u_B']:.2f} % | {cells[0]} | {cells[1]} | {vac} |")
     return "\n".join(L) + "\n"
 
 
