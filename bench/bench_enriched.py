@@ -84,7 +84,8 @@ def breakdown(case, res):
                                            else aero_loads(Om, Omd, R_A, zm, zdm, zddm, EA.first, EA.c, EA.xs,
                                                            EA.ws, EA.PZT_s, EA.K, EA.rho, A))),
             ("  strain energy", lambda jac: assemble_energy(q, EA.Bc, EA.qw, EA.qz, EA.Dm, EA.Db, EA.nu, EA.rows,
-                                                            EA.nrows, W.Kf[1:], W.H[1:, 1:], jac, EA.measure))):
+                                                            EA.nrows, W.Kf[1:], W.H[1:, 1:], jac, EA.measure,
+                                                            EA.blocks))):
         rows.append((name, per_call(lambda: fn(False)), per_call(lambda: fn(True), n=50)))
     return rows
 

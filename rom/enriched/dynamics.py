@@ -79,7 +79,7 @@ from ..params import Case, ParameterError
 from ..simulation import SimulationResult, prescribed_motion, time_grid
 from ..twist import shape_functions
 from .field import EnrichedField
-from .structure import assemble_energy, compact_rows, energy_quadrature, strain_energy
+from .structure import assemble_energy, compact_rows, energy_blocks, energy_quadrature, strain_energy
 
 K_ETA, K_TWIST, K_U, K_V, K_D = range(5)
 #: chord lines of the strip loads, fractions of the chord behind the LE: TE secant, then the centres of pressure
@@ -171,8 +171,8 @@ class EnrichedModel:
             zeta_in=self.zeta_in, w_in=self.w_in, PHI_in=np.ascontiguousarray(self.PHI_in), xs=self.xs,
             ws=self.ws, N_s=self.N_s, PHI_s=np.ascontiguousarray(self.PHI_s), K=float(self.K),
             rho=float(self.rho), T=np.ascontiguousarray(self.T), tlo=tlo, thi=thi, Bc=compact_rows(q), qw=q.w,
-            qz=q.z, rows=q.rows, nrows=q.nrows, measure=int(q.measure), Dm=float(w.membrane_stiffness),
-            Db=float(w.bending_stiffness), nu=float(w.poisson_ratio))
+            qz=q.z, rows=q.rows, nrows=q.nrows, measure=int(q.measure), blocks=tuple(energy_blocks(self.field, q)),
+            Dm=float(w.membrane_stiffness), Db=float(w.bending_stiffness), nu=float(w.poisson_ratio))
 
     def elastic(self, z, jac=True):
         """E_p [J] (root spring Eq. 18 + strain energy), its gradient and Hessian (None unless ``jac``) over z."""
@@ -395,25 +395,42 @@ def inertia_full(Om, Omd, z, zd, zdd, kind, pi, pj, R, c, xi_in, zeta_in, w_in, 
             Mm[i, j] = 0.0
             C[i, j] = 0.0
             Kd[i, j] = 0.0
-    vk = np.empty((nz, 3))
     shape = (4, 4, w_in.shape[0]) if jac else (1, 1, 1)
     TM, TC, TK = np.empty(shape), np.empty(shape), np.empty(shape)  # per point and field pair (below)
     GTh = np.zeros(3)
     Ek = 0.0
     ex = (1.0, 0.0, 0.0)
+    # the coordinates come field by field (eta and twist, u, v, camber: EnrichedModel.first): each field's sums
+    # over its own range (the same terms as _sum_fields, without its branches)
+    iu = iv = id_ = nz
+    for k in range(nz - 1, -1, -1):
+        if kind[k] >= K_U:
+            iu = k
+        if kind[k] >= K_V:
+            iv = k
+        if kind[k] >= K_D:
+            id_ = k
     for p in range(w_in.shape[0]):
         x = xi_in[p]
         zeta = zeta_in[p]
         phi = PHI_in[p]
-        psi, psid, psidd, u, v, d, dd, ddd = _sum_fields(kind, phi, z, zd, zdd)
-        ud = vd = udd = vdd = 0.0
-        for k in range(nz):
-            if kind[k] == K_U:
-                ud += phi[k] * zd[k]
-                udd += phi[k] * zdd[k]
-            elif kind[k] == K_V:
-                vd += phi[k] * zd[k]
-                vdd += phi[k] * zdd[k]
+        psi = psid = psidd = u = ud = udd = v = vd = vdd = d = dd = ddd = 0.0
+        for k in range(iu):
+            psi += phi[k] * z[k]
+            psid += phi[k] * zd[k]
+            psidd += phi[k] * zdd[k]
+        for k in range(iu, iv):
+            u += phi[k] * z[k]
+            ud += phi[k] * zd[k]
+            udd += phi[k] * zdd[k]
+        for k in range(iv, id_):
+            v += phi[k] * z[k]
+            vd += phi[k] * zd[k]
+            vdd += phi[k] * zdd[k]
+        for k in range(id_, nz):
+            d += phi[k] * z[k]
+            dd += phi[k] * zd[k]
+            ddd += phi[k] * zdd[k]
         Z = zeta * c + v
         cs, sn = math.cos(psi), math.sin(psi)
         n = (0.0, -sn, cs)
@@ -437,10 +454,16 @@ def inertia_full(Om, Omd, z, zd, zdd, kind, pi, pj, R, c, xi_in, zeta_in, w_in, 
         mo = cross(r, a)
         for i in range(3):
             GTh[i] += wp * mo[i]
-        for k in range(nz):
-            dk = _virtual(kind[k], phi[k], e_psi, m, n)
-            vk[k, 0], vk[k, 1], vk[k, 2] = dk
-            G[k] += wp * dot(a, dk)
+        # dr/dq_k = phi_k times its field's direction (_virtual): G_k += phi_k (w a . direction)
+        sa, su, sv, sd = wp * dot(a, e_psi), wp * a[0], wp * dot(a, n), wp * dot(a, m)
+        for k in range(iu):
+            G[k] += phi[k] * sa
+        for k in range(iu, iv):
+            G[k] += phi[k] * su
+        for k in range(iv, id_):
+            G[k] += phi[k] * sv
+        for k in range(id_, nz):
+            G[k] += phi[k] * sd
         if not jac:
             continue
         # derivatives of a per unit basis value: by the rates (ak) and the positions (bk) of each kind
@@ -705,8 +728,13 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
         # AJ[k, l] += sum_q RP[k, q] CJ[F(k), q] (PH0[l, j(q)] for eta, twist; dchi_q PHL[l, q] for camber);
         # AW[k, l] += sum_q RP[k, q] (CU[F(k), q] PH0[l, j(q)] for u; CW[F(k), q] PHL[l, q] for v)
         #             - sum_q RP[k, q] FM_q RP[l, q] (eta and twist rows, v columns)
-        wJ, wU, wW, wF = np.empty(Q), np.empty(Q), np.empty(Q), np.empty(Q)
+        # the v and camber columns' sums over q are matrix products (BLAS), their row factors collected first:
+        # XV (AW, v columns), XV2 (AJ, v columns), XD (AJ, camber columns), XF (AW, v columns, eta/twist rows);
+        # the u rows stay zero (the same sums, the two of one entry added before the product: round-off only)
+        wJ, wU = np.empty(Q), np.empty(Q)
         wJj, wUj = np.empty(ns), np.empty(ns)
+        XV, XV2, XD = np.zeros((nz, Q)), np.zeros((nz, Q)), np.zeros((nz, Q))
+        XF = np.zeros((max(iu, 1), Q))
         for k in range(nz):
             if iu <= k < iv:
                 continue  # u rows: zero
@@ -715,8 +743,11 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
                 r = RP[k, qq]
                 wJ[qq] = r * CJ[f, qq]
                 wU[qq] = r * CU[f, qq]
-                wW[qq] = r * CW[f, qq]
-                wF[qq] = r * FMq[qq]
+                XV[k, qq] = r * CW[f, qq] + SV[k, qq]
+                XV2[k, qq] = SV2[k, qq]
+                XD[k, qq] = wJ[qq] * DCH[qq] + SD[k, qq]
+                if k < iu:
+                    XF[k, qq] = r * FMq[qq]
             for jj in range(ns):
                 sj = su = 0.0
                 for i in range(nl):
@@ -726,46 +757,26 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
             for l in range(iu):
                 sa = 0.0
                 for jj in range(ns):
-                    sa += wJj[jj] * PH0[l, jj]
+                    sa += (wJj[jj] + SP[k, jj]) * PH0[l, jj]
                 AJ[k, l] += sa
             for l in range(iu, iv):
                 sa = 0.0
                 for jj in range(ns):
                     sa += wUj[jj] * PH0[l, jj]
                 AW[k, l] += sa
-            for l in range(iv, id_):
-                sa = 0.0
-                for qq in range(Q):
-                    sa += wW[qq] * PHL[l, qq]
-                if k < iu:
-                    for qq in range(Q):
-                        sa -= wF[qq] * RP[l, qq]
-                AW[k, l] += sa
             for l in range(id_, nz):
                 sa = 0.0
-                for qq in range(Q):
-                    sa += wJ[qq] * DCH[qq] * PHL[l, qq]
-                AJ[k, l] += sa
-            # _load_stiffness's terms (its row factors times the columns' basis)
-            for l in range(iu):
-                sa = 0.0
-                for jj in range(ns):
-                    sa += SP[k, jj] * PH0[l, jj]
-                AJ[k, l] += sa
-            for l in range(iv, id_):
-                sa = sb = 0.0
-                for qq in range(Q):
-                    sa += SV[k, qq] * PHL[l, qq]
-                    sb += SV2[k, qq] * PHL[l, qq]
-                AW[k, l] += sa
-                AJ[k, l] += sb
-            for l in range(id_, nz):
-                sa = 0.0
-                for qq in range(Q):
-                    sa += SD[k, qq] * PHL[l, qq]
                 for jj in range(ns):
                     sa += SDm[k, jj] * RP[l, jj * nl]  # the moving point's basis (t = 0, line 0)
                 AJ[k, l] += sa
+        if id_ > iv:
+            PV = PHL[iv:id_]
+            AW[:, iv:id_] += np.dot(XV, PV.T)
+            AJ[:, iv:id_] += np.dot(XV2, PV.T)
+            if iu > 0:
+                AW[:iu, iv:id_] -= np.dot(XF, RP[iv:id_].T)
+        if nz > id_:
+            AJ[:, id_:] += np.dot(XD, PHL[id_:].T)
     return ATh, lift, drag
 
 
@@ -1075,6 +1086,7 @@ class EnrichedArrays(NamedTuple):
     rows: np.ndarray
     nrows: np.ndarray
     measure: int  # bending measure (rom.enriched.structure.EnergyQuadrature.measure)
+    blocks: tuple  # the Hessian's coordinate groups (rom.enriched.structure.EnergyBlocks, as a tuple)
     Dm: float  # membrane stiffness [N/m]
     Db: float  # bending stiffness [N m]
     nu: float  # Poisson's ratio [-]
@@ -1119,20 +1131,30 @@ def work(nz):
 @njit
 def _to_coordinates(T, tlo, thi, Xm, X, TX):
     """X = T^T Xm T (a matrix over the monomials to the coordinates); T[a, i] is zero outside tlo[i] <= a <
-    thi[i] (each field's block), so the sums skip those zeros (exact)."""
+    thi[i] (each field's block), so the sums skip those zeros (exact). Both products run along rows (contiguous
+    memory): TX[i, :] = sum_a T[a, i] Xm[a, :], X[i, :] = sum_b TX[i, b] T[b, :] over row b's nonzero columns (the
+    same terms as the column-wise sums, added in another order)."""
     nz = T.shape[0]
+    clo = np.full(nz, nz, dtype=np.int64)  # row b of T is nonzero in columns clo[b] <= j < chi[b] only
+    chi = np.zeros(nz, dtype=np.int64)
+    for j in range(nz):
+        for b in range(tlo[j], thi[j]):
+            clo[b] = min(clo[b], j)
+            chi[b] = max(chi[b], j + 1)
     for i in range(nz):
         for j in range(nz):
-            s = 0.0
-            for a in range(tlo[i], thi[i]):
-                s += T[a, i] * Xm[a, j]
-            TX[i, j] = s
+            TX[i, j] = 0.0
+        for a in range(tlo[i], thi[i]):
+            t = T[a, i]
+            for j in range(nz):
+                TX[i, j] += t * Xm[a, j]
     for i in range(nz):
         for j in range(nz):
-            s = 0.0
-            for b in range(tlo[j], thi[j]):
-                s += TX[i, b] * T[b, j]
-            X[i, j] = s
+            X[i, j] = 0.0
+        for b in range(nz):
+            s = TX[i, b]
+            for j in range(clo[b], chi[b]):
+                X[i, j] += s * T[b, j]
 
 
 @njit
@@ -1196,7 +1218,7 @@ def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W):
             _to_coordinates(T, lo, hi, Kg, W.Kg, W.TX)
             _to_coordinates(T, lo, hi, AW, W.AW, W.TX)
     U = assemble_energy(z[1:], EA.Bc, EA.qw, EA.qz, EA.Dm, EA.Db, EA.nu, EA.rows, EA.nrows, W.Kf[1:],
-                        W.H[1:, 1:], jac, EA.measure)
+                        W.H[1:, 1:], jac, EA.measure, EA.blocks)
     W.Kf[0] = EA.k_eta * z[0]  # root spring (Eq. 18)
     if jac:
         W.H[0, :] = 0.0

@@ -74,8 +74,38 @@ def compact_rows(quad: EnergyQuadrature) -> np.ndarray:
     return Bc
 
 
+class EnergyBlocks(NamedTuple):
+    """The coordinates' field groups for :func:`assemble_energy`'s Hessian (products per pair of groups)."""
+
+    gk: np.ndarray  # (groups + 1,) group g is coordinates gk[g] <= k < gk[g + 1] (one field: twist, u, v or d)
+    grow: np.ndarray  # (groups, N_POINT) the rows of B its coordinates enter (first ngrow[g] entries)
+    ngrow: np.ndarray  # (groups,)
+    goff: np.ndarray  # (groups,) offset of its block in Bg
+    Bg: np.ndarray  # flat: group g's (n_g, ngrow[g] * points) block, Bg[k - gk[g], a * points + p] = B[p, grow[g, a], k]
+
+
+def energy_blocks(field: EnrichedField, quad: EnergyQuadrature) -> EnergyBlocks:
+    """:class:`EnergyBlocks` of the field (its coordinates come field by field) on the quadrature ``quad``."""
+    kinds = [k for k, _, _ in field.terms]
+    gk = [0] + [k for k in range(1, len(kinds)) if kinds[k] != kinds[k - 1]] + [len(kinds)]
+    ng, npt = len(gk) - 1, quad.w.size
+    grow = np.zeros((ng, N_POINT), dtype=np.int64)
+    ngrow = np.zeros(ng, dtype=np.int64)
+    goff = np.zeros(ng, dtype=np.int64)
+    parts, off = [], 0
+    for g in range(ng):
+        k0, k1 = gk[g], gk[g + 1]
+        r = np.flatnonzero(np.any(quad.B[:, :, k0:k1] != 0.0, axis=(0, 2)))
+        grow[g, :r.size], ngrow[g], goff[g] = r, r.size, off
+        blk = np.transpose(quad.B[:, r, k0:k1], (2, 1, 0)).reshape(k1 - k0, r.size * npt)
+        parts.append(blk.ravel())
+        off += blk.size
+    return EnergyBlocks(gk=np.array(gk, dtype=np.int64), grow=grow, ngrow=ngrow, goff=goff,
+                        Bg=np.ascontiguousarray(np.concatenate(parts)))
+
+
 @njit
-def assemble_energy(q, Bc, w, z, Dm, Db, nu, rows, nrows, grad, hess, jac=True, measure=0):
+def assemble_energy(q, Bc, w, z, Dm, Db, nu, rows, nrows, grad, hess, jac, measure, blocks):
     """E_p^ela [J], its gradient (Eq. 22) and Hessian (if ``jac``; else hess is left untouched) over the
     enriched coordinates q, in place.
 
@@ -83,6 +113,9 @@ def assemble_energy(q, Bc, w, z, Dm, Db, nu, rows, nrows, grad, hess, jac=True, 
     as B^T g and B^T H B. rows[k, :nrows[k]] are the pointwise quantities coordinate k enters (B's other rows are
     zero for it): the products skip the zeros, which is exact; Bc (:func:`compact_rows`) holds those rows with
     the points last, and every product runs over all points at once (the same sums, in another order).
+    The Hessian is made per pair of coordinate groups (``blocks``, :func:`energy_blocks`; one field each, so its
+    coordinates share their rows of B): hess[G1, G2] = B1^T (w H B2) as one matrix product (BLAS) over the
+    rows of G1 and the points (the same terms as the pointwise sum; B's zeros in a group's rows add zero).
     """
     nq = q.shape[0]
     npt = w.shape[0]
@@ -120,22 +153,35 @@ def assemble_energy(q, Bc, w, z, Dm, Db, nu, rows, nrows, grad, hess, jac=True, 
         grad[k] = s
     if not jac:
         return U
-    HB = np.zeros((N_POINT, npt))  # (w H B)[:, m] at every point, one column m at a time
-    for m in range(nq):
-        HB[:, :] = 0.0
-        for b in range(nrows[m]):
-            t = rows[m, b]
-            for r in range(N_POINT):
-                for p in range(npt):
-                    HB[r, p] += Hm[r, t, p] * Bc[m, b, p]
-        for k in range(m + 1):
-            s = 0.0
-            for a in range(nrows[k]):
-                r = rows[k, a]
-                for p in range(npt):
-                    s += Bc[k, a, p] * HB[r, p]
-            hess[k, m] = s
-            hess[m, k] = s
+    gk, grow, ngrow, goff, Bg = blocks
+    for g1 in range(gk.shape[0] - 1):
+        k0, n1, R1 = gk[g1], gk[g1 + 1] - gk[g1], ngrow[g1]
+        B1 = Bg[goff[g1]:goff[g1] + n1 * R1 * npt].reshape((n1, R1 * npt))
+        for g2 in range(g1, gk.shape[0] - 1):
+            m0, n2, R2 = gk[g2], gk[g2 + 1] - gk[g2], ngrow[g2]
+            if R1 == 0 or R2 == 0:  # a group that enters no row (none in a field that has coordinates)
+                for i in range(n1):
+                    for j in range(n2):
+                        hess[k0 + i, m0 + j] = hess[m0 + j, k0 + i] = 0.0
+                continue
+            B2 = Bg[goff[g2]:goff[g2] + n2 * R2 * npt].reshape((n2, R2, npt))
+            Mt = np.empty((n2, R1, npt))  # Mt[m, a, p] = (w H B2)[grow[g1, a], m] at point p
+            for m in range(n2):
+                for a in range(R1):
+                    r = grow[g1, a]
+                    mt = Mt[m, a]
+                    h, bm = Hm[r, grow[g2, 0]], B2[m, 0]
+                    for p in range(npt):
+                        mt[p] = h[p] * bm[p]
+                    for b in range(1, R2):
+                        h, bm = Hm[r, grow[g2, b]], B2[m, b]
+                        for p in range(npt):
+                            mt[p] += h[p] * bm[p]
+            blk = np.dot(B1, Mt.reshape((n2, R1 * npt)).T)
+            for i in range(n1):
+                for j in range(n2):  # a diagonal block: its upper and lower triangles made equal (the later)
+                    hess[k0 + i, m0 + j] = blk[i, j]
+                    hess[m0 + j, k0 + i] = blk[i, j]
     return U
 
 
@@ -146,5 +192,6 @@ def strain_energy(field: EnrichedField, quad: EnergyQuadrature, wing, q, jac=Tru
     grad = np.empty(field.nq)
     hess = np.empty((field.nq, field.nq) if jac else (1, 1))
     U = assemble_energy(q, compact_rows(quad), quad.w, quad.z, wing.membrane_stiffness, wing.bending_stiffness,
-                        wing.poisson_ratio, quad.rows, quad.nrows, grad, hess, jac, quad.measure)
+                        wing.poisson_ratio, quad.rows, quad.nrows, grad, hess, jac, quad.measure,
+                        tuple(energy_blocks(field, quad)))
     return U, grad, (hess if jac else None)
