@@ -11,7 +11,9 @@ evaluations), the compiled loop with the Jacobian at every iteration, and the Py
 one (``compiled=False``: the same iteration and kernels, the loop and the T transforms in Python). Then the
 breakdown: CPU time per call of the residual and of the Jacobian evaluation and of each kernel (inertia, strip
 loads: aero_loads for the residual, aero with the derivatives; strain energy) at a state of the run, times the
-number of calls the run made (the rest of an evaluation: the T transforms and the root spring).
+number of calls the run made (the rest of an evaluation: the T transforms and the root spring; with the Jacobian
+the row maps the four inertia and load matrices back from the monomials one by one, the loop maps their Newton
+combination at once, three transforms of ~35 us fewer).
 """
 from __future__ import annotations
 

@@ -585,7 +585,6 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
         for j in range(nz):
             AJ[i, j] = 0.0
             AW[i, j] = 0.0
-    phle = np.empty(nz)
     dchv = np.empty(LINES.shape[0])
     phi = np.empty(nz)
     ATh = np.zeros(3)
@@ -599,7 +598,7 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
     pq = math.pi * rho * c * c
     F = np.empty(N_TERMS)
     dcp = np.empty(N_TERMS)
-    dpsi = np.empty(nz)
+    dph = np.empty(nz)  # _load_stiffness's work array
     # the first derivatives' factors per (strip, line) q = j nl + li (jac only): the rows' basis at the load
     # point, the LE's and the line point's basis (columns), the coefficients per row field (eta/twist, v, camber)
     ns = xs.shape[0]
@@ -632,9 +631,6 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
         xi = x / R
         ph0 = PHI_s[j, 0]  # basis values at the strip's LE, then at its chord-line points (EnrichedModel.PHI_s)
         psi, psid, psidd, uLE, _, _, _, _ = _sum_fields(kind, ph0, z, zd, zdd)
-        for k in range(nz):
-            dpsi[k] = ph0[k] if (kind[k] == K_ETA or kind[k] == K_TWIST) else 0.0
-            phle[k] = ph0[k] if kind[k] == K_U else 0.0  # ds/du at the LE
         s = x + uLE
         for i in range(nl):
             chi, chid, chidd, gL, gv = _line(kind, LINES[i], c, z, zd, zdd, PHI_s[j, 1 + i], psi, psid, psidd)
@@ -721,9 +717,9 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
                     CU[f, q] += cu * ys[f]
                     CW[f, q] += cw * ys[f]
                 DCH[q] = dchi[li]
-                _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, PHI_s[j, 1 + li], dpsi, t, zc, li,
+                _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, PHI_s[j, 1 + li], t, zc, li,
                                 dchi[li], dchv[li], kin[0, 0], Ft, ws[j] * fw, ws[j] * fal, ey, e_psi, d, Z, m, n,
-                                fv, j, q, moving, SP, SV, SV2, SD, SDm)
+                                fv, j, q, moving, SP, SV, SV2, SD, SDm, dph)
     if jac:
         # AJ[k, l] += sum_q RP[k, q] CJ[F(k), q] (PH0[l, j(q)] for eta, twist; dchi_q PHL[l, q] for camber);
         # AW[k, l] += sum_q RP[k, q] (CU[F(k), q] PH0[l, j(q)] for u; CW[F(k), q] PHL[l, q] for v)
@@ -912,8 +908,8 @@ def _poly(C, zeta):
 
 
 @njit
-def _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, phl, dpsi, t, zc, li, gL, gv, vy0, Ft, wfw, wfal,
-                    ey, e_psi, d, Z, m, n, fv, j, q, moving_pt, SP, SV, SV2, SD, SDm):
+def _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, phl, t, zc, li, gL, gv, vy0, Ft, wfw, wfal,
+                    ey, e_psi, d, Z, m, n, fv, j, q, moving_pt, SP, SV, SV2, SD, SDm, dph):
     """The derivatives of one load part's generalised forces that :func:`aero`'s first ones leave out (beyond the
     paper; measured: without them Newton contracts at 0.74 per iteration at E = 1e5 Pa, step 119, against
     quadratic convergence with a finite-difference Jacobian): by the positions, the force direction e_y turning
@@ -922,14 +918,10 @@ def _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, phl, dpsi, t, z
     d alpha / d chi = sgn v_ye), and the line rates' nonlinear dependence on v and camber (:func:`_line`); by the
     rates and accelerations of v, those of chi' and chi'' (dynamic v, ModelParams.inplane_inertia), by the camber
     rates, the d' terms of chi''. Added to AJ (times cq for positions, cv for rates) and AW (massless positions). The
-    switches (the coupling parts' line and sign with the flow direction) have no derivative."""
+    switches (the coupling parts' line and sign with the flow direction) have no derivative. dph: work array (nz,)."""
     nz = z.shape[0]
     en = (0.0, -ey[2], ey[1])  # d e_y / d chi
-    # the line's angle by the positions (per coordinate), its point's fields
-    gch = np.empty(nz)
-    for l in range(nz):
-        kl = kind[l]
-        gch[l] = dpsi[l] + (gL * phl[l] if kl == K_D else (gv * phl[l] if kl == K_V else 0.0))
+    # the line's point's fields
     _, _, _, _, vl, dl_, ddl, dddl = _sum_fields(kind, phl, z, zd, zdd)
     vdl = vddl = 0.0
     for l in range(nz):
@@ -952,7 +944,8 @@ def _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, phl, dpsi, t, z
     moving = t == 0 and -1.0 < zc < 0.0
     dzc = -(1.0 if vy0 > 0.0 else -1.0) / math.pi if moving else 0.0
     vz_ = dz_ = 0.0
-    dph = np.zeros(nz)
+    for l in range(nz):
+        dph[l] = 0.0
     if moving:
         for l in range(nz):
             kl = kind[l]
@@ -968,7 +961,7 @@ def _load_stiffness(kind, pi, pj, xi, c, cv, cq, z, zd, zdd, ph, phl, dpsi, t, z
     # every term is a row factor (per coordinate k) times the LE's basis (eta, twist columns), the line point's
     # (v, camber columns) or the load point's (camber columns): the row factors are collected per strip (SP),
     # per (strip, line) q (SV, SV2, SD) and per strip for the moving point (SDm), and :func:`aero` makes the sums
-    # after the strips (the same terms, summed in another order; the u columns get none: gch is zero there)
+    # after the strips (the same terms, summed in another order; the u columns get none: no line angle depends on u)
     for k in range(nz):
         kk = kind[k]
         if kk == K_U:
@@ -1158,9 +1151,11 @@ def _to_coordinates(T, tlo, thi, Xm, X, TX):
 
 
 @njit
-def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W):
+def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W, transform=True):
     """:func:`_forces` compiled, into W: the residual R = G + K - A and, with ``jac``, the matrices (W.out: the
-    moments, lift, drag and energies). The same kernels on the monomial coefficients, mapped back with T."""
+    moments, lift, drag and energies). The same kernels on the monomial coefficients, mapped back with T; without
+    ``transform`` the inertia and load matrices stay on the monomials (W.Xm; :func:`integrate` maps their
+    Newton combination back at once) and W.Mm, W.C, W.Kd, W.Kg, W.AJ, W.AW are not set."""
     nz = z.shape[0]
     T = EA.T
     zm, zdm, zddm = W.zm[0], W.zm[1], W.zm[2]
@@ -1205,7 +1200,7 @@ def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W):
             g += T[j, i] * Gm[j]
             a += T[j, i] * Am[j]
         W.G[i], W.A[i] = g, a
-    if jac:
+    if jac and transform:
         lo, hi = EA.tlo, EA.thi
         _to_coordinates(T, lo, hi, Mm, W.Mm, W.TX)
         _to_coordinates(T, lo, hi, C, W.C, W.TX)
@@ -1308,6 +1303,7 @@ def integrate(EA, pres, k0, free0, relaxed, h, ga, tol, maxit, modified, z, zd, 
     nf = nz - free0
     pos = np.empty(nz, dtype=np.bool_)
     J = np.empty((nz, nz))
+    Jm = np.empty((nz, nz))  # the Newton matrix's inertia and load part on the monomials
     LU = np.empty((nf, nf))
     piv = np.empty(nf, dtype=np.int64)
     dx = np.empty(nf)
@@ -1342,7 +1338,11 @@ def integrate(EA, pres, k0, free0, relaxed, h, ga, tol, maxit, modified, z, zd, 
             if k > 0:
                 _ga_update(z, zd, zdd, acc, k, free0, dyn, h, am, af, gam, beta, a_k)
             new_J = k == 0 or not modified or not have_lu or full_step
-            forces(EA, R_A, Om, Omd, z[k], zd[k], zdd[k], cv, cq, new_J, W)
+            # no position unknowns (every coordinate dynamic, after the start): the Newton matrix's inertia and
+            # load part is mapped from the monomials as one matrix (T^T (Mm - AJ + cv C + cq Kd) T, the same
+            # terms as the four mapped apart)
+            combined = k > 0 and EA.inplane and not np.any(pos)
+            forces(EA, R_A, Om, Omd, z[k], zd[k], zdd[k], cv, cq, new_J, W, not combined)
             n_jac += new_J
             # relative residual: the coordinate update alone can stall on ill-conditioned directions
             rn = gn = kn = an = 0.0
@@ -1358,12 +1358,23 @@ def integrate(EA, pres, k0, free0, relaxed, h, ga, tol, maxit, modified, z, zd, 
                 break
             singular = False
             if finite and it < (maxit if k > 0 else 10 * maxit) and new_J:
-                for i in range(nz):
-                    for l in range(nz):
-                        if pos[l]:  # newton_jacobian
-                            J[i, l] = W.H[i, l] + W.Kg[i, l] - W.AW[i, l]
-                        else:
-                            J[i, l] = W.Mm[i, l] - W.AJ[i, l] + cv * W.C[i, l] + cq * (W.H[i, l] + W.Kd[i, l])
+                if combined:
+                    Xm = W.Xm
+                    for i in range(nz):
+                        for l in range(nz):
+                            Jm[i, l] = Xm[0, i, l] - Xm[4, i, l] + cv * Xm[1, i, l] + cq * Xm[2, i, l]
+                    _to_coordinates(EA.T, EA.tlo, EA.thi, Jm, J, W.TX)
+                    for i in range(nz):
+                        for l in range(nz):
+                            J[i, l] += cq * W.H[i, l]
+                else:
+                    for i in range(nz):
+                        for l in range(nz):
+                            if pos[l]:  # newton_jacobian
+                                J[i, l] = W.H[i, l] + W.Kg[i, l] - W.AW[i, l]
+                            else:
+                                J[i, l] = (W.Mm[i, l] - W.AJ[i, l] + cv * W.C[i, l]
+                                           + cq * (W.H[i, l] + W.Kd[i, l]))
                 if k == 0:  # relaxed start: position unknowns of dynamic coordinates, and their load stiffness
                     sel = False
                     for l in range(nz):
