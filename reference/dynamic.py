@@ -74,7 +74,8 @@ from .attachment import NodeConstraint, frame_A
 from .plate import MeshParams, build_plate
 from .plate_strips import PlateMap, StripLoads, StripState, strip_frame
 
-__all__ = ["DEFAULT_MESH", "parse_mesh", "DynamicSettings", "ReferenceResult", "DynamicModel", "simulate_reference",
+__all__ = ["DEFAULT_MESH", "parse_mesh", "DynamicSettings", "ReferenceResult", "RecordedStates", "DynamicModel",
+           "simulate_reference",
            # defined in reference.plate_strips / reference.attachment, importable from here as before the split
            "PlateMap", "StripLoads", "StripState", "strip_frame", "NodeConstraint", "frame_A"]
 
@@ -184,6 +185,23 @@ class ReferenceResult:
         return cycle_metrics(self)
 
 
+@dataclass(frozen=True)
+class RecordedStates:
+    """The states of every recorded step of a run (:attr:`DynamicModel.recorded`, set by :meth:`DynamicModel.run`):
+    the root body's [phi, theta, eta] with rates and accelerations (n, 3) [rad, rad/s, rad/s^2], and the plate's
+    nodal coordinates (total), velocities and accelerations (n, 3 n_nodes, 3) [m, m/s, m/s^2] in
+    :class:`reference.plate_strips.PlateMap` order (the values at a material point are W @ Q for its weights W);
+    the state of step k is the converged state of t_k = t[k] (what the recorded loads are computed from)."""
+
+    t: np.ndarray  # [s]
+    frame: np.ndarray
+    frame_t: np.ndarray
+    frame_tt: np.ndarray
+    Q: np.ndarray
+    Q_t: np.ndarray
+    Q_tt: np.ndarray
+
+
 # --------------------------------------------------------------------------------------------------
 # the model
 # --------------------------------------------------------------------------------------------------
@@ -285,6 +303,8 @@ class DynamicModel:
         self._trip = None
         #: optional callable(exudyn.SimulationSettings), applied last before the solve (diagnostics)
         self.settings_hook = None
+        #: the states of every recorded step of the last run (RecordedStates; None before a run)
+        self.recorded = None
 
     # ---- state access -------------------------------------------------------------------------
     def plate_state(self):
@@ -441,6 +461,11 @@ class DynamicModel:
         if progress is not None:
             progress(f"  cycle {sol.cycles}/{sol.cycles} done, wall {time.perf_counter() - t_start:.1f} s")
         d = self._derived(rec, states, W_tip_le, W_tip_te, Mp)
+        self.recorded = RecordedStates(
+            t=rec["t"], frame=np.column_stack([rec["phi"], rec["theta"], rec["eta"]]),
+            frame_t=np.column_stack([rec["phid"], rec["thd"], rec["etad"]]),
+            frame_tt=np.column_stack([rec["phidd"], rec["thdd"], rec["etadd"]]), Q=states[0], Q_t=states[1],
+            Q_tt=states[2])
         eta = np.unwrap(rec["eta"])
         ptot = d["tq_phi"] * rec["phid"] + d["tq_th"] * rec["thd"]
         return ReferenceResult(
