@@ -42,6 +42,7 @@ from rom.cases import fig4_case
 from rom.enriched import DEFAULT_ENRICHED
 from rom.enriched.dynamics import K_D, K_ETA, K_TWIST, K_U, K_V, EnrichedModel, instant_forces
 from rom.io import atomic_write_bytes, save_figure, write_csv, write_json
+from rom.metrics import cycle_mean
 from rom.kinematics import sweep_heave_frame
 from rom.params import ModelParams, SolverSettings
 from rom.simulation import prescribed_motion, simulate
@@ -85,7 +86,8 @@ def _plate_key(case, mesh) -> str:
 
 def plate_run(case, mesh=MESH, cache: Path | None = None, quiet=False):
     """(DynamicModel, dict of the analysed cycle's states and recorded loads): t, frame (n, 3), frame_t, frame_tt,
-    Q, Q_t, Q_tt (n, 3 n_nodes, 3), lift, drag, power_aero, power_total, tip_twist; cached in ``cache`` (npz, keyed
+    Q, Q_t, Q_tt (n, 3 n_nodes, 3), lift, drag, power_aero, power_total, tip_twist, and Q_before, Q_t_before (the
+    state of the step before the cycle); cached in ``cache`` (npz, keyed
     by the case, the mesh and the reference's sources)."""
     from reference.dynamic import DynamicModel, DynamicSettings
 
@@ -102,7 +104,8 @@ def plate_run(case, mesh=MESH, cache: Path | None = None, quiet=False):
         res = model.run(progress=None if quiet else (lambda s: progress(s)))
     progress(f"  plate run: {tm.s:.1f} s", quiet)
     rs, sl = model.recorded, res.analysed
-    st = {"t": rs.t[sl], "frame": rs.frame[sl], "frame_t": rs.frame_t[sl], "frame_tt": rs.frame_tt[sl],
+    k0 = sl.start - 1  # the step before the cycle: the loads its first step was integrated with
+    st = {"Q_before": rs.Q[k0], "Q_t_before": rs.Q_t[k0], "t": rs.t[sl], "frame": rs.frame[sl], "frame_t": rs.frame_t[sl], "frame_tt": rs.frame_tt[sl],
           "Q": rs.Q[sl], "Q_t": rs.Q_t[sl], "Q_tt": rs.Q_tt[sl], "lift": res.lift[sl], "drag": res.drag[sl],
           "power_aero": res.power_aero[sl], "power_total": res.power_total[sl], "tip_twist": res.tip_twist[sl],
           "wall_time_s": np.array(tm.s)}
@@ -283,9 +286,53 @@ def plate_generalised(model, pts_fn, Q, Qd, Qdd, R_A, z):
     return np.concatenate([[np.sum(f_A * e_psi)], np.einsum("pi,pik->k", f_A, J)]), f_A.sum(axis=0)
 
 
-def analyse_plate(model, st, EM, steps=None, quiet=False) -> dict:
-    """Projection, loads and residuals at every recorded step of the plate's analysed cycle (module docstring).
-    Returns per-step arrays."""
+def static_response(EM, z0, F, free=None, gtol=1e-10):
+    """The enriched structure's static shape under the dead generalised forces F (over z): the minimum of
+    E_p(z) - F . z over the coordinates ``free`` (indices into z; default all field coordinates; the others,
+    eta among them, held at z0's) (EnrichedModel.elastic: strain energy and root spring, its gradient and
+    Hessian), from z0, by scipy's exact trust-region method on the coordinates over their sizes. Returns (z,
+    |grad| / |F| over the free coordinates at the end)."""
+    from scipy.optimize import minimize
+
+    fr = np.arange(1, EM.nz) if free is None else np.asarray(free)
+    sc = EM.scale[fr]
+    z = np.array(z0, float)
+    Fq = np.asarray(F, float)[fr]
+
+    def parts(y, jac):
+        z[fr] = y * sc
+        U, g, H = EM.elastic(z, jac=jac)
+        return U - Fq @ z[fr], (g[fr] - Fq) * sc, (H[np.ix_(fr, fr)] * sc[:, None] * sc[None, :] if jac else None)
+
+    res = minimize(lambda y: parts(y, False)[0], z[fr] / sc, jac=lambda y: parts(y, False)[1],
+                   hess=lambda y: parts(y, True)[2], method="trust-exact", options={"gtol": gtol, "maxiter": 500})
+    z[fr] = res.x * sc
+    g = EM.elastic(z, jac=False)[1][fr] - Fq
+    return z, float(np.linalg.norm(g) / max(np.linalg.norm(Fq), 1e-300))
+
+
+#: the static responses of analyse_plate: {name: (coordinate kinds held at the plate's, use the lagged loads)}
+STATIC_VARIANTS = {"static": ((), True), "static_twist_held": ((K_TWIST,), True),
+                   "static_camber_held": ((K_D,), True), "static_unlagged": ((), False)}
+
+
+#: per-step vectors over z of analyse_plate (N m for eta and twist rows, N for u, v, camber)
+VECTORS = ("z", "zd", "zdd", "R", "G", "K", "A", "Ap", "Ap_lag", "Gp", "Kp", "z_relaxed", "R_relaxed",
+           "K_relaxed") + tuple(f"z_{v}" for v in STATIC_VARIANTS)
+
+
+def analyse_plate(model, st, EM, steps=None, static_every=1, quiet=False) -> dict:
+    """Projection, loads, residuals and the static response at every recorded step of the plate's analysed cycle
+    (module docstring). Returns per-step arrays (steps not in ``steps`` stay zero):
+
+    z, zd, zdd: the projected state; R, G, K, A: the enriched residual and its inertial, elastic and load parts
+    there; Ap: the plate's strip loads of the same state as generalised forces on the field's virtual
+    displacements; Ap_lag: those the plate was integrated with (the force part from the previous step's state, the
+    added mass with this step's accelerations: reference.dynamic); Gp: the plate's inertial forces (its
+    accelerations) on the same virtual displacements; Kp = Ap_lag - Gp: the plate's elastic forces there (its
+    equilibrium); z_static: the enriched structure's static shape under Kp; z_relaxed, R_relaxed, K_relaxed: u, v
+    re-solved from their rows (those and the static responses at every ``static_every``-th step, the others NaN;
+    ``static`` marks them)."""
     case = EM.case
     pm, fld = model.pmap, EM.field
     mu = case.wing.areal_density
@@ -308,64 +355,81 @@ def analyse_plate(model, st, EM, steps=None, quiet=False) -> dict:
 
     t = st["t"]
     pres = prescribed_motion(case, t)
-    n, nz = t.size, EM.nz
+    n, nz, nst = t.size, EM.nz, CHECK_STATIONS.size
     steps = range(n) if steps is None else steps
-    out = {k: np.zeros((n, nz)) for k in ("z", "zd", "zdd", "R", "G", "K", "A", "Ap", "Gp", "R_relaxed",
-                                          "K_relaxed", "A_relaxed", "G_relaxed", "z_relaxed")}
-    for k in ("lift", "drag", "power_aero", "lift_relaxed", "power_aero_relaxed", "plate_lift_check",
-              "fit_evals", "relax_iter"):
+    out = {k: np.zeros((n, nz)) for k in VECTORS}
+    for k in ("lift", "drag", "power_aero", "plate_lift_check", "fit_evals", "vel_misfit_rms", "acc_misfit_rms"):
         out[k] = np.zeros(n)
-    nst = CHECK_STATIONS.size
-    out["misfit"] = np.zeros((n, nst))  # max over the chord, / c
-    out["misfit_relaxed"] = np.zeros((n, nst))
-    out["secant_fit"], out["secant_plate"] = np.zeros((n, nst)), np.zeros((n, nst))
-    out["camber_fit"], out["camber_plate"] = np.zeros((n, nst)), np.zeros((n, nst))
-    out["vel_misfit_rms"], out["acc_misfit_rms"] = np.zeros(n), np.zeros(n)
+    shapes = ("fit", "relaxed") + tuple(STATIC_VARIANTS)
+    for k in [f"{a}_{b}" for a in ("misfit", "secant", "camber") for b in shapes] + ["secant_plate", "camber_plate"]:
+        out[k] = np.zeros((n, nst))  # misfit: max over the chord / c; secant: chord angle - eta [rad]
+    out["static"] = np.zeros(n, dtype=bool)
     q = None
     t0 = time.perf_counter()
-    if True:
-        for k in steps:
-            Q, Qd, Qdd = st["Q"][k], st["Q_t"][k], st["Q_tt"][k]
-            P, V, A = frame_a_motion(W @ Q, W @ Qd, W @ Qdd, pres[k])
-            eta, etad, etadd = st["frame"][k, 2], st["frame_t"][k, 2], st["frame_tt"][k, 2]
-            q, qd, qdd, nfev = proj.fit(P, V, A, eta, etad, etadd, q)
-            z, zd, zdd = (np.concatenate([[a], b]) for a, b in ((eta, q), (etad, qd), (etadd, qdd)))
-            out["z"][k], out["zd"][k], out["zdd"][k], out["fit_evals"][k] = z, zd, zdd, nfev
-            rms = lambda e, X: math.sqrt(np.sum(w * np.sum(e**2, axis=1)) / np.sum(w * np.sum(X**2, axis=1)))  # noqa
-            out["vel_misfit_rms"][k] = rms(pts.velocities(eta, q, etad, qd) - V, V)
-            out["acc_misfit_rms"][k] = rms(pts.accelerations(eta, q, etad, qd, etadd, qdd) - A, A)
-            # misfit, secant angle and camber at the check grid
-            R_A = sweep_heave_frame(*(float(pres[k, i]) for i in (0, 1, 3, 4, 6, 7)))[0]
-            Pc = ((Wc @ Q) @ R_A).reshape(nst, -1, 3)
+    wrap = lambda a: (a + math.pi) % (2.0 * math.pi) - math.pi  # noqa: E731
+    for k in steps:
+        Q, Qd, Qdd = st["Q"][k], st["Q_t"][k], st["Q_tt"][k]
+        Q1, Qd1 = (st["Q"][k - 1], st["Q_t"][k - 1]) if k > 0 else (st["Q_before"], st["Q_t_before"])
+        P, V, A = frame_a_motion(W @ Q, W @ Qd, W @ Qdd, pres[k])
+        eta, etad, etadd = st["frame"][k, 2], st["frame_t"][k, 2], st["frame_tt"][k, 2]
+        q, qd, qdd, nfev = proj.fit(P, V, A, eta, etad, etadd, q)
+        z, zd, zdd = (np.concatenate([[a], b]) for a, b in ((eta, q), (etad, qd), (etadd, qdd)))
+        out["z"][k], out["zd"][k], out["zdd"][k], out["fit_evals"][k] = z, zd, zdd, nfev
+        rms = lambda e, X: math.sqrt(np.sum(w * np.sum(e**2, axis=1)) / np.sum(w * np.sum(X**2, axis=1)))  # noqa
+        out["vel_misfit_rms"][k] = rms(pts.velocities(eta, q, etad, qd) - V, V)
+        out["acc_misfit_rms"][k] = rms(pts.accelerations(eta, q, etad, qd, etadd, qdd) - A, A)
+        # the enriched model's equations at the projected state
+        f = instant_forces(EM, pres[k], z, zd, zdd)
+        out["R"][k], out["G"][k], out["K"][k], out["A"][k] = f.residual, f.inertial, f.elastic, f.aero
+        out["lift"][k], out["drag"][k], out["power_aero"][k] = f.lift, f.drag, f.power_aero
+        # the plate's loads (of this state, and those it was integrated with) and inertia on the same virtual
+        # displacements; its elastic forces from its equilibrium
+        R_A = sweep_heave_frame(*(float(pres[k, i]) for i in (0, 1, 3, 4, 6, 7)))[0]
+        Ap, Ftot = plate_generalised(model, pts_fn, Q, Qd, Qdd, R_A, z)
+        out["Ap"][k], out["plate_lift_check"][k] = Ap, (R_A @ Ftot)[2]
+        out["Ap_lag"][k] = plate_generalised(model, pts_fn, Q1, Qd1, Qdd, R_A, z)[0]
+        J, e_psi = pts.jacobian(eta, q)
+        aw = ((W @ Qdd) @ R_A) * (mu * w)[:, None]  # absolute accelerations (A components) times masses
+        out["Gp"][k] = np.concatenate([[np.sum(aw * e_psi)], np.einsum("pi,pik->k", aw, J)])
+        out["Kp"][k] = out["Ap_lag"][k] - out["Gp"][k]
+        # the enriched structure under the plate's elastic forces (also with the twist or the camber held at the
+        # plate's, and with the loads of this state instead of the lagged ones); u, v from their own rows
+        Pc = ((Wc @ Q) @ R_A).reshape(nst, -1, 3)
+        sec, cam = chord_geometry(Pc, pm.c)
+        out["secant_plate"][k], out["camber_plate"][k] = wrap(sec - eta), cam
+        done = k % static_every == 0
+        out["static"][k] = done
+        for lbl in shapes:
+            if lbl not in ("fit",) and not done:
+                for a in ("misfit", "secant", "camber"):
+                    out[f"{a}_{lbl}"][k] = np.nan
+                out[f"z_{lbl}"][k] = np.nan
+        if not done:
+            out["R_relaxed"][k] = out["K_relaxed"][k] = np.nan
+            lbl = "fit"
             Fc = chk.positions(eta, q).reshape(nst, -1, 3)
-            out["misfit"][k] = np.max(np.linalg.norm(Fc - Pc, axis=2), axis=1) / pm.c
-            for lbl, Y in (("fit", Fc), ("plate", Pc)):
-                sec, cam = chord_geometry(Y, pm.c)
-                out[f"secant_{lbl}"][k], out[f"camber_{lbl}"][k] = (sec - eta + math.pi) % (2 * math.pi) - math.pi, cam
-            # the enriched model's equations at the projected state, and the plate's loads and inertia on the
-            # same virtual displacements
-            f = instant_forces(EM, pres[k], z, zd, zdd)
-            out["R"][k], out["G"][k], out["K"][k], out["A"][k] = f.residual, f.inertial, f.elastic, f.aero
-            out["lift"][k], out["drag"][k], out["power_aero"][k] = f.lift, f.drag, f.power_aero
-            Ap, Ftot = plate_generalised(model, pts_fn, Q, Qd, Qdd, R_A, z)
-            out["Ap"][k] = Ap
-            out["plate_lift_check"][k] = (R_A @ Ftot)[2]
-            J, e_psi = pts.jacobian(eta, q)
-            a_abs = (W @ Qdd) @ R_A  # absolute accelerations, A components
-            aw = a_abs * (mu * w)[:, None]
-            out["Gp"][k] = np.concatenate([[np.sum(aw * e_psi)], np.einsum("pi,pik->k", aw, J)])
-            # the in-plane coordinates re-solved from their rows
-            zr, fr_, it = relax_inplane(EM, pres[k], z, zd, zdd)
-            out["z_relaxed"][k], out["relax_iter"][k] = zr, it
-            out["R_relaxed"][k], out["G_relaxed"][k] = fr_.residual, fr_.inertial
-            out["K_relaxed"][k], out["A_relaxed"][k] = fr_.elastic, fr_.aero
-            out["lift_relaxed"][k], out["power_aero_relaxed"][k] = fr_.lift, fr_.power_aero
-            Fr = chk.positions(zr[0], zr[1:]).reshape(nst, -1, 3)
-            out["misfit_relaxed"][k] = np.max(np.linalg.norm(Fr - Pc, axis=2), axis=1) / pm.c
-            if not quiet and (k % 50 == 0 or k == n - 1):
-                progress(f"  step {k}/{n - 1}: misfit max {100 * out['misfit'][k].max():.2f} % c, lift plate "
-                         f"{1e3 * st['lift'][k]:+.3f} / enriched on its shape {1e3 * f.lift:+.3f} mN "
-                         f"({time.perf_counter() - t0:.0f} s)", quiet)
+            out[f"misfit_{lbl}"][k] = np.max(np.linalg.norm(Fc - Pc, axis=2), axis=1) / pm.c
+            sec, cam = chord_geometry(Fc, pm.c)
+            out[f"secant_{lbl}"][k], out[f"camber_{lbl}"][k] = wrap(sec - eta), cam
+            continue
+        for v, (held, lag) in STATIC_VARIANTS.items():
+            free = np.flatnonzero((EM.kind != K_ETA) & ~np.isin(EM.kind, held))
+            out[f"z_{v}"][k] = static_response(EM, z, out["Kp"][k] if lag else out["Ap"][k] - out["Gp"][k],
+                                               free)[0]
+        zr, fr_, _ = relax_inplane(EM, pres[k], z, zd, zdd)
+        out["z_relaxed"][k], out["R_relaxed"][k], out["K_relaxed"][k] = zr, fr_.residual, fr_.elastic
+        # shapes at the check grid: misfit, LE-TE secant angle, camber
+        for lbl in shapes:
+            zz = z if lbl == "fit" else out[f"z_{lbl}"][k]
+            Fc = chk.positions(zz[0], zz[1:]).reshape(nst, -1, 3)
+            out[f"misfit_{lbl}"][k] = np.max(np.linalg.norm(Fc - Pc, axis=2), axis=1) / pm.c
+            sec, cam = chord_geometry(Fc, pm.c)
+            out[f"secant_{lbl}"][k], out[f"camber_{lbl}"][k] = wrap(sec - eta), cam
+        if not quiet and (k % 50 == 0 or k == n - 1):
+            progress(f"  step {k}/{n - 1}: misfit max {100 * out['misfit_fit'][k].max():.2f} % c, lift plate "
+                     f"{1e3 * st['lift'][k]:+.3f} / enriched on its shape {1e3 * f.lift:+.3f} mN, tip camber plate "
+                     f"{100 * out['camber_plate'][k, -1]:.1f} / static response {100 * out['camber_static'][k, -1]:.1f}"
+                     f" % c ({time.perf_counter() - t0:.0f} s)", quiet)
     return out
 
 
@@ -379,3 +443,367 @@ def chord_geometry(Y, c):
     rel = Y[:, :, 1:] - Y[:, -1:, 1:]
     cam = np.max(np.abs(s[:, None, 0] * rel[:, :, 1] - s[:, None, 1] * rel[:, :, 0]), axis=1) / c
     return sec, cam
+
+
+# --------------------------------------------------------------------------------------------------
+# the enriched model's own trajectory, evaluated the same way
+# --------------------------------------------------------------------------------------------------
+def analyse_own(EM, res, every=10) -> dict:
+    """The enriched model's own run (rom.simulate's result ``res``): its residual at its own states (the
+    evaluation's check: the integrator's tolerance), its lift and its chords' LE-TE secant angles and camber at
+    the check grid (every step), and the projection of its own shape at the plate's points (every ``every``-th
+    step: the coordinates back to round-off)."""
+    case = EM.case
+    sl = res.analysed
+    t = res.t[sl]
+    pres = prescribed_motion(case, t)
+    z, zd, zdd = res.q[sl, 2:], res.qd[sl, 2:], res.qdd[sl, 2:]
+    n, nst = t.size, CHECK_STATIONS.size
+    fld = EM.field
+    xc, zc = np.meshgrid(CHECK_STATIONS * EM.R, -CHECK_CHORD, indexing="ij")
+    chk = FieldPoints(fld, xc.ravel(), zc.ravel())
+    out = {"secant": np.zeros((n, nst)), "camber": np.zeros((n, nst)), "residual_rel": np.full(n, np.nan),
+           "lift": res.lift[sl], "power_aero": res.power_aero[sl]}
+    wrap = lambda a: (a + math.pi) % (2.0 * math.pi) - math.pi  # noqa: E731
+    for k in range(n):
+        sec, cam = chord_geometry(chk.positions(z[k, 0], z[k, 1:]).reshape(nst, -1, 3), EM.c)
+        out["secant"][k], out["camber"][k] = wrap(sec - z[k, 0]), cam
+        if k % every == 0:
+            f = instant_forces(EM, pres[k], z[k], zd[k], zdd[k])
+            out["residual_rel"][k] = np.linalg.norm(f.residual) / (np.linalg.norm(f.inertial)
+                                                                    + np.linalg.norm(f.elastic)
+                                                                    + np.linalg.norm(f.aero))
+    return out
+
+
+# --------------------------------------------------------------------------------------------------
+# summaries
+# --------------------------------------------------------------------------------------------------
+def tenths(x, n=TENTHS) -> np.ndarray:
+    """Means of x over the tenths of the cycle (samples x[0..N], N divisible by n; trapezoidal, as
+    rom.metrics.cycle_mean), NaN samples left out."""
+    x = np.asarray(x, float)
+    N = x.size - 1
+    m = N // n
+    out = np.empty(n)
+    for i in range(n):
+        seg = x[i * m:(i + 1) * m + 1]
+        ok = np.isfinite(seg)
+        if ok.all():
+            out[i] = cycle_mean(seg)
+        else:
+            out[i] = float(np.mean(seg[ok])) if ok.any() else math.nan
+    return out
+
+
+def _mean(x) -> float:
+    x = np.asarray(x, float)
+    return cycle_mean(x) if np.all(np.isfinite(x)) else float(np.nanmean(x))
+
+
+def _rms_norm(X, idx) -> float:
+    """rms over the steps (finite ones) of the norm of X[:, idx]."""
+    v = np.linalg.norm(X[:, idx], axis=1)
+    v = v[np.isfinite(v)]
+    return float(np.sqrt(np.mean(v**2))) if v.size else math.nan
+
+
+def summarise(EM, st, o, own, res_own) -> dict:
+    """The numbers of one wing (JSON-ready)."""
+    gi = group_index(EM)
+    S = {"E_Pa": EM.case.wing.young_modulus}
+    st_ = o["static"]
+    # 1. the projection
+    S["projection"] = {
+        "stations_x_over_R": CHECK_STATIONS.tolist(),
+        "misfit_max_pct_c": (100 * np.max(o["misfit_fit"], axis=0)).tolist(),
+        "misfit_mean_pct_c": (100 * np.mean(o["misfit_fit"], axis=0)).tolist(),
+        "tip_secant_error_max_deg": math.degrees(float(np.max(np.abs(o["secant_fit"][:, -1]
+                                                                      - o["secant_plate"][:, -1])))),
+        "velocity_misfit_rms_rel": {"mean": float(np.mean(o["vel_misfit_rms"])),
+                                    "max": float(np.max(o["vel_misfit_rms"]))},
+        "acceleration_misfit_rms_rel": {"mean": float(np.mean(o["acc_misfit_rms"])),
+                                        "max": float(np.max(o["acc_misfit_rms"]))},
+        "tip_camber_pct_c": {"plate_mean": 100 * _mean(o["camber_plate"][:, -1]),
+                             "fit_mean": 100 * _mean(o["camber_fit"][:, -1]),
+                             "plate_max": 100 * float(np.max(o["camber_plate"][:, -1])),
+                             "fit_max": 100 * float(np.max(o["camber_fit"][:, -1]))}}
+    # 2. the loads on the same shape
+    L = {}
+    for key, plate, enr, ownv in (("lift_mN", st["lift"], o["lift"], own["lift"]),
+                                  ("drag_mN", st["drag"], o["drag"], None),
+                                  ("power_aero_mW", st["power_aero"], o["power_aero"], own["power_aero"])):
+        d = {"plate": 1e3 * _mean(plate), "enriched_on_plate_shape": 1e3 * _mean(enr),
+             "plate_tenths": (1e3 * tenths(plate)).tolist(), "enriched_on_plate_shape_tenths":
+             (1e3 * tenths(enr)).tolist()}
+        d["rel_on_plate_shape"] = rel_diff(d["enriched_on_plate_shape"], d["plate"])
+        if ownv is not None:
+            d["enriched_own_run"] = 1e3 * _mean(ownv)
+            d["enriched_own_run_tenths"] = (1e3 * tenths(ownv)).tolist()
+            d["rel_own_run"] = rel_diff(d["enriched_own_run"], d["plate"])
+        L[key] = d
+    S["loads"] = L
+    # 3. generalised forces by group: the enriched residual and its parts against the plate's
+    G = {}
+    for g, idx in gi.items():
+        G[g] = {k: _rms_norm(X, idx) for k, X in (
+            ("R", o["R"]), ("G", o["G"]), ("K", o["K"]), ("A", o["A"]), ("Gp", o["Gp"]), ("Kp", o["Kp"]),
+            ("Ap", o["Ap"]), ("G_minus_Gp", o["G"] - o["Gp"]), ("K_minus_Kp", o["K"] - o["Kp"]),
+            ("A_minus_Ap", o["A"] - o["Ap"]), ("Ap_minus_Ap_lag", o["Ap"] - o["Ap_lag"]),
+            ("R_relaxed", o["R_relaxed"][st_]), ("K_relaxed_minus_Kp", (o["K_relaxed"] - o["Kp"])[st_]))}
+        G[g]["K_minus_Kp_tenths"] = tenths(np.linalg.norm((o["K"] - o["Kp"])[:, idx], axis=1)).tolist()
+        G[g]["A_minus_Ap_tenths"] = tenths(np.linalg.norm((o["A"] - o["Ap"])[:, idx], axis=1)).tolist()
+        G[g]["Kp_tenths"] = tenths(np.linalg.norm(o["Kp"][:, idx], axis=1)).tolist()
+    S["groups"] = G
+    # the static responses to the plate's elastic forces
+    R = {}
+    for v in ("relaxed",) + tuple(STATIC_VARIANTS):
+        R[v] = {"misfit_max_pct_c": (100 * np.nanmax(o[f"misfit_{v}"], axis=0)).tolist(),
+                "tip_secant_error_max_deg": math.degrees(float(np.nanmax(np.abs(o[f"secant_{v}"][:, -1]
+                                                                                 - o["secant_plate"][:, -1])))),
+                "tip_camber_mean_pct_c": 100 * float(np.nanmean(o[f"camber_{v}"][st_, -1])),
+                "camber_075R_mean_pct_c": 100 * float(np.nanmean(o[f"camber_{v}"][st_, 6])),
+                "tip_camber_tenths_pct_c": (100 * tenths(o[f"camber_{v}"][:, -1])).tolist(),
+                "tip_secant_tenths_deg": np.degrees(tenths(o[f"secant_{v}"][:, -1])).tolist()}
+    R["plate"] = {"tip_camber_mean_pct_c": 100 * float(np.mean(o["camber_plate"][st_, -1])),
+                  "camber_075R_mean_pct_c": 100 * float(np.mean(o["camber_plate"][st_, 6])),
+                  "tip_camber_tenths_pct_c": (100 * tenths(o["camber_plate"][:, -1])).tolist(),
+                  "tip_secant_tenths_deg": np.degrees(tenths(o["secant_plate"][:, -1])).tolist()}
+    R["enriched_own_run"] = {"tip_camber_mean_pct_c": 100 * _mean(own["camber"][:, -1]),
+                             "camber_075R_mean_pct_c": 100 * _mean(own["camber"][:, 6]),
+                             "tip_camber_tenths_pct_c": (100 * tenths(own["camber"][:, -1])).tolist(),
+                             "tip_secant_tenths_deg": np.degrees(tenths(own["secant"][:, -1])).tolist()}
+    S["static_response"] = R
+    S["own_run"] = {"residual_rel_max": float(np.nanmax(own["residual_rel"])),
+                    "substeps": int(np.count_nonzero(getattr(res_own, "substeps", []))),
+                    "tip_twist_amplitude_deg": math.degrees(float(np.max(np.abs(res_own.tip_twist[res_own.analysed]))))}
+    S["plate"] = {"tip_twist_amplitude_deg": math.degrees(float(np.max(np.abs(st["tip_twist"])))),
+                  "lift_check_max_N": float(np.max(np.abs(o["plate_lift_check"] - st["lift"])))}
+    return S
+
+
+# --------------------------------------------------------------------------------------------------
+# the study
+# --------------------------------------------------------------------------------------------------
+#: the wing of the gap and the control (E = 1e6 Pa: there the enriched model meets lift and power within 1 %)
+YOUNG_MODULI = (1e5, 1e6)
+STATIC_EVERY = 5  # steps between the static responses (each a nonlinear solve per variant)
+
+
+def run(outdir, young_moduli=YOUNG_MODULI, model: ModelParams = DEFAULT_ENRICHED, cache=None, quiet=False) -> dict:
+    """The study (module docstring) at each E of ``young_moduli``; writes enriched_gap.json, enriched_gap_E*.csv,
+    enriched_gap.png and enriched_gap_tables.md into outdir; the plate runs cached in ``cache`` (default
+    OUTDIR/enriched_gap_cache). Returns the summary."""
+    out = outdir_path(outdir)
+    cache = Path(cache) if cache is not None else out / "enriched_gap_cache"
+    cache.mkdir(parents=True, exist_ok=True)
+    summary = {"model": dataclasses.asdict(model) | {"prescribed_pitch": None}, "mesh": MESH,
+               "steps_per_cycle": STEPS_PER_CYCLE, "cycles": CYCLES, "static_every": STATIC_EVERY, "wings": {}}
+    hists = {}
+    for E in young_moduli:
+        key = f"E={E:.0e}"
+        progress(f"[enriched-gap] {key}", quiet)
+        model_p, st = plate_run(plate_case(E), MESH, cache / f"plate_states_E{E:.0e}.npz", quiet)
+        EM = EnrichedModel(enriched_case(E, model))
+        with Timer() as tm:
+            res_own = simulate(enriched_case(E, model))
+        progress(f"  enriched model's own run: {tm.s:.1f} s", quiet)
+        own = analyse_own(EM, res_own)
+        with Timer() as tm:
+            o = analyse_plate(model_p, st, EM, static_every=STATIC_EVERY, quiet=quiet)
+        progress(f"  projection, loads, residuals, static responses: {tm.s:.1f} s", quiet)
+        S = summarise(EM, st, o, own, res_own)
+        summary["wings"][key] = S
+        h = _histories(EM, st, o, own)
+        write_csv(out / f"enriched_gap_E{E:.0e}.csv", h)
+        hists[key] = h
+        L = S["loads"]["lift_mN"]
+        progress(f"  mean lift: plate {L['plate']:.3f}, enriched on the plate's shape {L['enriched_on_plate_shape']:.3f} "
+                 f"({100 * L['rel_on_plate_shape']:+.1f} %), enriched's own run {L['enriched_own_run']:.3f} mN "
+                 f"({100 * L['rel_own_run']:+.1f} %); static response misfit at the tip "
+                 f"{S['static_response']['static']['misfit_max_pct_c'][-1]:.1f} % c", quiet)
+    write_json(out / "enriched_gap.json", summary)
+    atomic_write_bytes(out / "enriched_gap_tables.md", tables(summary).encode())
+    _plot(out / "enriched_gap.png", hists, summary)
+    progress(tables(summary), quiet)
+    return summary
+
+
+def _histories(EM, st, o, own) -> dict:
+    """Per-step columns of one wing (the CSV and the figure)."""
+    gi = group_index(EM)
+    T = st["t"][-1] - st["t"][0]
+    h = {"t_over_T": (st["t"] - st["t"][0]) / T,
+         "lift_plate_mN": 1e3 * st["lift"], "lift_enriched_on_plate_shape_mN": 1e3 * o["lift"],
+         "lift_enriched_own_mN": 1e3 * own["lift"],
+         "power_aero_plate_mW": 1e3 * st["power_aero"], "power_aero_enriched_on_plate_shape_mW": 1e3 * o["power_aero"],
+         "power_aero_enriched_own_mW": 1e3 * own["power_aero"],
+         "misfit_max_pct_c": 100 * np.max(o["misfit_fit"], axis=1),
+         "vel_misfit_rms_rel": o["vel_misfit_rms"], "acc_misfit_rms_rel": o["acc_misfit_rms"]}
+    for lbl, key in (("plate", "plate"), ("fit", "fit"), ("static", "static"),
+                     ("static_twist_held", "static_twist_held"), ("static_camber_held", "static_camber_held")):
+        h[f"tip_secant_{lbl}_deg"] = np.degrees(o[f"secant_{key}"][:, -1])
+        h[f"tip_camber_{lbl}_pct_c"] = 100 * o[f"camber_{key}"][:, -1]
+    h["tip_secant_enriched_own_deg"] = np.degrees(own["secant"][:, -1])
+    h["tip_camber_enriched_own_pct_c"] = 100 * own["camber"][:, -1]
+    h["misfit_tip_static_pct_c"] = 100 * o["misfit_static"][:, -1]
+    for g, idx in gi.items():
+        for k, X in (("Kp", o["Kp"]), ("K_minus_Kp", o["K"] - o["Kp"]), ("A_minus_Ap", o["A"] - o["Ap"]),
+                     ("Ap", o["Ap"]), ("R", o["R"])):
+            h[f"{g}_{k}"] = np.linalg.norm(X[:, idx], axis=1)
+    return h
+
+
+def _f(x, d=1) -> str:
+    return "n/a" if x is None or not math.isfinite(x) else f"{x:.{d}f}"
+
+
+def tables(summary) -> str:
+    """The markdown tables of docs/validation/enriched_gap.md from a run's summary."""
+    L = []
+    wings = summary["wings"]
+    L += ["Projection of the plate on the enriched field (misfit = largest distance plate - field over the chord "
+          "and the cycle, % of c):", "", "| wing | " + " | ".join(f"x/R={x:g}" for x in CHECK_STATIONS[1:]) +
+          " | tip secant angle, max error [deg] | velocity misfit rms/rms, mean / max | tip camber plate / fit, mean [% c] |",
+          "|" + "---|" * (len(CHECK_STATIONS) + 3)]
+    for key, S in wings.items():
+        P = S["projection"]
+        L.append(f"| {key} | " + " | ".join(_f(v, 2) for v in P["misfit_max_pct_c"][1:]) +
+                 f" | {_f(P['tip_secant_error_max_deg'], 2)} | {_f(P['velocity_misfit_rms_rel']['mean'], 3)} / "
+                 f"{_f(P['velocity_misfit_rms_rel']['max'], 3)} | {_f(P['tip_camber_pct_c']['plate_mean'])} / "
+                 f"{_f(P['tip_camber_pct_c']['fit_mean'])} |")
+    L += ["", "Loads, cycle means: the plate; the enriched model's strip loads on the plate's projected motion; the "
+          "enriched model's own run:", "", "| wing | quantity | plate | enriched on the plate's shape | diff | "
+          "enriched own run | diff |", "|---|---|---|---|---|---|---|"]
+    for key, S in wings.items():
+        for q, d in S["loads"].items():
+            L.append(f"| {key} | {q} | {d['plate']:.4g} | {d['enriched_on_plate_shape']:.4g} | "
+                     f"{100 * d['rel_on_plate_shape']:+.1f} % | {d.get('enriched_own_run', math.nan):.4g} | "
+                     f"{100 * d.get('rel_own_run', math.nan):+.1f} % |")
+    L += ["", "Lift by tenths of the period [mN] (plate / enriched on the plate's shape / enriched own run):", "",
+          "| wing | " + " | ".join(f"{i / 10:.1f}-{(i + 1) / 10:.1f}" for i in range(TENTHS)) + " |",
+          "|" + "---|" * (TENTHS + 1)]
+    for key, S in wings.items():
+        d = S["loads"]["lift_mN"]
+        L.append(f"| {key} | " + " | ".join(f"{a:.1f} / {b:.1f} / {c:.1f}" for a, b, c in zip(
+            d["plate_tenths"], d["enriched_on_plate_shape_tenths"], d["enriched_own_run_tenths"])) + " |")
+    L += ["", "Generalised forces by coordinate group along the plate's projected motion, rms over the cycle of "
+          "each group's norm (N m for eta and twist, N for u, v, camber): the enriched residual R = G + K - A and "
+          "its parts; the plate's on the same virtual displacements (Gp inertia, Ap loads of the same state, "
+          "Kp = Ap_lag - Gp elastic, from its equilibrium with the loads it was integrated with):", "",
+          "| wing | group | R | G | Gp | K | Kp | A | Ap | G - Gp | K - Kp | A - Ap | Ap - Ap_lag | R, u/v re-solved |",
+          "|" + "---|" * 14]
+    for key, S in wings.items():
+        for g, d in S["groups"].items():
+            L.append(f"| {key} | {g} | " + " | ".join(f"{d[k]:.2e}" for k in (
+                "R", "G", "Gp", "K", "Kp", "A", "Ap", "G_minus_Gp", "K_minus_Kp", "A_minus_Ap", "Ap_minus_Ap_lag",
+                "R_relaxed")) + " |")
+    L += ["", "The enriched structure's static shape under the plate's elastic forces Kp (misfit to the plate's shape, "
+          "max over the cycle, % of c; tip LE-TE secant angle error, max [deg]; camber mean over the cycle [% c]):", "",
+          "| wing | shape | misfit x/R=0.5 | 0.75 | 1 | tip secant error [deg] | camber 0.75 R | camber tip |",
+          "|---|---|---|---|---|---|---|---|"]
+    names = {"relaxed": "projection, u/v re-solved from their rows", "static": "static response",
+             "static_twist_held": "static response, twist held at the plate's",
+             "static_camber_held": "static response, camber held at the plate's",
+             "static_unlagged": "static response, unlagged loads"}
+    for key, S in wings.items():
+        R = S["static_response"]
+        i5, i75 = int(np.argmin(np.abs(CHECK_STATIONS - 0.5))), int(np.argmin(np.abs(CHECK_STATIONS - 0.75)))
+        for v, nm in names.items():
+            d = R[v]
+            L.append(f"| {key} | {nm} | {_f(d['misfit_max_pct_c'][i5])} | {_f(d['misfit_max_pct_c'][i75])} | "
+                     f"{_f(d['misfit_max_pct_c'][-1])} | {_f(d['tip_secant_error_max_deg'])} | "
+                     f"{_f(d['camber_075R_mean_pct_c'])} | {_f(d['tip_camber_mean_pct_c'])} |")
+        for v, nm in (("plate", "plate"), ("enriched_own_run", "enriched model's own run")):
+            L.append(f"| {key} | {nm} | | | | | {_f(R[v]['camber_075R_mean_pct_c'])} | "
+                     f"{_f(R[v]['tip_camber_mean_pct_c'])} |")
+    L += ["", "Tip camber by tenths of the period [% c] (plate / static response / enriched own run):", "",
+          "| wing | " + " | ".join(f"{i / 10:.1f}-{(i + 1) / 10:.1f}" for i in range(TENTHS)) + " |",
+          "|" + "---|" * (TENTHS + 1)]
+    for key, S in wings.items():
+        R = S["static_response"]
+        L.append(f"| {key} | " + " | ".join(f"{a:.1f} / {b:.1f} / {c:.1f}" for a, b, c in zip(
+            R["plate"]["tip_camber_tenths_pct_c"], R["static"]["tip_camber_tenths_pct_c"],
+            R["enriched_own_run"]["tip_camber_tenths_pct_c"])) + " |")
+    L += ["", "Checks: the enriched model's residual at its own states (relative to |G| + |K| + |A|), max: " +
+          ", ".join(f"{k} {S['own_run']['residual_rel_max']:.1e}" for k, S in wings.items()) +
+          "; the plate's lift from its point forces against its recorded lift, max: " +
+          ", ".join(f"{k} {S['plate']['lift_check_max_N']:.1e} N" for k, S in wings.items()) + "."]
+    return "\n".join(L) + "\n"
+
+
+def _plot(path, hists, summary):
+    keys = list(hists)
+    fig, ax = plt.subplots(2, 3, figsize=(15, 8))
+    for key, ls in zip(keys, ("-", "--", ":")):
+        S = summary["wings"][key]
+        x = CHECK_STATIONS
+        ax[0, 0].plot(x, S["projection"]["misfit_max_pct_c"], "C0" + ls, label=f"{key}: projection")
+        ax[0, 0].plot(x, S["static_response"]["static"]["misfit_max_pct_c"], "C3" + ls,
+                      label=f"{key}: static response to the plate's Kp")
+    ax[0, 0].set_yscale("log")
+    ax[0, 0].set_xlabel("x / R")
+    ax[0, 0].set_ylabel("shape misfit, max over chord and cycle [% c]")
+    ax[0, 0].legend(fontsize=7)
+    h = hists[keys[0]]
+    tt = h["t_over_T"]
+    ax[0, 1].plot(tt, h["lift_plate_mN"], "k", label="plate")
+    ax[0, 1].plot(tt, h["lift_enriched_on_plate_shape_mN"], "C0--", label="enriched loads on the plate's shape")
+    ax[0, 1].plot(tt, h["lift_enriched_own_mN"], "C3", label="enriched model's own run")
+    ax[0, 1].set_ylabel("lift [mN]")
+    ax[0, 1].set_title(f"{keys[0]}: loads")
+    ax[0, 1].legend(fontsize=7)
+    ax[0, 2].plot(tt, h["power_aero_plate_mW"], "k", label="plate")
+    ax[0, 2].plot(tt, h["power_aero_enriched_on_plate_shape_mW"], "C0--", label="enriched loads on the plate's shape")
+    ax[0, 2].plot(tt, h["power_aero_enriched_own_mW"], "C3", label="enriched model's own run")
+    ax[0, 2].set_ylabel("aerodynamic power [mW]")
+    ax[0, 2].legend(fontsize=7)
+    ok = np.isfinite(h["tip_camber_static_pct_c"])
+    ax[1, 0].plot(tt, h["tip_camber_plate_pct_c"], "k", label="plate")
+    ax[1, 0].plot(tt[ok], h["tip_camber_static_pct_c"][ok], "C2.-", ms=3, label="enriched static response to Kp")
+    ax[1, 0].plot(tt[ok], h["tip_camber_static_twist_held_pct_c"][ok], "C1.", ms=3, label="same, twist held")
+    ax[1, 0].plot(tt, h["tip_camber_enriched_own_pct_c"], "C3", label="enriched model's own run")
+    ax[1, 0].set_ylabel("tip camber [% c]")
+    ax[1, 0].set_title(f"{keys[0]}: structure")
+    ax[1, 0].legend(fontsize=7)
+    ax[1, 1].plot(tt, h["tip_secant_plate_deg"], "k", label="plate")
+    ax[1, 1].plot(tt[ok], h["tip_secant_static_deg"][ok], "C2.-", ms=3, label="enriched static response to Kp")
+    ax[1, 1].plot(tt[ok], h["tip_secant_static_camber_held_deg"][ok], "C1.", ms=3, label="same, camber held")
+    ax[1, 1].plot(tt, h["tip_secant_enriched_own_deg"], "C3", label="enriched model's own run")
+    ax[1, 1].set_ylabel("tip chord LE-TE secant - eta [deg]")
+    ax[1, 1].legend(fontsize=7)
+    for g, c in (("twist", "C0"), ("camber", "C3")):
+        ax[1, 2].semilogy(tt, h[f"{g}_K_minus_Kp"] / np.maximum(h[f"{g}_Kp"], 1e-30), c, label=f"{g}: |K - Kp| / |Kp|")
+        ax[1, 2].semilogy(tt, h[f"{g}_A_minus_Ap"] / np.maximum(h[f"{g}_Ap"], 1e-30), c + "--",
+                          label=f"{g}: |A - Ap| / |Ap|")
+    if len(keys) > 1:
+        h2 = hists[keys[1]]
+        ax[1, 2].semilogy(h2["t_over_T"], h2["camber_K_minus_Kp"] / np.maximum(h2["camber_Kp"], 1e-30), "C3:",
+                          label=f"{keys[1]}: camber |K - Kp| / |Kp|")
+    ax[1, 2].set_ylabel("generalised-force difference / plate's")
+    ax[1, 2].legend(fontsize=7)
+    for a in list(ax[0, 1:]) + list(ax[1]):
+        a.set_xlabel("t / T (cycle 3)")
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def main(argv=None) -> int:
+    """``python -m comparison.studies.enriched_gap [OUTDIR | --out DIR] [--cache DIR] [--quiet]`` (1-2 min per wing)."""
+    import argparse
+
+    p = argparse.ArgumentParser(prog="python -m comparison.studies.enriched_gap", description=__doc__.splitlines()[0],
+                                allow_abbrev=False)
+    p.add_argument("outdir", nargs="?", metavar="OUTDIR", help="output directory (default docs/validation)")
+    p.add_argument("--out", metavar="DIR", help="the same as OUTDIR")
+    p.add_argument("--cache", metavar="DIR", help="where the plate runs are cached (default OUTDIR/enriched_gap_cache)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    a = p.parse_args(argv)
+    if a.outdir and a.out and a.outdir != a.out:
+        p.error(f"two output directories given: {a.outdir!r} and --out {a.out!r}")
+    run(a.out or a.outdir or "docs/validation", cache=a.cache, quiet=a.quiet)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
