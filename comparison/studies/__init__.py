@@ -8,7 +8,10 @@ Each module has ``run(outdir, ...) -> results`` and runs by one command, ``pytho
 * :mod:`comparison.studies.periodic_check` -- the periodic steady state against the paper's transient cycles, and
   what the optimiser evaluates: ``docs/optimisation/periodic.md``;
 * :mod:`comparison.studies.pitch_limits` -- how Cases 2 and 3 move with a tip-pitch limit of 85, 88 and 89.9 deg:
-  ``docs/optimisation/README.md``.
+  ``docs/optimisation/README.md``;
+* :mod:`comparison.studies.enriched_gap` -- the enriched model's E = 1e5 Pa lift and power gap measured on the
+  plate's own motion (loads on the same shape, the structure under the plate's forces):
+  ``docs/validation/enriched_gap.md`` (``python -m comparison.studies.enriched_gap OUTDIR``).
 """
 from __future__ import annotations
 
