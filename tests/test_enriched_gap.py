@@ -45,7 +45,7 @@ def test_field_points_positions_are_the_fields(EM):
     for seed in range(3):
         z = _state(EM, seed)
         ref = EM.field.position_c(z[1:], x, zeta) @ _rotation(z[0]).T
-        assert np.max(np.abs(pts.positions(z[0], z[1:]) - ref)) < 1e-15 * 10
+        assert np.max(np.abs(pts.positions(z[0], z[1:]) - ref)) < 1e-12 * EM.R  # round-off of 57-term sums
 
 
 def test_field_points_rates_against_finite_differences(EM):

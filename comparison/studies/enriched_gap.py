@@ -1,32 +1,41 @@
-"""Where the enriched model's E = 1e5 Pa gap comes from, measured on the plate's own motion (issue 12).
+"""Where the enriched model's E = 1e5 Pa gap came from, measured on the plate's own motion (issue 12).
 
-At E = 1e5 Pa (Fig. 4 wing: f = 25 Hz, k_eta = 5e-4 N m/rad) the enriched model (rom.enriched.DEFAULT_ENRICHED)
-gives 16.6 % less mean lift than the 8x4 ANCF plate and 10-22 % more power, at the same tip twist; its chords
-camber more. Is that the structure (the enriched field, energy and inertia move differently under the same
-loads) or the loads (its strip loads on a given shape differ from the plate's on the same shape)? Measured here,
-along the plate's own trajectory (``python -m comparison.studies.enriched_gap --out DIR``; about 1-2 min, the
-plate run cached in DIR):
+At E = 1e5 Pa (Fig. 4 wing: f = 25 Hz, k_eta = 5e-4 N m/rad) the enriched model with Eq. 20's curvatures of the
+twisted chord (PAPER_CURVATURE_ENRICHED, the model of docs/validation/enriched_dynamic.md's gap) gave 16.6 % less
+mean lift than the 8x4 ANCF plate and 10-22 % more power at the same tip twist, its chords cambering more. Is that
+the structure (the enriched field, energy and inertia move differently under the same loads) or the loads (its
+strip loads on a given shape differ from the plate's on the same shape)? Measured here along the plate's own
+trajectory, for that model and for the default one (rom.enriched.DEFAULT_ENRICHED: the plate's bending measure),
+at E = 1e5 and, as the control where the enriched model met its targets, E = 1e6 Pa
+(``python -m comparison.studies.enriched_gap OUTDIR``; a few minutes, the plate runs cached in
+OUTDIR/enriched_gap_cache):
 
 1. shape projection: the plate (the committed cross-check's run: 8x4, 500 steps per cycle, 3 cycles, cycle 3
-   analysed; ``reference.dynamic.DynamicModel``, its recorded states) is projected at every step of cycle 3 on
-   the enriched field in frame A (psi = eta + e(x), eta the plate's root pitch): the field coordinates q by
-   least squares of the positions (Gauss-Newton, mass-weighted L2 over the mid-surface: Gauss points of every
-   plate element), q' and q'' by the same least squares of the relative velocities and accelerations (linear in
-   q', q'' at the fitted q). The misfit (plate - field) is reported at span stations, max over the chord and
-   the cycle, in % of c;
+   analysed; ``reference.dynamic.DynamicModel`` and its recorded states) is projected at every step of cycle 3 on
+   the enriched field in frame A (psi = eta + e(x), eta the plate's root pitch): the field coordinates q by least
+   squares of the positions (area-weighted L2 over the mid-surface: 4 x 4 Gauss points per plate element;
+   Levenberg-Marquardt), q' and q'' by the same least squares of the velocities and accelerations relative to
+   frame A (linear in q', q'' at the fitted q). The misfit (plate - field) is reported at span stations, max over
+   the chord and the cycle, in % of c;
 2. loads on the same shape: the enriched model's own strip loads (``rom.enriched.dynamics.instant_forces``, the
    time loop's evaluation) at (q, q', q'') against the plate's recorded lift, drag and aerodynamic power at the
-   same instants (cycle means and tenths of the period);
-3. structure along the plate's trajectory: the enriched equations of motion's residual G + K - A (inertial,
-   elastic with root spring, strip loads; the same evaluation) at the projected states, by coordinate group
-   (root pitch, twist, u, v, camber), against the size of its parts; and the same with the in-plane
-   coordinates u, v re-solved from their own rows (their membrane stiffness makes their rows a measure of the
-   projection's in-plane error, not of the structure), the shape's bending part held at the plate's.
-   The enriched model's own trajectory is evaluated the same way (its residual is the integrator's tolerance).
+   same instants (cycle means, tenths of the period), and as generalised forces: the plate's strip-load point
+   forces (``reference.plate_strips.StripLoads``) on the field's virtual displacements (Ap);
+3. structure along the plate's trajectory: the enriched residual R = G + K - A (inertia, elastic with the root
+   spring, strip loads) at the projected states by coordinate group (root pitch, twist, u, v, camber), split as
+   R = (G - Gp) + (K - Kp) - (A - Ap) - (Ap - Ap_lag) with the plate's own generalised forces on the same virtual
+   displacements: Gp its inertia (its accelerations), Ap_lag the loads it was integrated with (force part from the
+   previous step's state, added mass with this step's accelerations; with them the plate's pitch equation closes
+   to its Newton tolerance, tests/test_enriched_gap.py) and Kp = Ap_lag - Gp its elastic forces (its equilibrium).
+   K at a projected shape is dominated by the projection's error (a position fit does not fit strains: the control
+   wing shows it), so the decisive measure is the inverse one: the enriched structure's static shape under Kp
+   (minimum of E_p - Kp . z, eta held), against the plate's shape; also with the twist or the camber held at the
+   plate's, and with the unlagged loads (the sensitivity to a few % of force).
+The enriched model's own run is evaluated the same way (its residual at its own states: the integrator's tolerance).
 
 No physics here: the field is rom.enriched.field's (positions re-stated below for their derivatives, checked
-against ``EnrichedField.position_c`` in tests/test_enriched_gap.py), the forces rom.enriched.dynamics', the
-plate reference.dynamic's.
+against ``EnrichedField.position_c`` in tests/test_enriched_gap.py), the forces and energies rom.enriched.dynamics',
+the plate's reference.dynamic's and reference.plate_strips'.
 """
 from __future__ import annotations
 
@@ -81,7 +90,8 @@ def _plate_key(case, mesh) -> str:
     import reference.plate_strips as rps
 
     src = "".join(Path(m.__file__).read_text() for m in (rd, rps))
-    return hashlib.sha256((repr(case) + repr(mesh) + src).encode()).hexdigest()[:16]
+    what = (case.wing, case.kinematics, case.fluid, case.solver, mesh)  # what the plate reads (not the rom model)
+    return hashlib.sha256((repr(what) + src).encode()).hexdigest()[:16]
 
 
 def plate_run(case, mesh=MESH, cache: Path | None = None, quiet=False):
@@ -239,10 +249,11 @@ def group_index(EM: EnrichedModel) -> dict:
     return {g: np.flatnonzero(EM.kind == k) for g, k in GROUPS.items()}
 
 
-def relax_inplane(EM, pres_row, z, zd, zdd, tol=1e-9, max_iter=30):
+def relax_inplane(EM, pres_row, z, zd, zdd, tol=1e-9, max_iter=40):
     """z with the in-plane coordinates (u, v) re-solved from their own rows of the residual (the rest of the
-    state held): Newton with a finite-difference Jacobian of those rows (refreshed when the updates contract by
-    less than 4x). Returns (z, InstantForces there, iterations)."""
+    state held): Newton with a central-difference Jacobian of those rows (refreshed when the updates contract by
+    less than 4x), each step halved until the rows' residual decreases. Returns (z, InstantForces there,
+    iterations), or None if it does not converge (a diagnostic, reported as missing)."""
     ip = np.flatnonzero((EM.kind == K_U) | (EM.kind == K_V))
     z = np.array(z, float)
     sc = EM.scale[ip]
@@ -251,7 +262,7 @@ def relax_inplane(EM, pres_row, z, zd, zdd, tol=1e-9, max_iter=30):
     def jacobian():
         J = np.empty((ip.size, ip.size))
         for j, i in enumerate(ip):
-            e = 1e-6 * sc[j] * 1e-2
+            e = 1e-8 * sc[j]
             zp, zm = z.copy(), z.copy()
             zp[i] += e
             zm[i] -= e
@@ -263,15 +274,22 @@ def relax_inplane(EM, pres_row, z, zd, zdd, tol=1e-9, max_iter=30):
     prev = math.inf
     for it in range(1, max_iter + 1):
         dz = -np.linalg.solve(J, f.residual[ip])
-        z[ip] += dz
-        f = instant_forces(EM, pres_row, z, zd, zdd)
-        step = np.max(np.abs(dz) / sc)
+        a = 1.0
+        while True:
+            zn = z.copy()
+            zn[ip] += a * dz
+            fn = instant_forces(EM, pres_row, zn, zd, zdd)
+            if np.linalg.norm(fn.residual[ip]) < np.linalg.norm(f.residual[ip]) or a < 1e-3:
+                break
+            a *= 0.5
+        z, f = zn, fn
+        step = a * np.max(np.abs(dz) / sc)
         if step < tol:
             return z, f, it
-        if step > 0.25 * prev:
+        if step > 0.25 * prev or a < 1.0:
             J = jacobian()
         prev = step
-    raise RuntimeError(f"relax_inplane: no convergence in {max_iter} iterations (last update {step:.3e})")
+    return None
 
 
 def plate_generalised(model, pts_fn, Q, Qd, Qdd, R_A, z):
@@ -306,7 +324,17 @@ def static_response(EM, z0, F, free=None, gtol=1e-10):
 
     res = minimize(lambda y: parts(y, False)[0], z[fr] / sc, jac=lambda y: parts(y, False)[1],
                    hess=lambda y: parts(y, True)[2], method="trust-exact", options={"gtol": gtol, "maxiter": 500})
-    z[fr] = res.x * sc
+    # the trust region stops where the energy's round-off hides further decrease: Newton steps on the gradient
+    # alone finish it (kept while they reduce the gradient)
+    y = res.x.copy()
+    _, g, H = parts(y, True)
+    for _ in range(10):
+        yn = y - np.linalg.solve(H, g)
+        _, gn, Hn = parts(yn, True)
+        if not np.linalg.norm(gn) < np.linalg.norm(g):
+            break
+        y, g, H = yn, gn, Hn
+    z[fr] = y * sc
     g = EM.elastic(z, jac=False)[1][fr] - Fq
     return z, float(np.linalg.norm(g) / max(np.linalg.norm(Fq), 1e-300))
 
@@ -364,6 +392,9 @@ def analyse_plate(model, st, EM, steps=None, static_every=1, quiet=False) -> dic
     for k in [f"{a}_{b}" for a in ("misfit", "secant", "camber") for b in shapes] + ["secant_plate", "camber_plate"]:
         out[k] = np.zeros((n, nst))  # misfit: max over the chord / c; secant: chord angle - eta [rad]
     out["static"] = np.zeros(n, dtype=bool)
+    out["relax_failed"] = 0  # steps whose u, v re-solution did not converge
+    for v in STATIC_VARIANTS:  # |grad(E_p) - F| / |F| at the static responses' ends
+        out[f"gradient_{v}"] = np.full(n, np.nan)
     q = None
     t0 = time.perf_counter()
     wrap = lambda a: (a + math.pi) % (2.0 * math.pi) - math.pi  # noqa: E731
@@ -414,13 +445,23 @@ def analyse_plate(model, st, EM, steps=None, static_every=1, quiet=False) -> dic
             continue
         for v, (held, lag) in STATIC_VARIANTS.items():
             free = np.flatnonzero((EM.kind != K_ETA) & ~np.isin(EM.kind, held))
-            out[f"z_{v}"][k] = static_response(EM, z, out["Kp"][k] if lag else out["Ap"][k] - out["Gp"][k],
-                                               free)[0]
-        zr, fr_, _ = relax_inplane(EM, pres[k], z, zd, zdd)
-        out["z_relaxed"][k], out["R_relaxed"][k], out["K_relaxed"][k] = zr, fr_.residual, fr_.elastic
+            out[f"z_{v}"][k], out[f"gradient_{v}"][k] = static_response(
+                EM, z, out["Kp"][k] if lag else out["Ap"][k] - out["Gp"][k], free)
+        rel = relax_inplane(EM, pres[k], z, zd, zdd)
+        if rel is None:  # not converged: missing
+            out["relax_failed"] += 1
+            zr = np.full(nz, np.nan)
+            out["z_relaxed"][k] = out["R_relaxed"][k] = out["K_relaxed"][k] = np.nan
+        else:
+            zr, fr_, _ = rel
+            out["z_relaxed"][k], out["R_relaxed"][k], out["K_relaxed"][k] = zr, fr_.residual, fr_.elastic
         # shapes at the check grid: misfit, LE-TE secant angle, camber
         for lbl in shapes:
             zz = z if lbl == "fit" else out[f"z_{lbl}"][k]
+            if not np.all(np.isfinite(zz)):
+                for a_ in ("misfit", "secant", "camber"):
+                    out[f"{a_}_{lbl}"][k] = np.nan
+                continue
             Fc = chk.positions(zz[0], zz[1:]).reshape(nst, -1, 3)
             out[f"misfit_{lbl}"][k] = np.max(np.linalg.norm(Fc - Pc, axis=2), axis=1) / pm.c
             sec, cam = chord_geometry(Fc, pm.c)
@@ -463,7 +504,7 @@ def analyse_own(EM, res, every=10) -> dict:
     xc, zc = np.meshgrid(CHECK_STATIONS * EM.R, -CHECK_CHORD, indexing="ij")
     chk = FieldPoints(fld, xc.ravel(), zc.ravel())
     out = {"secant": np.zeros((n, nst)), "camber": np.zeros((n, nst)), "residual_rel": np.full(n, np.nan),
-           "lift": res.lift[sl], "power_aero": res.power_aero[sl]}
+           "lift": res.lift[sl], "drag": res.drag[sl], "power_aero": res.power_aero[sl]}
     wrap = lambda a: (a + math.pi) % (2.0 * math.pi) - math.pi  # noqa: E731
     for k in range(n):
         sec, cam = chord_geometry(chk.positions(z[k, 0], z[k, 1:]).reshape(nst, -1, 3), EM.c)
@@ -530,17 +571,15 @@ def summarise(EM, st, o, own, res_own) -> dict:
                              "fit_max": 100 * float(np.max(o["camber_fit"][:, -1]))}}
     # 2. the loads on the same shape
     L = {}
-    for key, plate, enr, ownv in (("lift_mN", st["lift"], o["lift"], own["lift"]),
-                                  ("drag_mN", st["drag"], o["drag"], None),
-                                  ("power_aero_mW", st["power_aero"], o["power_aero"], own["power_aero"])):
-        d = {"plate": 1e3 * _mean(plate), "enriched_on_plate_shape": 1e3 * _mean(enr),
+    rms = lambda x: math.sqrt(_mean(np.asarray(x) ** 2))  # noqa: E731  (the drag's cycle mean is ~0 by symmetry)
+    for key, plate, enr, ownv, f in (("lift_mN", st["lift"], o["lift"], own["lift"], _mean),
+                                     ("drag_rms_mN", st["drag"], o["drag"], own["drag"], rms),
+                                     ("power_aero_mW", st["power_aero"], o["power_aero"], own["power_aero"], _mean)):
+        d = {"plate": 1e3 * f(plate), "enriched_on_plate_shape": 1e3 * f(enr), "enriched_own_run": 1e3 * f(ownv),
              "plate_tenths": (1e3 * tenths(plate)).tolist(), "enriched_on_plate_shape_tenths":
-             (1e3 * tenths(enr)).tolist()}
+             (1e3 * tenths(enr)).tolist(), "enriched_own_run_tenths": (1e3 * tenths(ownv)).tolist()}
         d["rel_on_plate_shape"] = rel_diff(d["enriched_on_plate_shape"], d["plate"])
-        if ownv is not None:
-            d["enriched_own_run"] = 1e3 * _mean(ownv)
-            d["enriched_own_run_tenths"] = (1e3 * tenths(ownv)).tolist()
-            d["rel_own_run"] = rel_diff(d["enriched_own_run"], d["plate"])
+        d["rel_own_run"] = rel_diff(d["enriched_own_run"], d["plate"])
         L[key] = d
     S["loads"] = L
     # 3. generalised forces by group: the enriched residual and its parts against the plate's
@@ -559,8 +598,11 @@ def summarise(EM, st, o, own, res_own) -> dict:
     R = {}
     for v in ("relaxed",) + tuple(STATIC_VARIANTS):
         R[v] = {"misfit_max_pct_c": (100 * np.nanmax(o[f"misfit_{v}"], axis=0)).tolist(),
+                "misfit_mean_pct_c": (100 * np.nanmean(o[f"misfit_{v}"], axis=0)).tolist(),
                 "tip_secant_error_max_deg": math.degrees(float(np.nanmax(np.abs(o[f"secant_{v}"][:, -1]
                                                                                  - o["secant_plate"][:, -1])))),
+                "tip_secant_error_mean_deg": math.degrees(float(np.nanmean(np.abs(o[f"secant_{v}"][:, -1]
+                                                                                   - o["secant_plate"][:, -1])))),
                 "tip_camber_mean_pct_c": 100 * float(np.nanmean(o[f"camber_{v}"][st_, -1])),
                 "camber_075R_mean_pct_c": 100 * float(np.nanmean(o[f"camber_{v}"][st_, 6])),
                 "tip_camber_tenths_pct_c": (100 * tenths(o[f"camber_{v}"][:, -1])).tolist(),
@@ -573,6 +615,9 @@ def summarise(EM, st, o, own, res_own) -> dict:
                              "camber_075R_mean_pct_c": 100 * _mean(own["camber"][:, 6]),
                              "tip_camber_tenths_pct_c": (100 * tenths(own["camber"][:, -1])).tolist(),
                              "tip_secant_tenths_deg": np.degrees(tenths(own["secant"][:, -1])).tolist()}
+    R["relaxed"]["failed_steps"] = int(o["relax_failed"])
+    for v in STATIC_VARIANTS:
+        R[v]["force_misfit_rel_max"] = float(np.nanmax(o[f"gradient_{v}"]))
     S["static_response"] = R
     S["own_run"] = {"residual_rel_max": float(np.nanmax(own["residual_rel"])),
                     "substeps": int(np.count_nonzero(getattr(res_own, "substeps", []))),
@@ -585,43 +630,57 @@ def summarise(EM, st, o, own, res_own) -> dict:
 # --------------------------------------------------------------------------------------------------
 # the study
 # --------------------------------------------------------------------------------------------------
-#: the wing of the gap and the control (E = 1e6 Pa: there the enriched model meets lift and power within 1 %)
+#: the wing of the gap and the control (E = 1e6 Pa: there the enriched model met lift and power within 1 %)
 YOUNG_MODULI = (1e5, 1e6)
 STATIC_EVERY = 5  # steps between the static responses (each a nonlinear solve per variant)
+#: the enriched model of the documented gap (docs/validation/enriched_dynamic.md before the plate's bending measure):
+#: Eq. 20's curvatures of the twisted chord, in-plane orders u, v spanwise 3, v chordwise 4 (44 coordinates)
+PAPER_CURVATURE_ENRICHED = ModelParams(structure="enriched", order=4, curvature="paper", u_span_order=3,
+                                       v_span_order=3, v_chord_order=4)
+#: the models of the study: the gap's, and the default (the plate's bending measure, rom.enriched.DEFAULT_ENRICHED)
+MODELS = {"paper_curvature": PAPER_CURVATURE_ENRICHED, "default": DEFAULT_ENRICHED}
 
 
-def run(outdir, young_moduli=YOUNG_MODULI, model: ModelParams = DEFAULT_ENRICHED, cache=None, quiet=False) -> dict:
-    """The study (module docstring) at each E of ``young_moduli``; writes enriched_gap.json, enriched_gap_E*.csv,
-    enriched_gap.png and enriched_gap_tables.md into outdir; the plate runs cached in ``cache`` (default
-    OUTDIR/enriched_gap_cache). Returns the summary."""
+def run(outdir, young_moduli=YOUNG_MODULI, models=None, cache=None, quiet=False) -> dict:
+    """The study (module docstring) for each model of ``models`` ({label: ModelParams}, default MODELS) at each E
+    of ``young_moduli``; writes enriched_gap.json, enriched_gap_<model>_E*.csv, enriched_gap.png and
+    enriched_gap_tables.md into outdir; the plate runs cached in ``cache`` (default OUTDIR/enriched_gap_cache).
+    Returns the summary."""
     out = outdir_path(outdir)
+    models = MODELS if models is None else models
     cache = Path(cache) if cache is not None else out / "enriched_gap_cache"
     cache.mkdir(parents=True, exist_ok=True)
-    summary = {"model": dataclasses.asdict(model) | {"prescribed_pitch": None}, "mesh": MESH,
-               "steps_per_cycle": STEPS_PER_CYCLE, "cycles": CYCLES, "static_every": STATIC_EVERY, "wings": {}}
+    summary = {"mesh": MESH, "steps_per_cycle": STEPS_PER_CYCLE, "cycles": CYCLES, "static_every": STATIC_EVERY,
+               "models": {}}
     hists = {}
-    for E in young_moduli:
-        key = f"E={E:.0e}"
-        progress(f"[enriched-gap] {key}", quiet)
-        model_p, st = plate_run(plate_case(E), MESH, cache / f"plate_states_E{E:.0e}.npz", quiet)
-        EM = EnrichedModel(enriched_case(E, model))
-        with Timer() as tm:
-            res_own = simulate(enriched_case(E, model))
-        progress(f"  enriched model's own run: {tm.s:.1f} s", quiet)
-        own = analyse_own(EM, res_own)
-        with Timer() as tm:
-            o = analyse_plate(model_p, st, EM, static_every=STATIC_EVERY, quiet=quiet)
-        progress(f"  projection, loads, residuals, static responses: {tm.s:.1f} s", quiet)
-        S = summarise(EM, st, o, own, res_own)
-        summary["wings"][key] = S
-        h = _histories(EM, st, o, own)
-        write_csv(out / f"enriched_gap_E{E:.0e}.csv", h)
-        hists[key] = h
-        L = S["loads"]["lift_mN"]
-        progress(f"  mean lift: plate {L['plate']:.3f}, enriched on the plate's shape {L['enriched_on_plate_shape']:.3f} "
-                 f"({100 * L['rel_on_plate_shape']:+.1f} %), enriched's own run {L['enriched_own_run']:.3f} mN "
-                 f"({100 * L['rel_own_run']:+.1f} %); static response misfit at the tip "
-                 f"{S['static_response']['static']['misfit_max_pct_c'][-1]:.1f} % c", quiet)
+    plates = {}
+    for label, model in models.items():
+        M = summary["models"][label] = {"model": dataclasses.asdict(model) | {"prescribed_pitch": None}, "wings": {}}
+        for E in young_moduli:
+            key = f"E={E:.0e}"
+            progress(f"[enriched-gap] {label} model, {key}", quiet)
+            if E not in plates:
+                plates[E] = plate_run(plate_case(E), MESH, cache / f"plate_states_E{E:.0e}.npz", quiet)
+            model_p, st = plates[E]
+            EM = EnrichedModel(enriched_case(E, model))
+            with Timer() as tm:
+                res_own = simulate(enriched_case(E, model))
+            progress(f"  enriched model's own run: {tm.s:.1f} s", quiet)
+            own = analyse_own(EM, res_own)
+            with Timer() as tm:
+                o = analyse_plate(model_p, st, EM, static_every=STATIC_EVERY, quiet=quiet)
+            progress(f"  projection, loads, residuals, static responses: {tm.s:.1f} s", quiet)
+            S = summarise(EM, st, o, own, res_own)
+            M["wings"][key] = S
+            h = _histories(EM, st, o, own)
+            write_csv(out / f"enriched_gap_{label}_E{E:.0e}.csv", h)
+            hists[(label, key)] = h
+            L = S["loads"]["lift_mN"]
+            progress(f"  mean lift: plate {L['plate']:.3f}, enriched on the plate's shape "
+                     f"{L['enriched_on_plate_shape']:.3f} ({100 * L['rel_on_plate_shape']:+.1f} %), enriched's own "
+                     f"run {L['enriched_own_run']:.3f} mN ({100 * L['rel_own_run']:+.1f} %); static response: tip "
+                     f"camber {S['static_response']['static']['tip_camber_mean_pct_c']:.1f} % c (plate "
+                     f"{S['static_response']['plate']['tip_camber_mean_pct_c']:.1f})", quiet)
     write_json(out / "enriched_gap.json", summary)
     atomic_write_bytes(out / "enriched_gap_tables.md", tables(summary).encode())
     _plot(out / "enriched_gap.png", hists, summary)
@@ -659,9 +718,19 @@ def _f(x, d=1) -> str:
 
 
 def tables(summary) -> str:
-    """The markdown tables of docs/validation/enriched_gap.md from a run's summary."""
+    """The markdown tables of docs/validation/enriched_gap.md from a run's summary (one set per model)."""
     L = []
-    wings = summary["wings"]
+    for label, M in summary["models"].items():
+        m = M["model"]
+        L += [f"### Model: {label} (curvature {m['curvature']!r}; orders u {m['u_span_order']}/{m['u_chord_order']}, "
+              f"v {m['v_span_order']}/{m['v_chord_order']}, camber {m['camber_span_order']}/{m['camber_chord_order']}, "
+              f"twist {m['order']})", ""]
+        L += _tables(M["wings"])
+    return "\n".join(L) + "\n"
+
+
+def _tables(wings) -> list:
+    L = []
     L += ["Projection of the plate on the enriched field (misfit = largest distance plate - field over the chord "
           "and the cycle, % of c):", "", "| wing | " + " | ".join(f"x/R={x:g}" for x in CHECK_STATIONS[1:]) +
           " | tip secant angle, max error [deg] | velocity misfit rms/rms, mean / max | tip camber plate / fit, mean [% c] |",
@@ -699,9 +768,10 @@ def tables(summary) -> str:
                 "R", "G", "Gp", "K", "Kp", "A", "Ap", "G_minus_Gp", "K_minus_Kp", "A_minus_Ap", "Ap_minus_Ap_lag",
                 "R_relaxed")) + " |")
     L += ["", "The enriched structure's static shape under the plate's elastic forces Kp (misfit to the plate's shape, "
-          "max over the cycle, % of c; tip LE-TE secant angle error, max [deg]; camber mean over the cycle [% c]):", "",
-          "| wing | shape | misfit x/R=0.5 | 0.75 | 1 | tip secant error [deg] | camber 0.75 R | camber tip |",
-          "|---|---|---|---|---|---|---|---|"]
+          "mean / max over the cycle, % of c; tip LE-TE secant angle error, mean / max [deg]; camber mean over the "
+          "cycle [% c]):", "",
+          "| wing | shape | misfit x/R=0.5 | 0.75 | 1 | tip secant error [deg] | camber 0.75 R | camber tip | "
+          "force misfit at the end (max) / not converged |", "|---|---|---|---|---|---|---|---|---|"]
     names = {"relaxed": "projection, u/v re-solved from their rows", "static": "static response",
              "static_twist_held": "static response, twist held at the plate's",
              "static_camber_held": "static response, camber held at the plate's",
@@ -711,12 +781,15 @@ def tables(summary) -> str:
         i5, i75 = int(np.argmin(np.abs(CHECK_STATIONS - 0.5))), int(np.argmin(np.abs(CHECK_STATIONS - 0.75)))
         for v, nm in names.items():
             d = R[v]
-            L.append(f"| {key} | {nm} | {_f(d['misfit_max_pct_c'][i5])} | {_f(d['misfit_max_pct_c'][i75])} | "
-                     f"{_f(d['misfit_max_pct_c'][-1])} | {_f(d['tip_secant_error_max_deg'])} | "
-                     f"{_f(d['camber_075R_mean_pct_c'])} | {_f(d['tip_camber_mean_pct_c'])} |")
+            end = (f"{d['force_misfit_rel_max']:.1e}" if "force_misfit_rel_max" in d else
+                   f"{d.get('failed_steps', 0)} steps not converged")
+            mm = lambda i: f"{_f(d['misfit_mean_pct_c'][i])} / {_f(d['misfit_max_pct_c'][i])}"  # noqa: E731
+            L.append(f"| {key} | {nm} | {mm(i5)} | {mm(i75)} | {mm(-1)} | {_f(d['tip_secant_error_mean_deg'])} / "
+                     f"{_f(d['tip_secant_error_max_deg'])} | "
+                     f"{_f(d['camber_075R_mean_pct_c'])} | {_f(d['tip_camber_mean_pct_c'])} | {end} |")
         for v, nm in (("plate", "plate"), ("enriched_own_run", "enriched model's own run")):
             L.append(f"| {key} | {nm} | | | | | {_f(R[v]['camber_075R_mean_pct_c'])} | "
-                     f"{_f(R[v]['tip_camber_mean_pct_c'])} |")
+                     f"{_f(R[v]['tip_camber_mean_pct_c'])} | |")
     L += ["", "Tip camber by tenths of the period [% c] (plate / static response / enriched own run):", "",
           "| wing | " + " | ".join(f"{i / 10:.1f}-{(i + 1) / 10:.1f}" for i in range(TENTHS)) + " |",
           "|" + "---|" * (TENTHS + 1)]
@@ -728,64 +801,86 @@ def tables(summary) -> str:
     L += ["", "Checks: the enriched model's residual at its own states (relative to |G| + |K| + |A|), max: " +
           ", ".join(f"{k} {S['own_run']['residual_rel_max']:.1e}" for k, S in wings.items()) +
           "; the plate's lift from its point forces against its recorded lift, max: " +
-          ", ".join(f"{k} {S['plate']['lift_check_max_N']:.1e} N" for k, S in wings.items()) + "."]
-    return "\n".join(L) + "\n"
+          ", ".join(f"{k} {S['plate']['lift_check_max_N']:.1e} N" for k, S in wings.items()) + ".", ""]
+    return L
 
 
 def _plot(path, hists, summary):
-    keys = list(hists)
-    fig, ax = plt.subplots(2, 3, figsize=(15, 8))
-    for key, ls in zip(keys, ("-", "--", ":")):
-        S = summary["wings"][key]
-        x = CHECK_STATIONS
-        ax[0, 0].plot(x, S["projection"]["misfit_max_pct_c"], "C0" + ls, label=f"{key}: projection")
-        ax[0, 0].plot(x, S["static_response"]["static"]["misfit_max_pct_c"], "C3" + ls,
-                      label=f"{key}: static response to the plate's Kp")
+    """Six panels: the shape misfits (every model and wing), and for the first wing each model's loads, tip camber,
+    tip secant angle and generalised-force differences (models by line style)."""
+    labels = list(summary["models"])
+    wings = list(next(iter(summary["models"].values()))["wings"])
+    w0 = wings[0]
+    styles = ("-", "--", ":", "-.")
+    fig, ax = plt.subplots(2, 3, figsize=(16, 9))
+    x = CHECK_STATIONS
+    for i, key in enumerate(wings):
+        S0 = summary["models"][labels[0]]["wings"][key]
+        ax[0, 0].plot(x, S0["projection"]["misfit_max_pct_c"], "k" + styles[i], label=f"{key}: projection")
+        for j, lbl in enumerate(labels):
+            S = summary["models"][lbl]["wings"][key]
+            ax[0, 0].plot(x, S["static_response"]["static"]["misfit_max_pct_c"], f"C{j + 2}" + styles[i],
+                          label=f"{key}, {lbl}: static response to the plate's Kp")
     ax[0, 0].set_yscale("log")
     ax[0, 0].set_xlabel("x / R")
-    ax[0, 0].set_ylabel("shape misfit, max over chord and cycle [% c]")
-    ax[0, 0].legend(fontsize=7)
-    h = hists[keys[0]]
-    tt = h["t_over_T"]
-    ax[0, 1].plot(tt, h["lift_plate_mN"], "k", label="plate")
-    ax[0, 1].plot(tt, h["lift_enriched_on_plate_shape_mN"], "C0--", label="enriched loads on the plate's shape")
-    ax[0, 1].plot(tt, h["lift_enriched_own_mN"], "C3", label="enriched model's own run")
-    ax[0, 1].set_ylabel("lift [mN]")
-    ax[0, 1].set_title(f"{keys[0]}: loads")
-    ax[0, 1].legend(fontsize=7)
-    ax[0, 2].plot(tt, h["power_aero_plate_mW"], "k", label="plate")
-    ax[0, 2].plot(tt, h["power_aero_enriched_on_plate_shape_mW"], "C0--", label="enriched loads on the plate's shape")
-    ax[0, 2].plot(tt, h["power_aero_enriched_own_mW"], "C3", label="enriched model's own run")
-    ax[0, 2].set_ylabel("aerodynamic power [mW]")
-    ax[0, 2].legend(fontsize=7)
-    ok = np.isfinite(h["tip_camber_static_pct_c"])
-    ax[1, 0].plot(tt, h["tip_camber_plate_pct_c"], "k", label="plate")
-    ax[1, 0].plot(tt[ok], h["tip_camber_static_pct_c"][ok], "C2.-", ms=3, label="enriched static response to Kp")
-    ax[1, 0].plot(tt[ok], h["tip_camber_static_twist_held_pct_c"][ok], "C1.", ms=3, label="same, twist held")
-    ax[1, 0].plot(tt, h["tip_camber_enriched_own_pct_c"], "C3", label="enriched model's own run")
+    ax[0, 0].set_ylabel("shape misfit to the plate, max over chord and cycle [% c]")
+    ax[0, 0].legend(fontsize=6)
+    h0 = hists[(labels[0], w0)]
+    tt = h0["t_over_T"]
+    for a, q, unit in ((ax[0, 1], "lift", "lift [mN]"), (ax[0, 2], "power_aero", "aerodynamic power [mW]")):
+        sfx = "mN" if q == "lift" else "mW"
+        a.plot(tt, h0[f"{q}_plate_{sfx}"], "k", lw=2, label="plate")
+        for j, lbl in enumerate(labels):
+            h = hists[(lbl, w0)]
+            a.plot(tt, h[f"{q}_enriched_on_plate_shape_{sfx}"], f"C{j}" + "--", label=f"{lbl}: loads on the plate's shape")
+            a.plot(tt, h[f"{q}_enriched_own_{sfx}"], f"C{j}", label=f"{lbl}: own run")
+        a.set_ylabel(unit)
+        a.set_title(f"{w0}: loads")
+        a.legend(fontsize=6)
+    ax[1, 0].plot(tt, h0["tip_camber_plate_pct_c"], "k", lw=2, label="plate")
+    ax[1, 1].plot(tt, h0["tip_secant_plate_deg"], "k", lw=2, label="plate")
+    for j, lbl in enumerate(labels):
+        h = hists[(lbl, w0)]
+        ok = np.isfinite(h["tip_camber_static_twist_held_pct_c"])
+        ax[1, 0].plot(tt[ok], h["tip_camber_static_twist_held_pct_c"][ok], f"C{j}.--", ms=3,
+                      label=f"{lbl}: static response to Kp, twist held at the plate's")
+        ax[1, 0].plot(tt, h["tip_camber_enriched_own_pct_c"], f"C{j}", label=f"{lbl}: own run")
+        ax[1, 1].plot(tt[ok], h["tip_secant_static_camber_held_deg"][ok], f"C{j}.--", ms=3,
+                      label=f"{lbl}: static response to Kp, camber held at the plate's")
+        ax[1, 1].plot(tt, h["tip_secant_enriched_own_deg"], f"C{j}", label=f"{lbl}: own run")
+        for g, ls in (("twist", "-"), ("camber", "--")):
+            ax[1, 2].semilogy(tt, h[f"{g}_K_minus_Kp"] / np.maximum(h[f"{g}_Kp"], 1e-30), f"C{j}" + ls,
+                              label=f"{lbl}, {g}: |K - Kp| / |Kp|")
+        ax[1, 2].semilogy(tt, h["camber_A_minus_Ap"] / np.maximum(h["camber_Ap"], 1e-30), f"C{j}:",
+                          label=f"{lbl}, camber: |A - Ap| / |Ap|")
     ax[1, 0].set_ylabel("tip camber [% c]")
-    ax[1, 0].set_title(f"{keys[0]}: structure")
-    ax[1, 0].legend(fontsize=7)
-    ax[1, 1].plot(tt, h["tip_secant_plate_deg"], "k", label="plate")
-    ax[1, 1].plot(tt[ok], h["tip_secant_static_deg"][ok], "C2.-", ms=3, label="enriched static response to Kp")
-    ax[1, 1].plot(tt[ok], h["tip_secant_static_camber_held_deg"][ok], "C1.", ms=3, label="same, camber held")
-    ax[1, 1].plot(tt, h["tip_secant_enriched_own_deg"], "C3", label="enriched model's own run")
+    ax[1, 0].set_title(f"{w0}: structure")
     ax[1, 1].set_ylabel("tip chord LE-TE secant - eta [deg]")
-    ax[1, 1].legend(fontsize=7)
-    for g, c in (("twist", "C0"), ("camber", "C3")):
-        ax[1, 2].semilogy(tt, h[f"{g}_K_minus_Kp"] / np.maximum(h[f"{g}_Kp"], 1e-30), c, label=f"{g}: |K - Kp| / |Kp|")
-        ax[1, 2].semilogy(tt, h[f"{g}_A_minus_Ap"] / np.maximum(h[f"{g}_Ap"], 1e-30), c + "--",
-                          label=f"{g}: |A - Ap| / |Ap|")
-    if len(keys) > 1:
-        h2 = hists[keys[1]]
-        ax[1, 2].semilogy(h2["t_over_T"], h2["camber_K_minus_Kp"] / np.maximum(h2["camber_Kp"], 1e-30), "C3:",
-                          label=f"{keys[1]}: camber |K - Kp| / |Kp|")
     ax[1, 2].set_ylabel("generalised-force difference / plate's")
-    ax[1, 2].legend(fontsize=7)
+    for a in (ax[1, 0], ax[1, 1], ax[1, 2]):
+        a.legend(fontsize=6)
     for a in list(ax[0, 1:]) + list(ax[1]):
         a.set_xlabel("t / T (cycle 3)")
     fig.tight_layout()
     save_figure(fig, path)
+
+
+def figure_from_files(outdir) -> Path:
+    """enriched_gap.png again from a run's enriched_gap.json and CSV files in outdir (no computation)."""
+    import csv
+    import json
+
+    out = Path(outdir)
+    summary = json.loads((out / "enriched_gap.json").read_text())
+    hists = {}
+    for label, M in summary["models"].items():
+        for key, S in M["wings"].items():
+            with open(out / f"enriched_gap_{label}_E{S['E_Pa']:.0e}.csv", newline="") as f:
+                rows = list(csv.reader(f))
+            hists[(label, key)] = {name: np.array([float(r[i]) if r[i] not in ("", "nan") else np.nan
+                                                   for r in rows[1:]]) for i, name in enumerate(rows[0])}
+    _plot(out / "enriched_gap.png", hists, summary)
+    return out / "enriched_gap.png"
 
 
 def main(argv=None) -> int:
