@@ -896,7 +896,16 @@ def main(argv=None) -> int:
     a = p.parse_args(argv)
     if a.outdir and a.out and a.outdir != a.out:
         p.error(f"two output directories given: {a.outdir!r} and --out {a.out!r}")
-    run(a.out or a.outdir or "docs/validation", cache=a.cache, quiet=a.quiet)
+    from rom.outputs import OutputPathError, check_output_dir
+
+    out = a.out or a.outdir or "docs/validation"
+    try:  # refused before anything runs (exit 2), as the project's commands do
+        check_output_dir("OUTDIR", out)
+        if a.cache is not None:
+            check_output_dir("--cache", a.cache)
+    except OutputPathError as err:
+        p.error(str(err))
+    run(out, cache=a.cache, quiet=a.quiet)
     return 0
 
 
