@@ -39,13 +39,17 @@ def _rotation(eta):
 
 def test_field_points_positions_are_the_fields(EM):
     """FieldPoints (psi = eta + e) against EnrichedField.position_c (psi = e) turned by eta about the LE: the same
-    point (round-off)."""
+    point to round-off. position_c sums the monomials of T q, whose coefficients are up to max|T| times the
+    coordinates (the orthogonal basis's monomial expansions cancel: rom.enriched.field), so round-off is
+    eps max|T| |q| per term."""
     x, zeta, _ = plate_fit_points(PMAP)
     pts = FieldPoints(EM.field, x, zeta)
     for seed in range(3):
         z = _state(EM, seed)
         ref = EM.field.position_c(z[1:], x, zeta) @ _rotation(z[0]).T
-        assert np.max(np.abs(pts.positions(z[0], z[1:]) - ref)) < 1e-12 * EM.R  # round-off of 57-term sums
+        q_mono = np.max(np.abs(EM.field.T)) * np.max(np.abs(z[1 + EM.field.order:]))  # [m]
+        tol = 10 * np.finfo(float).eps * (q_mono * math.sqrt(EM.field.nq) + EM.R)
+        assert np.max(np.abs(pts.positions(z[0], z[1:]) - ref)) < tol
 
 
 def test_field_points_rates_against_finite_differences(EM):
