@@ -62,8 +62,9 @@ from ..common import Timer, outdir_path, plt, progress, rel_diff
 YOUNG_MODULUS = 1e5
 MESH = "8x4"
 STEPS_PER_CYCLE, CYCLES = 500, 3  # the committed cross-check's run (docs/validation/dynamic_crosscheck.json)
-#: Gauss points per plate element and direction of the projection's L2 product (the plate's positions are
-#: bicubic per element: 4 x 4 points integrate the squared misfit of two cubics' difference to 1e-3, enough)
+#: Gauss points per plate element and direction of the projection's L2 product and of the plate's inertia on the
+#: field's virtual displacements (4 points are exact to degree 7 per direction: the plate's bicubic accelerations
+#: times the linear rotation field of the pitch equation, which closes to the plate's Newton tolerance with them)
 GAUSS_PER_ELEMENT = 4
 #: span stations (x / R) and chord fractions where the misfit is reported
 CHECK_STATIONS = np.linspace(0.0, 1.0, 9)
@@ -97,8 +98,8 @@ def _plate_key(case, mesh) -> str:
 def plate_run(case, mesh=MESH, cache: Path | None = None, quiet=False):
     """(DynamicModel, dict of the analysed cycle's states and recorded loads): t, frame (n, 3), frame_t, frame_tt,
     Q, Q_t, Q_tt (n, 3 n_nodes, 3), lift, drag, power_aero, power_total, tip_twist, and Q_before, Q_t_before (the
-    state of the step before the cycle); cached in ``cache`` (npz, keyed
-    by the case, the mesh and the reference's sources)."""
+    state of the step before the cycle); cached in ``cache`` (npz, keyed by what the plate reads: wing, motion,
+    fluid, solver settings, mesh, and the reference's sources)."""
     from reference.dynamic import DynamicModel, DynamicSettings
 
     model = DynamicModel(case, DynamicSettings.with_mesh(mesh))
@@ -115,8 +116,9 @@ def plate_run(case, mesh=MESH, cache: Path | None = None, quiet=False):
     progress(f"  plate run: {tm.s:.1f} s", quiet)
     rs, sl = model.recorded, res.analysed
     k0 = sl.start - 1  # the step before the cycle: the loads its first step was integrated with
-    st = {"Q_before": rs.Q[k0], "Q_t_before": rs.Q_t[k0], "t": rs.t[sl], "frame": rs.frame[sl], "frame_t": rs.frame_t[sl], "frame_tt": rs.frame_tt[sl],
-          "Q": rs.Q[sl], "Q_t": rs.Q_t[sl], "Q_tt": rs.Q_tt[sl], "lift": res.lift[sl], "drag": res.drag[sl],
+    st = {"Q_before": rs.Q[k0], "Q_t_before": rs.Q_t[k0], "t": rs.t[sl], "frame": rs.frame[sl],
+          "frame_t": rs.frame_t[sl], "frame_tt": rs.frame_tt[sl], "Q": rs.Q[sl], "Q_t": rs.Q_t[sl],
+          "Q_tt": rs.Q_tt[sl], "lift": res.lift[sl], "drag": res.drag[sl],
           "power_aero": res.power_aero[sl], "power_total": res.power_total[sl], "tip_twist": res.tip_twist[sl],
           "wall_time_s": np.array(tm.s)}
     if cache is not None:
@@ -733,7 +735,8 @@ def _tables(wings) -> list:
     L = []
     L += ["Projection of the plate on the enriched field (misfit = largest distance plate - field over the chord "
           "and the cycle, % of c):", "", "| wing | " + " | ".join(f"x/R={x:g}" for x in CHECK_STATIONS[1:]) +
-          " | tip secant angle, max error [deg] | velocity misfit rms/rms, mean / max | tip camber plate / fit, mean [% c] |",
+          " | tip secant angle, max error [deg] | velocity misfit rms/rms, mean / max | tip camber plate / fit, "
+          "mean [% c] |",
           "|" + "---|" * (len(CHECK_STATIONS) + 3)]
     for key, S in wings.items():
         P = S["projection"]
@@ -832,7 +835,7 @@ def _plot(path, hists, summary):
         a.plot(tt, h0[f"{q}_plate_{sfx}"], "k", lw=2, label="plate")
         for j, lbl in enumerate(labels):
             h = hists[(lbl, w0)]
-            a.plot(tt, h[f"{q}_enriched_on_plate_shape_{sfx}"], f"C{j}" + "--", label=f"{lbl}: loads on the plate's shape")
+            a.plot(tt, h[f"{q}_enriched_on_plate_shape_{sfx}"], f"C{j}--", label=f"{lbl}: loads on the plate's shape")
             a.plot(tt, h[f"{q}_enriched_own_{sfx}"], f"C{j}", label=f"{lbl}: own run")
         a.set_ylabel(unit)
         a.set_title(f"{w0}: loads")
