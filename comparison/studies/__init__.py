@@ -9,6 +9,10 @@ Each module has ``run(outdir, ...) -> results`` and runs by one command, ``pytho
   what the optimiser evaluates: ``docs/optimisation/periodic.md``;
 * :mod:`comparison.studies.pitch_limits` -- how Cases 2 and 3 move with a tip-pitch limit of 85, 88 and 89.9 deg:
   ``docs/optimisation/README.md``.
+* :mod:`comparison.studies.enriched_orders` -- the enriched model's field orders and bending measure, statically,
+  in air and in vacuo (the study that chose its defaults): ``docs/validation/enriched_dynamic.md``;
+* :mod:`comparison.studies.step_convergence` -- the plate's, the paper model's and the enriched model's step
+  convergence on the soft Fig. 4 wings: ``docs/validation/enriched_dynamic.md``.
 """
 from __future__ import annotations
 
