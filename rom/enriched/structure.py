@@ -81,7 +81,7 @@ class EnergyBlocks(NamedTuple):
     grow: np.ndarray  # (groups, N_POINT) the rows of B its coordinates enter (first ngrow[g] entries)
     ngrow: np.ndarray  # (groups,)
     goff: np.ndarray  # (groups,) offset of its block in Bg
-    Bg: np.ndarray  # flat: group g's (n_g, ngrow[g] * points) block, Bg[k - gk[g], a * points + p] = B[p, grow[g, a], k]
+    Bg: np.ndarray  # flat: group g's (n_g, ngrow[g] * points) block [k - gk[g], a * points + p] = B[p, grow[g, a], k]
 
 
 def energy_blocks(field: EnrichedField, quad: EnergyQuadrature) -> EnergyBlocks:
