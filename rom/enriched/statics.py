@@ -26,7 +26,7 @@ from ..cases import StaticLoadCase
 from ..params import ModelParams, ParameterError, WingParams
 from ..statics import StaticSettings, load_continuation
 from .field import ROW, EnrichedField
-from .structure import EnergyQuadrature, energy_quadrature, strain_energy
+from .structure import EnergyQuadrature, energy_quadrature, prepare_energy, strain_energy
 
 _LOAD_ROWS = [ROW["psi"], ROW["v"], ROW["d"]]
 
@@ -136,9 +136,10 @@ def solve_static_enriched(load: StaticLoadCase, wing: WingParams, model: ModelPa
     fld = EnrichedField.build(wing, model)
     quad = energy_quadrature(fld, st.gauss_points, model.curvature)
     loads = StaticLoads(load, wing, fld, quad, st.gauss_points)
+    prepared = prepare_energy(fld, quad)
 
     def pi_fn(q, factor):
-        U, gU, HU = strain_energy(fld, quad, wing, q)
+        U, gU, HU = strain_energy(fld, quad, wing, q, prepared=prepared)
         W, gW, HW = loads.work(q)
         return U - factor * W, gU - factor * gW, HU - factor * HW
 

@@ -104,6 +104,11 @@ def energy_blocks(field: EnrichedField, quad: EnergyQuadrature) -> EnergyBlocks:
                         Bg=np.ascontiguousarray(np.concatenate(parts)))
 
 
+def prepare_energy(field: EnrichedField, quad: EnergyQuadrature) -> tuple:
+    """(:func:`compact_rows`, :func:`energy_blocks` as a tuple): what :func:`assemble_energy` reads of B."""
+    return compact_rows(quad), tuple(energy_blocks(field, quad))
+
+
 @njit
 def assemble_energy(q, Bc, w, z, Dm, Db, nu, rows, nrows, grad, hess, jac, measure, blocks):
     """E_p^ela [J], its gradient (Eq. 22) and Hessian (if ``jac``; else hess is left untouched) over the
@@ -185,13 +190,13 @@ def assemble_energy(q, Bc, w, z, Dm, Db, nu, rows, nrows, grad, hess, jac, measu
     return U
 
 
-def strain_energy(field: EnrichedField, quad: EnergyQuadrature, wing, q, jac=True):
+def strain_energy(field: EnrichedField, quad: EnergyQuadrature, wing, q, jac=True, prepared=None):
     """(E_p^ela [J], gradient, Hessian) of the enriched field at coordinates q (plate constants of Eq. 21);
-    the Hessian is None unless ``jac``."""
+    the Hessian is None unless ``jac``. prepared: :func:`prepare_energy` of (field, quad), to reuse across calls."""
     q = np.ascontiguousarray(q, dtype=float)
     grad = np.empty(field.nq)
     hess = np.empty((field.nq, field.nq) if jac else (1, 1))
-    U = assemble_energy(q, compact_rows(quad), quad.w, quad.z, wing.membrane_stiffness, wing.bending_stiffness,
-                        wing.poisson_ratio, quad.rows, quad.nrows, grad, hess, jac, quad.measure,
-                        tuple(energy_blocks(field, quad)))
+    Bc, blocks = prepared if prepared is not None else prepare_energy(field, quad)
+    U = assemble_energy(q, Bc, quad.w, quad.z, wing.membrane_stiffness, wing.bending_stiffness,
+                        wing.poisson_ratio, quad.rows, quad.nrows, grad, hess, jac, quad.measure, blocks)
     return U, grad, (hess if jac else None)
