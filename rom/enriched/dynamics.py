@@ -1717,7 +1717,9 @@ def _simulate_python(case: Case, zd0, modified_newton: bool) -> EnrichedSimulati
     hist = np.zeros((nt, 12))
     iters = np.zeros(nt, dtype=int)
     substeps = np.zeros(nt, dtype=int)  # sub-steps of a step redone by substep_recovery (0: not redone)
-    Jinv = None  # the kept Jacobian's inverse (modified Newton; nz x nz, 63 on the default field: a product is cheaper than a solve call)
+    # the kept Jacobian's inverse (modified Newton; nz x nz, 63 on the default field: a product is cheaper than a
+    # solve call)
+    Jinv = None
     n_jac = 0  # Jacobian evaluations
     for k in range(nt):
         if free0:
