@@ -198,7 +198,8 @@ def test_gradient_only_kernel_and_assembly_equal_the_full_ones(measure):
 
 @pytest.mark.parametrize("curvature", ["paper", "plate"])
 def test_kernel_matches_sympy_pointwise(curvature):
-    """The compiled density, gradient and Hessian equal the sympy expressions evaluated directly (random point)."""
+    """The compiled density, gradient and Hessian (columns 0, 5, 11, 17 and the diagonal) equal the sympy
+    expressions evaluated directly (lambdified without common subexpressions, at a random point)."""
     import sympy as sp
 
     from rom.derivations.enriched_energy import CURVATURES, energy_density
@@ -207,15 +208,17 @@ def test_kernel_matches_sympy_pointwise(curvature):
     w, P, z, Dm, Db, nu = energy_density(curvature)
     rng = np.random.default_rng(4)
     vals = rng.normal(size=len(P)) * 0.3
-    subs = dict(zip(P, vals)) | {z: -0.013, Dm: 7.0, Db: 0.3, nu: 0.3}
     g, H = np.empty(len(P)), np.empty((len(P), len(P)))
     wk = kernel(-0.013, vals, 7.0, 0.3, 0.3, g, H, CURVATURES.index(curvature))
-    assert wk == pytest.approx(float(w.subs(subs)), rel=1e-12)
-    for i, p in enumerate(P):
-        gi = sp.diff(w, p)
-        assert g[i] == pytest.approx(float(gi.subs(subs)), rel=1e-10, abs=1e-12)
-        for j in (0, 5, 11, 17, i):
-            assert H[i, j] == pytest.approx(float(sp.diff(gi, P[j]).subs(subs)), rel=1e-10, abs=1e-12)
+    grads = [sp.diff(w, p) for p in P]
+    pairs = [(i, j) for i in range(len(P)) for j in (0, 5, 11, 17, i)]
+    exprs = [w] + grads + [sp.diff(grads[i], P[j]) for i, j in pairs]
+    ref = sp.lambdify([P, z, Dm, Db, nu], exprs, "math")(list(vals), -0.013, 7.0, 0.3, 0.3)
+    assert wk == pytest.approx(ref[0], rel=1e-12)
+    for i in range(len(P)):
+        assert g[i] == pytest.approx(ref[1 + i], rel=1e-10, abs=1e-12)
+    for (i, j), v in zip(pairs, ref[1 + len(P):]):
+        assert H[i, j] == pytest.approx(v, rel=1e-10, abs=1e-12)
 
 
 def test_plate_curvature_is_invariant_and_exact_on_closed_forms():
