@@ -46,7 +46,7 @@ def variants(base: ModelParams = DEFAULT_ENRICHED):
     return list(enriched_static.order_variants(base)) + [("previous default (paper measure, 44 coord.)", PREVIOUS)]
 
 
-def evaluate(label: str, model: ModelParams, outdir, quiet: bool = False) -> dict:
+def evaluate(label: str, model: ModelParams, outdir) -> dict:
     """One variant: its coordinates, static worst errors and dynamic errors at YOUNG_MODULI."""
     row = {"variant": label, "coordinates": 1 + EnrichedField.build(WingParams(), model).nq}  # with eta
     with Timer() as tm:
@@ -74,7 +74,7 @@ def run(outdir, base: ModelParams = DEFAULT_ENRICHED, quiet: bool = False) -> di
     with tempfile.TemporaryDirectory() as scratch:  # each variant's enriched_dynamic files, not kept
         for k, (label, m) in enumerate(vs):
             progress(f"enriched orders: {k + 1}/{len(vs)} {label}", quiet)
-            rows.append(evaluate(label, m, scratch, quiet))
+            rows.append(evaluate(label, m, scratch))
     summary = {"base": dataclasses.asdict(base) | {"prescribed_pitch": None}, "young_moduli": list(YOUNG_MODULI),
                "rows": rows, "targets": enriched_dynamic.TARGETS}
     write_json(out / "enriched_orders.json", summary)

@@ -99,9 +99,9 @@ def energy_density(curvature="paper"):
     return w, P, z, Dm, Db, nu
 
 
-def _kernel_lines(name: str, curvature: str) -> list[str]:
-    """Source lines of ``energy_density_<name>`` (w, gradient and Hessian in place, common subexpressions shared)
-    and ``energy_gradient_<name>`` (w with its gradient alone, its own common subexpressions)."""
+def _kernel_lines(curvature: str) -> list[str]:
+    """Source lines of ``energy_density_<curvature>`` (w, gradient and Hessian in place, common subexpressions
+    shared) and ``energy_gradient_<curvature>`` (w with its gradient alone, its own common subexpressions)."""
     from sympy.printing.pycode import pycode
 
     def code(e):
@@ -119,7 +119,7 @@ def _kernel_lines(name: str, curvature: str) -> list[str]:
         "",
         "",
         "@njit",
-        f"def energy_density_{name}(z, P, Dm, Db, nu, g, H):",
+        f"def energy_density_{curvature}(z, P, Dm, Db, nu, g, H):",
         f'    """w [J/m^2] with the "{curvature}" curvature at chord coordinate z [m] for the pointwise quantities P',
         '    (POINT_VARIABLES); g, H in place."""',
     ] + unpack
@@ -136,8 +136,8 @@ def _kernel_lines(name: str, curvature: str) -> list[str]:
         "",
         "",
         "@njit",
-        f"def energy_gradient_{name}(z, P, Dm, Db, nu, g):",
-        f'    """w [J/m^2] and its gradient g (in place) as :func:`energy_density_{name}`, without the Hessian."""',
+        f"def energy_gradient_{curvature}(z, P, Dm, Db, nu, g):",
+        f'    """w [J/m^2] and its gradient g (in place) as :func:`energy_density_{curvature}`, without the Hessian."""',
     ] + unpack
     out += [f"    {s_} = {code(e)}" for s_, e in repl_g]
     out.append(f"    w = {code(red_g[0])}")
@@ -164,7 +164,7 @@ def generate() -> str:
         f"CURVATURES = {CURVATURES!r}",
     ]
     for c in CURVATURES:
-        out += _kernel_lines(c, c)
+        out += _kernel_lines(c)
     branches = [("energy_density", "z, P, Dm, Db, nu, g, H"), ("energy_gradient", "z, P, Dm, Db, nu, g")]
     for fn, args in branches:
         out += ["", "", "@njit", f"def {fn}(z, P, Dm, Db, nu, {args.split('nu, ')[1]}, measure):",

@@ -207,6 +207,22 @@ def _fields(kind, pi, pj, Nrow, xi, zeta, z, zd, zdd, phi):
 
 
 @njit
+def _field_starts(kind):
+    """The first u, v and camber coordinates (nz where a field is absent): the coordinates come field by field
+    (eta and twist, u, v, camber; EnrichedModel.first)."""
+    nz = kind.shape[0]
+    iu = iv = id_ = nz
+    for k in range(nz - 1, -1, -1):
+        if kind[k] >= K_U:
+            iu = k
+        if kind[k] >= K_V:
+            iv = k
+        if kind[k] >= K_D:
+            id_ = k
+    return iu, iv, id_
+
+
+@njit
 def _sum_fields(kind, phi, z, zd, zdd):
     """psi, psi', psi'', u, v, d, d', d'' at a point whose basis values phi are given (as :func:`_fields`)."""
     psi = psid = psidd = u = v = d = dd = ddd = 0.0
@@ -402,14 +418,7 @@ def inertia_full(Om, Omd, z, zd, zdd, kind, pi, pj, R, c, xi_in, zeta_in, w_in, 
     ex = (1.0, 0.0, 0.0)
     # the coordinates come field by field (eta and twist, u, v, camber: EnrichedModel.first): each field's sums
     # over its own range (the same terms as _sum_fields, without its branches)
-    iu = iv = id_ = nz
-    for k in range(nz - 1, -1, -1):
-        if kind[k] >= K_U:
-            iu = k
-        if kind[k] >= K_V:
-            iv = k
-        if kind[k] >= K_D:
-            id_ = k
+    iu, iv, id_ = _field_starts(kind)
     for p in range(w_in.shape[0]):
         x = xi_in[p]
         zeta = zeta_in[p]
@@ -610,14 +619,7 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
     # _load_stiffness's row factors: per strip (LE columns; the moving point's camber columns), per (strip, line)
     SP, SDm = np.zeros((nz, ns if jac else 1)), np.zeros((nz, ns if jac else 1))
     SV, SV2, SD = np.zeros((nz, Q)), np.zeros((nz, Q)), np.zeros((nz, Q))
-    iu = iv = id_ = nz  # the first u, v and camber coordinates (the coordinates come field by field)
-    for k in range(nz - 1, -1, -1):
-        if kind[k] >= K_U:
-            iu = k
-        if kind[k] >= K_V:
-            iv = k
-        if kind[k] >= K_D:
-            id_ = k
+    iu, iv, id_ = _field_starts(kind)  # the first u, v and camber coordinates
     if jac:
         for jj in range(ns):
             for k in range(nz):
