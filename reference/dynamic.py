@@ -209,6 +209,12 @@ class DynamicModel:
     """The Exudyn system of one case (built in __init__, run by :meth:`run`)."""
 
     def __init__(self, case: Case, settings: DynamicSettings | None = None):
+        # Exudyn's AddObject turns a Ctrl-C during the build into its own error, which a caller catching "reference
+        # failed" would swallow: the build, like the solve, keeps it a KeyboardInterrupt
+        with foreign_call():
+            self._build(case, settings)
+
+    def _build(self, case: Case, settings: DynamicSettings | None):
         import exudyn as exu
         import exudyn.itemInterface as eii
 
