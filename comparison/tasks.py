@@ -37,7 +37,7 @@ from rom.io import atomic_write_bytes, write_json
 from rom.params import Case, Harmonic, ParameterError
 
 #: bump when a change of the reference (physics, loads, solver defaults) changes its results
-CACHE_VERSION = 1
+CACHE_VERSION = 2
 #: default number of local worker processes
 DEFAULT_WORKERS = 2
 #: seconds to wait for a Dask scheduler before refusing the address

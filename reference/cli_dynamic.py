@@ -34,7 +34,7 @@ def _run(a) -> int:
         raise ParameterError("--rigid: the reference has no rigid wing; use a large --young-modulus (e.g. 1e10)")
     mesh = MeshParams.parse(a.mesh)
     settings = DynamicSettings(mesh=mesh, spectral_radius=a.spectral_radius,
-                               load_predictor=a.load_predictor)
+                               load_coupling="lagged" if a.lagged_loads else "implicit")
     check_output_arguments(a)
     from rom.plausibility import settings_warnings
 
@@ -48,10 +48,12 @@ def _run(a) -> int:
     rec = metrics_record(res.metrics(), case, wall, f"reference-{mesh.label}")
     rec["reference_settings"] = {"mesh": mesh.label, "reduced_integration": mesh.reduced_integration,
                                  "spectral_radius": settings.spectral_radius,
-                                 "load_predictor": settings.load_predictor,
+                                 "load_coupling": settings.load_coupling,
                                  "root": "hinged (root chord rigid, turns with the pitch)",
                                  "loads": "quasi-steady strip loads (rom.aero.strip_loads), follower, "
-                                          "applied from the pre-step state"}
+                                          + ("implicit (the added mass extrapolated to each step's end)"
+                                             if settings.load_coupling == "implicit"
+                                             else "applied from the pre-step state")}
     write_outputs(a, rec, res, history_columns(res), pre, res.pitch[res.analysed])
     return 0
 
@@ -65,8 +67,8 @@ def register(rsub) -> None:
                    help="plate elements spanwise x chordwise (%(default)s)")
     g.add_argument("--spectral-radius", type=float, default=0.8, metavar="RHO",
                    help="generalised-alpha spectral radius (%(default)s)")
-    g.add_argument("--load-predictor", action="store_true",
-                   help="loads from the state Taylor-predicted to the end of each step (default: from its start; "
-                        "the predictor is unstable on 4x2 and finer meshes, see reference.dynamic)")
+    g.add_argument("--lagged-loads", action="store_true",
+                   help="each step's loads from the state at its start (first order in the step; default: "
+                        "implicit, second order, see reference.dynamic)")
     add_output_arguments(p)
     p.set_defaults(func=_run)

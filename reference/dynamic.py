@@ -29,21 +29,35 @@ parts (each part's force F_k w e_y at its own centre of pressure, the material c
 times the plate's shape functions there) into a generic object on the plate nodes:
 * the parts that are linear in the plate's accelerations (added mass am_I and the acceleration part of am_II;
   their coefficients are read off ``strip_loads`` itself with unit accelerations, not re-typed) become that
-  object's mass matrix, so the added mass is implicit (evaluated with the frames of t_n);
+  object's mass matrix, so the added mass is implicit in the accelerations;
 * everything else (at zero accelerations) becomes its ``forceVector``, constant over the step.
 Why: the added mass is about 0.4 of the plate's mass per chord, and as a point load at its centre of pressure it
 is larger than the nodal mass of fine chordwise meshes; explicit (lagged) it made the step blow up within 50 steps.
 A load user function evaluated at every Newton iteration would be implicit in the rest too, but its state
 dependence would be missing from the Jacobian and it cannot move its point of application (d_0 varies with the
 angle of attack, d_2/d_3 switch with the flow direction), which a generalised force vector can.
-Lag: the force vector applied over t_n -> t_{n+1} is that of the state at t_n: positions and velocities lag one
-step h (0.72 deg of phase at 500 steps per cycle); the added mass has no lag in the accelerations. (A Taylor
-prediction to t_{n+1}, ``DynamicSettings.load_predictor``, feeds the accelerations back explicitly through the
-predicted velocities and is unstable on 4x2 and finer meshes; off by default.)
+Time accuracy (``DynamicSettings.load_coupling``):
+* ``"implicit"`` (default): the force vector is that object's ``forceUserFunction``, evaluated by Exudyn at every
+  Newton residual from the iterate's plate state (t_{n+1}); the added-mass entries are extrapolated linearly from
+  the states of t_n and t_{n-1}, M_a = 2 M_a(t_n) - M_a(t_{n-1}) = M_a(t_{n+1}) + O(h^2) (the first step: M_a(t_0)).
+  The loads' state derivatives are left out of the Jacobian (modified Newton converges on them linearly: about
+  6 force evaluations per step at 500 steps per cycle, ~30 % more time on 8x4 at E = 1e5). Second order, as the
+  integrator.
+* ``"lagged"`` (before issue 12's follow-up): the force vector of the state at t_n, constant over the step, and the
+  added mass of t_n: positions and velocities lag one step h (0.72 deg of phase at 500 steps per cycle), an error
+  of first order in the step.
+Measured on 8x4, the E = 1e5 wing's mean lift at 500 / 1000 / 2000 steps per cycle: lagged 5.947 / 5.814 / 5.749
+mN (first order, extrapolated 5.684); implicit 5.678 / 5.681 / - mN. Robustness (E = 1e5, 8x4): implicit runs
+at 300 steps per cycle, lagged fails below 500; linear extrapolation of the force vector too (explicit, as
+Adams-Bashforth) was second order but unstable at 400 steps per cycle; a Taylor prediction of the state to
+t_{n+1}, tried before, fed the accelerations back through the predicted velocities and was unstable on 4x2 and
+finer meshes.
 The recorded lift, drag and aerodynamic power are the exact quasi-steady loads of each recorded state.
 
 Solver: generalised-alpha (spectral radius 0.8), index-3 constraints, EigenSparse, modified Newton (relative
-tolerance 1e-4, every cycle metric within 1e-4 of the former 1e-6; 1e-6 kept for plates stiffer than 3e8 Pa).
+tolerance 3e-5 with the implicit loads, 1e-4 with the lagged ones: every cycle metric within 1e-4 of 1e-6, measured
+at 200 steps per cycle, where the implicit loads' linear convergence left 1.2e-4 in the twist amplitude at 1e-4;
+1e-6 kept for plates stiffer than 3e8 Pa).
 The Jacobian (about 30 ms on 8x4, most of a step's cost) of a stiff, fast-turning plate is stale after one step;
 measured on 8x4, one cycle of 500 steps: E = 1e10 Pa 14.5 s with a Jacobian every step against 16.6 s with
 Exudyn's update rule, E = 1e8 the same, E = 1e7 14.1 s against 8.5 s, E = 1e5 14.6 s against 7.3 s;
@@ -80,6 +94,8 @@ __all__ = ["DEFAULT_MESH", "parse_mesh", "DynamicSettings", "ReferenceResult", "
            "PlateMap", "StripLoads", "StripState", "strip_frame", "NodeConstraint", "frame_A"]
 
 DEFAULT_MESH = "8x4"
+#: DynamicSettings.load_coupling's values (module docstring)
+LOAD_COUPLINGS = ("implicit", "lagged")
 #: above this Young's modulus [Pa] the defaults update the Jacobian every step and keep Newton's tolerance at 1e-6
 STIFF_PLATE_E = 3e8
 
@@ -102,13 +118,15 @@ class DynamicSettings:
 
     mesh: MeshParams = MeshParams()  # plate elements spanwise x chordwise, and the integration rule
     spectral_radius: float = 0.8  # generalised-alpha spectral radius at infinity [-]
-    load_predictor: bool = False  # True: loads from the Taylor-predicted state at t_{n+1} (else from t_n);
-    #                               unstable on 4x2 and finer meshes (see the module docstring)
+    load_coupling: str = "implicit"  # "implicit": the force part at every Newton residual, the added mass
+    #                                  extrapolated to t_{n+1} (second order); "lagged": both from t_n (first
+    #                                  order; module docstring)
     frame_inertia_ratio: float = 1e-6  # inertia of each root angle / the wing's pitch inertia mu c^3 R/3 [-]
-    newton_relative_tolerance: float | None = None  # Exudyn Newton relative tolerance [-]; None: 1e-4 for
-    #   E <= 3e8 Pa (against 1e-6 no cycle metric of the Fig. 4 wings moves by 1e-4: bench/bench_reference_
-    #   tolerance.py, tests/test_reference_dynamic.py; 1e-3 moved the power history by 1.9 %, issue 11), 1e-6 for
-    #   stiffer plates, whose elastic twist (< 0.1 deg) is of the size of a 1e-4 Newton error
+    newton_relative_tolerance: float | None = None  # Exudyn Newton relative tolerance [-]; None: for
+    #   E <= 3e8 Pa 3e-5 (implicit loads) or 1e-4 (lagged; against 1e-6 no cycle metric of the Fig. 4 wings moves
+    #   by 1e-4: bench/bench_reference_tolerance.py, tests/test_reference_dynamic.py; 1e-3 moved the power history
+    #   by 1.9 %, issue 11), 1e-6 for stiffer plates, whose elastic twist (< 0.1 deg) is of the size of a 1e-4
+    #   Newton error
     newton_max_iterations: int = 25  # [-]
     jacobian_every_step: bool | None = None  # None: only for E > 3e8 Pa (see the module docstring)
 
@@ -118,8 +136,9 @@ class DynamicSettings:
         r = finite("DynamicSettings", "spectral_radius", self.spectral_radius)
         if not 0.0 <= r <= 1.0:
             raise ParameterError(f"DynamicSettings.spectral_radius must be in [0, 1], got {self.spectral_radius!r}")
-        if not isinstance(self.load_predictor, (bool, np.bool_)):
-            raise ParameterError(f"DynamicSettings.load_predictor must be True or False, got {self.load_predictor!r}")
+        if self.load_coupling not in LOAD_COUPLINGS:
+            raise ParameterError(f"DynamicSettings.load_coupling must be one of {', '.join(LOAD_COUPLINGS)}, "
+                                 f"got {self.load_coupling!r}")
         positive("DynamicSettings", "frame_inertia_ratio", self.frame_inertia_ratio)
         if self.newton_relative_tolerance is not None:
             positive("DynamicSettings", "newton_relative_tolerance", self.newton_relative_tolerance)
@@ -132,7 +151,9 @@ class DynamicSettings:
         """The Newton relative tolerance used for ``case`` (see ``newton_relative_tolerance``)."""
         if self.newton_relative_tolerance is not None:
             return float(self.newton_relative_tolerance)
-        return 1e-4 if case.wing.young_modulus <= STIFF_PLATE_E else 1e-6
+        if case.wing.young_modulus > STIFF_PLATE_E:
+            return 1e-6
+        return 3e-5 if self.load_coupling == "implicit" else 1e-4
 
     @classmethod
     def with_mesh(cls, mesh, **kw) -> "DynamicSettings":
@@ -288,31 +309,47 @@ class DynamicModel:
                     visualization={"show": False}))
                 self._constraints.append(con)
 
-        # aerodynamic loads: a generic object on the plate nodes whose forceVector (all but the added mass) and
-        # mass matrix (the added mass) are set before each step
+        # aerodynamic loads: a generic object on the plate nodes whose mass matrix (the added mass) is set before
+        # each step, and whose force (all but the added mass) is its force user function (implicit coupling) or
+        # its forceVector, set before each step (lagged)
+        self._implicit = settings.load_coupling == "implicit"
         self.nq = nq = 9 * pmap.n_nodes
         self._M_add = exu.MatrixContainer()
         self._M_add.SetWithSparseMatrixCSR(nq, nq, np.zeros((0, 3)), useDenseMatrix=False)
         self._zero = exu.MatrixContainer()
         self._zero.SetWithSparseMatrixCSR(nq, nq, np.zeros((0, 3)), useDenseMatrix=False)
-        # the loads do not depend on the state within a step: a zero Jacobian, which spares Exudyn a numerical
-        # differentiation over all plate coordinates (~20 ms per Jacobian on 8x4)
+        # a zero Jacobian (the loads' state derivatives are left out, module docstring), which spares Exudyn a
+        # numerical differentiation over all plate coordinates (~20 ms per Jacobian on 8x4)
+        extra = {"forceUserFunction": self._force_function} if self._implicit else {}
         self.oLoads = mbs.AddObject(eii.ObjectGenericODE2(
             nodeNumbers=list(self.plate_nodes), massMatrix=self._M_add, stiffnessMatrix=self._zero,
-            forceVector=np.zeros(nq), jacobianUserFunction=lambda mbs_, t, item, q, q_t, f, f_t: self._zero))
+            forceVector=np.zeros(nq), jacobianUserFunction=lambda mbs_, t, item, q, q_t, f, f_t: self._zero,
+            **extra))
         self.strips = StripLoads(case, pmap)
+        self._zero_force = np.zeros(nq)
         mbs.Assemble()
         self.ltg = np.array([mbs.systemData.GetNodeLTGODE2(n) for n in self.plate_nodes])  # (n_nodes, 9)
         self.ltg_frame = np.array(mbs.systemData.GetNodeLTGODE2(self.nFrame))
         self.q_ref = np.array([mbs.GetNodeParameter(n, "referenceCoordinates") for n in self.plate_nodes])
+        self._q_ref3 = self.q_ref.reshape(-1, 3)
         self.M_plate = None
         self._trip = None
+        self._prev_mass = None  # the added-mass entries of the last step, for the extrapolation
         #: optional callable(exudyn.SimulationSettings), applied last before the solve (diagnostics)
         self.settings_hook = None
         #: the states of every recorded step of the last run (RecordedStates; None before a run)
         self.recorded = None
 
     # ---- state access -------------------------------------------------------------------------
+    def _force_function(self, mbs_, t, item, q, q_t):
+        """The load object's force user function (implicit coupling): the strip loads at zero plate accelerations
+        (all but the added mass) of the iterate's plate state; q, q_t: the plate nodes' coordinates (displacements
+        from the reference) and velocities, node by node."""
+        if not self.strips.active:
+            return self._zero_force
+        Q = np.asarray(q).reshape(-1, 3) + self._q_ref3
+        return self.strips.rest_forces(Q, np.asarray(q_t).reshape(-1, 3)).ravel()
+
     def plate_state(self):
         """Current nodal coordinates (total), velocities, accelerations, each (3 n_nodes, 3)."""
         sd = self.mbs.systemData
@@ -343,8 +380,9 @@ class DynamicModel:
         idx = self.ltg.ravel()
         return csr_matrix(M[np.ix_(idx, idx)])
 
-    def set_loads(self, Q, Qd):
-        """Aerodynamic force vector and added-mass matrix of the load object, from the state (Q, Qd)."""
+    def set_loads(self, Q, Qd, extrapolate=False):
+        """The load object's added-mass matrix and (lagged coupling) force vector, from the state (Q, Qd); with
+        ``extrapolate``, the added mass 2 M_a(Q, Qd) - M_a(previous call's state) (at the step's end, to O(h^2))."""
         if not self.strips.active:
             return
         if self._trip is None:  # the added mass's possibly nonzero entries (fixed pattern; the others are exact
@@ -353,8 +391,14 @@ class DynamicModel:
             self._trip = np.column_stack([fr, fc, np.zeros(fr.size)]).astype(float)
             self._trip_values = np.zeros(fr.size)
         Q_rest = self.strips.split_sparse(Q, Qd, self._trip_values)
+        if extrapolate:
+            prev, self._prev_mass = self._prev_mass, self._trip_values.copy()
+            if prev is not None:  # linear in time through t_{n-1}, t_n to t_{n+1} = t_n + h (equal steps)
+                self._trip_values *= 2.0
+                self._trip_values -= prev
         self._trip[:, 2] = self._trip_values
-        self.mbs.SetObjectParameter(self.oLoads, "forceVector", Q_rest.ravel())
+        if not self._implicit:
+            self.mbs.SetObjectParameter(self.oLoads, "forceVector", Q_rest.ravel())
         mc = self.exu.MatrixContainer()
         mc.SetWithSparseMatrixCSR(self.nq, self.nq, self._trip, useDenseMatrix=False)
         self._M_add = mc
@@ -392,10 +436,8 @@ class DynamicModel:
             rec["lam_th"][k] = float(mbs.GetObjectOutput(self.oHeave, exu.OutputVariableType.Force))
 
         def apply_loads():
-            Q, Qd, Qdd = self.plate_state()
-            if s.load_predictor:
-                Q, Qd = Q + h * Qd + 0.5 * h * h * Qdd, Qd + h * Qdd
-            self.set_loads(Q, Qd)
+            Q, Qd, _ = self.plate_state()
+            self.set_loads(Q, Qd, extrapolate=self._implicit)
 
         def pre_step(mbs_, t):
             k = k_step[0]
@@ -412,6 +454,7 @@ class DynamicModel:
             return True
 
         # loads of the initial state (before Exudyn computes the initial accelerations, with the added mass)
+        self._prev_mass = None
         self.set_loads(*self.plate_state()[:2])
 
         mbs.SetPreStepUserFunction(pre_step)

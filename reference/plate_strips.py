@@ -517,6 +517,12 @@ class StripLoads:
         gB = np.einsum("ni,nij->nj", ex_al, B)
         return Q_rest, (ey_a, ey_al, gA, gB)
 
+    def rest_forces(self, Q, Qd):
+        """Q_rest of :meth:`split` alone (3 n_nodes, 3): the generalised forces at zero plate accelerations."""
+        F, d, ey, _, _, _, _ = self._loads_all_lines(Q, Qd, None)
+        forces, xs, zs = self.point_forces(F, d, ey)
+        return self.pmap.scatter_forces(xs, zs, forces)
+
     def split(self, Q, Qd):
         """Loads of a state split into a force vector and an added-mass matrix (reference's own modelling).
 

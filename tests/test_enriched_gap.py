@@ -161,16 +161,19 @@ def test_static_response_returns_the_shape_of_its_forces(own_run):
     assert np.max(np.abs(z_s - z) / EM.scale) < 1e-8
 
 
-def test_plate_pitch_equation_closes_with_the_loads_it_was_integrated_with():
+@pytest.mark.parametrize("coupling", ["implicit", "lagged"])
+def test_plate_pitch_equation_closes_with_the_loads_it_was_integrated_with(coupling):
     """The plate's recorded states (DynamicModel.recorded) against its result, and its pitch equation on the
     virtual rotation of the whole wing about the LE (the field's dr/deta): inertia of its recorded accelerations
-    + k_eta eta - the strip loads of the previous step's state (the force part lagged one step, the added mass
-    with this step's accelerations, as reference.dynamic integrates them) = 0 to the plate's Newton tolerance
-    (1e-4 relative), while the loads of the step's own state miss it by their one-step change."""
+    + k_eta eta - the strip loads = 0 to the plate's Newton tolerance (1e-4 relative) with the loads as
+    reference.dynamic integrates them, while the others miss it by their one-step change. Lagged: the force part of
+    the previous step's state, the added mass with this step's accelerations. Implicit: the force part of the step's
+    own state, the added mass with this step's accelerations and the coefficients extrapolated from the two states
+    before (with those of the step's own state it closed to 2.6e-3 only)."""
     from reference.dynamic import DynamicModel, DynamicSettings
 
     case = dataclasses.replace(enriched_case(1e6), solver=SolverSettings(steps_per_cycle=200, cycles=1))
-    model = DynamicModel(case, DynamicSettings.with_mesh("4x2"))
+    model = DynamicModel(case, DynamicSettings.with_mesh("4x2", load_coupling=coupling))
     res = model.run()
     rs = model.recorded
     assert np.array_equal(rs.t, res.t)
@@ -197,6 +200,11 @@ def test_plate_pitch_equation_closes_with_the_loads_it_was_integrated_with():
         G = np.sum(mu * w[:, None] * ((W @ rs.Q_tt[k]) @ R_A) * np.cross(e_x, P))
         A_lag = moment(rs.Q[k - 1], rs.Q_t[k - 1], rs.Q_tt[k], rs.Q[k], R_A)
         A_now = moment(rs.Q[k], rs.Q_t[k], rs.Q_tt[k], rs.Q[k], R_A)
+        if coupling == "implicit":  # the added mass (the loads' part linear in Q_tt) with the coefficients of
+            # 2 (state k-1) - (state k-2), as the pre-step of step k-1 -> k sets them
+            added = lambda j: (moment(rs.Q[j], rs.Q_t[j], rs.Q_tt[k], rs.Q[k], R_A)  # noqa: E731
+                               - moment(rs.Q[j], rs.Q_t[j], 0.0 * rs.Q_tt[k], rs.Q[k], R_A))
+            A_now += 2.0 * added(k - 1) - added(k - 2) - added(k)
         scale = abs(G) + abs(k_eta * eta) + abs(A_lag)
         worst_lag = max(worst_lag, abs(G + k_eta * eta - A_lag) / scale)
         worst_now = max(worst_now, abs(G + k_eta * eta - A_now) / scale)
@@ -205,5 +213,6 @@ def test_plate_pitch_equation_closes_with_the_loads_it_was_integrated_with():
         z[0] = eta
         Ftot = plate_generalised(model, fld_pts, rs.Q[k], rs.Q_t[k], rs.Q_tt[k], R_A, z)[1]
         assert abs((R_A @ Ftot)[2] - res.lift[k]) < 1e-12 * np.max(np.abs(res.lift))
-    assert worst_lag < 1e-3
-    assert worst_now > 10 * worst_lag
+    closing, missing = (worst_lag, worst_now) if coupling == "lagged" else (worst_now, worst_lag)
+    assert closing < 1e-3
+    assert missing > 10 * closing

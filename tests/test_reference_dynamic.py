@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from reference.dynamic import DynamicModel, DynamicSettings, parse_mesh, simulate_reference
+from reference.dynamic import LOAD_COUPLINGS, DynamicModel, DynamicSettings, parse_mesh, simulate_reference
 from reference.plate import MeshParams
 from rom.aero import strip_loads
 from rom.cases import fig4_case
@@ -259,7 +259,7 @@ def test_parse_mesh_accepts_forms():
 @pytest.mark.parametrize("kw, name", [
     (dict(spectral_radius=1.5), "spectral_radius"),
     (dict(spectral_radius=float("nan")), "spectral_radius"),
-    (dict(load_predictor="yes"), "load_predictor"),
+    (dict(load_coupling="explicit"), "load_coupling"),
     (dict(frame_inertia_ratio=0.0), "frame_inertia_ratio"),
     (dict(newton_max_iterations=0), "newton_max_iterations"),
     (dict(mesh="8x4"), "mesh"),
@@ -310,16 +310,18 @@ def test_cli_writes_roms_json_keys(tmp_path):
 
 
 @pytest.mark.slow
-def test_newton_tolerance_1e4_moves_no_metric_by_1e4():
-    """The default Newton relative tolerance 1e-4 (issue 11; E <= 3e8 Pa) against the former 1e-6: a soft wing
-    (E = 1e6 Pa, 8x4, 200 steps per cycle, 2 cycles). Every cycle metric within 1e-4 (amplitudes, lift and the
-    KERS, non-KERS and aerodynamic powers relative to themselves; the means that nearly vanish over a cycle, drag
-    and inertial / elastic power, against the lift or the KERS power). bench/bench_reference_tolerance.py gives
-    the same table at the paper's resolution for the Fig. 4 wings (largest change 4.6e-5)."""
+def test_default_newton_tolerance_moves_no_metric_by_1e4():
+    """The default Newton relative tolerance (E <= 3e8 Pa; issue 11: 1e-4 with the lagged loads, then 3e-5 with the
+    implicit ones, whose load part Newton converges linearly) against 1e-6: a soft wing (E = 1e6 Pa, 8x4, 200 steps
+    per cycle, 2 cycles), implicit (the lagged loads' 1e-4 was measured so in issue 11). Every cycle metric within 1e-4 (amplitudes, lift and the KERS, non-KERS and
+    aerodynamic powers relative to themselves; the means that nearly vanish over a cycle, drag and inertial /
+    elastic power, against the lift or the KERS power). Measured: implicit at 3e-5 1.3e-5 (at 1e-4 it was 1.2e-4);
+    bench/bench_reference_tolerance.py gives the table at the paper's resolution for the Fig. 4 wings."""
     case = dataclasses.replace(fig4_case(1e6), solver=SolverSettings(steps_per_cycle=200, cycles=2))
+    assert DynamicSettings().tolerance_for(case) == 3e-5
+    assert DynamicSettings(load_coupling="lagged").tolerance_for(case) == 1e-4
     old, new = (simulate_reference(case, settings=DynamicSettings.with_mesh("8x4", newton_relative_tolerance=tol))
-                .metrics() for tol in (1e-6, 1e-4))
-    assert DynamicSettings().tolerance_for(case) == 1e-4
+                .metrics() for tol in (1e-6, None))
     relative = ("lift_mean_N", "power_kers_W", "power_nonkers_W", "power_aero_W", "pitch_amplitude",
                 "twist_amplitude", "tip_pitch_amplitude", "lift_first_half_N", "lift_second_half_N")
     for f in dataclasses.fields(old):
@@ -352,8 +354,32 @@ def test_speed_work_keeps_the_metrics(E):
     of a soft and the rigid-limit plate against values pinned from the code before it. Only the order of
     floating-point sums changed (measured 2e-13 at the paper's resolution, bench/bench_reference_speed.py), so
     1e-8 relative: far above round-off, far below the 1e-4 that issue 11 allows and below what a Newton
-    iteration more or less would move at tolerance 1e-4 (~1e-5)."""
+    iteration more or less would move at tolerance 1e-4 (~1e-5). The pins are of the load coupling of that time,
+    ``"lagged"`` (the implicit default came later, below)."""
     case = dataclasses.replace(fig4_case(E), solver=SolverSettings(steps_per_cycle=200, cycles=2))
-    m = simulate_reference(case, settings=DynamicSettings.with_mesh("8x4")).metrics()
+    m = simulate_reference(case, settings=DynamicSettings.with_mesh("8x4", load_coupling="lagged")).metrics()
     for name, pinned in _PINNED_74a368d[E].items():
         assert getattr(m, name) == pytest.approx(pinned, rel=1e-8), name
+
+
+@pytest.mark.slow
+def test_implicit_load_coupling_is_second_order_in_the_step():
+    """The implicit load coupling (the default) keeps the integrator's second order; the lagged one is first order
+    (reference.dynamic's docstring). The soft wing (E = 1e6 Pa, 4x2, 2 cycles) at 250 and 500 steps per cycle.
+    Lagged, halving the step moves the mean lift by 0.77 % (and 0.41 % at the next halving: first order); implicit
+    by 0.008 % (then 0.0025 %). Asserted: the lag is visible (> 0.2 %), and the implicit change is at most a tenth
+    of it. The tip-twist amplitude has step errors of the integrator's own beside the lag's (implicit: 0.15 %, then
+    0.054 %; lagged 0.56 %, 0.27 %): at most half. And the couplings agree at 500 steps within 1.5 times the lagged
+    one's change (a first-order error at h/2 is about the change from h to h/2)."""
+    runs = {}
+    for coupling in LOAD_COUPLINGS:
+        for spc in (250, 500):
+            case = dataclasses.replace(fig4_case(1e6), solver=SolverSettings(steps_per_cycle=spc, cycles=2))
+            runs[coupling, spc] = simulate_reference(
+                case, settings=DynamicSettings.with_mesh("4x2", load_coupling=coupling)).metrics()
+    for name, factor in (("lift_mean_N", 0.1), ("twist_amplitude", 0.5)):
+        change = {c: abs(getattr(runs[c, 250], name) - getattr(runs[c, 500], name)) for c in LOAD_COUPLINGS}
+        assert change["lagged"] > 2e-3 * abs(getattr(runs["lagged", 500], name)), name
+        assert change["implicit"] <= factor * change["lagged"], name
+        gap = abs(getattr(runs["implicit", 500], name) - getattr(runs["lagged", 500], name))
+        assert gap <= 1.5 * change["lagged"], name
