@@ -26,5 +26,13 @@ def test_observed_order_of_a_second_order_error_is_two():
     assert v - a == pytest.approx(-c * (h / 2) ** 2 + 2 * c * (h / 4) ** 2, rel=1e-9)
 
 
+def test_second_order_extrapolation_is_exact_for_a_second_order_error():
+    """m(h) = a + c h^2: the second-order value (4 m(h/4) - m(h/2)) / 3 is a exactly (the implicit plate's)."""
+    h = 1 / 500
+    a, c = 5.7, 1e4
+    v, _ = extrapolate(*(a + c * x**2 for x in (h, h / 2, h / 4)), p=2)
+    assert v == pytest.approx(a, rel=1e-12)
+
+
 def test_no_order_when_the_differences_change_sign():
     assert math.isnan(extrapolate(1.0, 2.0, 1.5)[1])

@@ -102,7 +102,9 @@ def plate_run(case, mesh=MESH, cache: Path | None = None, quiet=False):
     fluid, solver settings, mesh, and the reference's sources)."""
     from reference.dynamic import DynamicModel, DynamicSettings
 
-    model = DynamicModel(case, DynamicSettings.with_mesh(mesh))
+    # the lagged load coupling, with which this study's decomposition (Ap_lag) and its committed findings were made
+    # (reference.dynamic's implicit default came after it)
+    model = DynamicModel(case, DynamicSettings.with_mesh(mesh, load_coupling="lagged"))
     key = _plate_key(case, mesh)
     if cache is not None and cache.exists():
         with np.load(cache) as f:

@@ -1,15 +1,17 @@
-"""Step convergence of the dynamic comparison on the soft Fig. 4 wings: the plate, the enriched and the paper model at
-500, 1000 and 2000 steps per cycle (issue 12).
+"""Step convergence of the dynamic comparison on the soft Fig. 4 wings: the plate (both load couplings), the enriched
+and the paper model at 500, 1000 and 2000 steps per cycle (issue 12).
 
 The dynamic cross-check (``twistwing validate``) runs every model at 500 steps per cycle. The plate's strip loads
-lag one step (``reference/dynamic.py``: the force part is taken from the previous step's state), an error of first
-order in the step, where rom's generalised-alpha / Newmark solutions converge at second order. This study measures
-what that leaves in the comparison: each model at 500, 1000 and 2000 steps per cycle (3 cycles, cycle 3 analysed,
-8x4 plate, generalised-alpha 0.8 for the plate as in the cross-check), and the plate's step-extrapolated value
-(Richardson for first order, 2 m(h/4) - m(h/2), from the two finest steps; ``order`` in the JSON is the observed
-order log2((m(h) - m(h/2)) / (m(h/2) - m(h/4)))).
+were first lagged one step (``reference/dynamic.py``, ``load_coupling="lagged"``: the force part from the previous
+step's state), an error of first order in the step, where rom's generalised-alpha / Newmark solutions converge at
+second order; the default is now the implicit coupling (second order). This study measures what each leaves in the
+comparison: every model at 500, 1000 and 2000 steps per cycle (3 cycles, cycle 3 analysed, 8x4 plate,
+generalised-alpha 0.8 for the plate as in the cross-check), and each plate's step-extrapolated value (Richardson
+from the two finest steps, (2^p m(h/4) - m(h/2)) / (2^p - 1) with p = 1 for the lagged plate, 2 for the implicit
+one; ``order`` in the JSON is the observed order log2((m(h) - m(h/2)) / (m(h/2) - m(h/4)))). The models are
+compared with the implicit plate ("plate") at the same step and extrapolated.
 
-Run: ``python -m comparison.studies.step_convergence --out DIR`` (about 3 minutes); writes step_convergence.json,
+Run: ``python -m comparison.studies.step_convergence --out DIR`` (about 10 minutes); writes step_convergence.json,
 .csv, .png and step_convergence_tables.md. Findings: docs/validation/enriched_dynamic.md.
 """
 from __future__ import annotations
@@ -35,6 +37,8 @@ STEPS = (500, 1000, 2000)
 YOUNG_MODULI = (1e5, 1e6)
 #: cycle metrics compared
 METRICS = ("twist_amplitude", "lift_mean_N", "power_kers_W", "power_nonkers_W")
+#: the plates (label, reference.dynamic load coupling, Richardson order of its extrapolation)
+PLATES = (("plate", "implicit", 2), ("plate_lagged", "lagged", 1))
 #: the reduced models (label, ModelParams)
 MODELS = (("paper", ModelParams()), ("enriched", DEFAULT_ENRICHED))
 
@@ -43,26 +47,30 @@ def _case(E: float, spc: int, model: ModelParams):
     return dataclasses.replace(fig4_case(E), model=model, solver=SolverSettings(steps_per_cycle=spc, cycles=3))
 
 
-def extrapolate(m1: float, m2: float, m4: float) -> tuple[float, float]:
-    """(first-order Richardson value 2 m4 - m2, observed order) of a metric at steps h, h/2, h/4."""
+def extrapolate(m1: float, m2: float, m4: float, p: int = 1) -> tuple[float, float]:
+    """(Richardson value (2^p m4 - m2) / (2^p - 1) for an error of order p, observed order) of a metric at steps
+    h, h/2, h/4."""
     d1, d2 = m1 - m2, m2 - m4
     order = math.log2(d1 / d2) if d1 * d2 > 0 else math.nan
-    return 2.0 * m4 - m2, order
+    return (2.0 ** p * m4 - m2) / (2.0 ** p - 1.0), order
 
 
 def run(outdir, quiet: bool = False) -> dict:
-    from reference.dynamic import simulate_reference
+    from reference.dynamic import DynamicSettings, simulate_reference
 
     out = outdir_path(outdir)
     rows = []
     for E in YOUNG_MODULI:
         for spc in STEPS:
-            progress(f"step convergence: E = {E:.0e} Pa, {spc} steps per cycle: plate", quiet)
-            with Timer() as tm:
-                ref = simulate_reference(_case(E, spc, ModelParams()), "8x4").metrics()
-            row = {"E_Pa": E, "steps_per_cycle": spc, "plate_wall_time_s": tm.s}
-            for k in METRICS:
-                row[f"plate_{k}"] = getattr(ref, k)
+            row = {"E_Pa": E, "steps_per_cycle": spc}
+            for label, coupling, _ in PLATES:
+                progress(f"step convergence: E = {E:.0e} Pa, {spc} steps per cycle: plate, {coupling} loads", quiet)
+                with Timer() as tm:
+                    ref = simulate_reference(_case(E, spc, ModelParams()), settings=DynamicSettings.with_mesh(
+                        "8x4", load_coupling=coupling)).metrics()
+                row[f"{label}_wall_time_s"] = tm.s
+                for k in METRICS:
+                    row[f"{label}_{k}"] = getattr(ref, k)
             for label, model in MODELS:
                 m = simulate(_case(E, spc, model)).metrics()
                 for k in METRICS:
@@ -73,9 +81,10 @@ def run(outdir, quiet: bool = False) -> dict:
         rs = [r for r in rows if r["E_Pa"] == E]
         lim = {"E_Pa": E}
         for k in METRICS:
-            v, order = extrapolate(*(r[f"plate_{k}"] for r in rs))
-            lim[f"plate_extrapolated_{k}"] = v
-            lim[f"plate_order_{k}"] = order
+            for plate, _, p in PLATES:
+                lim[f"{plate}_extrapolated_{k}"], lim[f"{plate}_order_{k}"] = extrapolate(
+                    *(r[f"{plate}_{k}"] for r in rs), p=p)
+            v = lim[f"plate_extrapolated_{k}"]
             for label, _ in MODELS:
                 for r in rs:
                     lim[f"{label}_{r['steps_per_cycle']}_rel_plate_same_step_{k}"] = rel_diff(r[f"{label}_{k}"],
@@ -93,19 +102,20 @@ def run(outdir, quiet: bool = False) -> dict:
 
 
 def tables(s: dict) -> str:
-    L = ["Values by steps per cycle (plate / paper model / enriched model): tip-twist amplitude [deg], mean lift "
-         "[mN], KERS and non-KERS power [mW]:", "",
+    L = ["Values by steps per cycle (plate with implicit loads / plate with lagged loads / paper model / enriched "
+         "model): tip-twist amplitude [deg], mean lift [mN], KERS and non-KERS power [mW]:", "",
          "| E [Pa] | steps | tip twist | mean lift | KERS | non-KERS |", "|---|---|---|---|---|---|"]
     scale = {"twist_amplitude": 180 / math.pi, "lift_mean_N": 1e3, "power_kers_W": 1e3, "power_nonkers_W": 1e3}
     for r in s["rows"]:
-        cells = [" / ".join(f"{scale[k] * r[f'{m}_{k}']:.4g}" for m in ("plate", "paper", "enriched"))
+        cells = [" / ".join(f"{scale[k] * r[f'{m}_{k}']:.4g}" for m in ("plate", "plate_lagged", "paper", "enriched"))
                  for k in METRICS]
         L.append(f"| {r['E_Pa']:.0e} | {r['steps_per_cycle']} | " + " | ".join(cells) + " |")
-    L += ["", "The plate extrapolated to zero step (first-order Richardson from 1000 and 2000 steps; observed order "
-          "in brackets), and each model's difference from it and from the plate at the same step:", "",
-          "| E [Pa] | metric | plate, extrapolated (order) | paper 2000: vs same step / vs extrapolated | "
-          "enriched 500: same step / extrapolated | enriched 2000: same step / extrapolated |",
-          "|---|---|---|---|---|---|"]
+    L += ["", "Each plate extrapolated to zero step (Richardson from 1000 and 2000 steps, second order for the "
+          "implicit plate, first for the lagged one; observed order in brackets), and each model's difference from "
+          "the implicit plate, extrapolated and at the same step:", "",
+          "| E [Pa] | metric | plate, extrapolated (order) | lagged plate, extrapolated (order) | paper 2000: vs same "
+          "step / vs extrapolated | enriched 500: same step / extrapolated | enriched 2000: same step / extrapolated |",
+          "|---|---|---|---|---|---|---|"]
     for lim in s["extrapolated"]:
         for k in METRICS:
             def pair(label, spc):
@@ -113,7 +123,8 @@ def tables(s: dict) -> str:
                 b = lim[f"{label}_{spc}_rel_plate_extrapolated_{k}"]
                 return f"{100 * a:+.1f} / {100 * b:+.1f} %"
             L.append(f"| {lim['E_Pa']:.0e} | {k} | {scale[k] * lim[f'plate_extrapolated_{k}']:.4g} "
-                     f"({lim[f'plate_order_{k}']:.2f}) | {pair('paper', STEPS[-1])} | {pair('enriched', STEPS[0])} | "
+                     f"({lim[f'plate_order_{k}']:.2f}) | {scale[k] * lim[f'plate_lagged_extrapolated_{k}']:.4g} "
+                     f"({lim[f'plate_lagged_order_{k}']:.2f}) | {pair('paper', STEPS[-1])} | {pair('enriched', STEPS[0])} | "
                      f"{pair('enriched', STEPS[-1])} |")
     return "\n".join(L) + "\n"
 
@@ -128,7 +139,7 @@ def _figure(rows, path):
         h = np.array([1.0 / r["steps_per_cycle"] for r in rs])
         for j, k in enumerate(METRICS):
             ax = axes[i, j]
-            for m, style in (("plate", "ko-"), ("paper", "s--"), ("enriched", "^-")):
+            for m, style in (("plate", "ko-"), ("plate_lagged", "kx:"), ("paper", "s--"), ("enriched", "^-")):
                 ax.plot(h, [scale[k] * r[f"{m}_{k}"] for r in rs], style, label=m)
             ax.set_xlim(0, 1.1 * h.max())
             ax.set_xlabel("step / period")
