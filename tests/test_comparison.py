@@ -112,7 +112,7 @@ needs_dynamic_ref = pytest.mark.skipif(not dynamic_reference_available(), reason
 @needs_dynamic_ref
 def test_dynamic_stiff_wing_meets_targets(quick):
     """E = 1e8 (tip twist ~3 deg): rom (order 2) and the plate under the same strip loads. Issue 4's targets are
-    5 % (twist amplitude), 3 % (mean lift), 5 % (KERS power); the quick set reaches -0.9 %, +0.0 %, +0.1 %, so
+    5 % (twist amplitude), 3 % (mean lift), 5 % (KERS power); the quick set reaches -1.3 %, -0.1 %, +0.1 %, so
     tighter bounds hold: 2 % on the twist amplitude (the 4x2 plate's tip twist is its coarsest output), 0.5 % on
     mean lift and 1 % on KERS power (loads and kinematics are the same functions in both models)."""
     _, summ = quick
@@ -126,18 +126,19 @@ def test_dynamic_stiff_wing_meets_targets(quick):
 
 @needs_dynamic_ref
 def test_dynamic_soft_wing_known_gap(quick):
-    """E = 1e6 (tip twist ~35-38 deg): the issue's 5 % twist and 3 % lift targets are NOT reached (quick set:
-    twist -7.8 %, mean lift +3.7 %, KERS power +4.5 %, within its 5 % target). The report traces the twist deficit
-    to the static one at the same twist (rom's chord-uniform spanwise shortening over-stiffens its membrane
-    coupling; static case (b) at 40-48 deg: rom's twist 9-12 % low). These bounds (10 %, 5 %, 6 %) are the
-    measured values plus ~1/4 of the margin for the coarse 4x2 plate, so a change that widens the gap fails; the
-    sign (rom twists less than the plate) is asserted as part of the finding."""
+    """E = 1e6 (tip twist ~35-38 deg): the issue's 5 % twist and 3 % lift targets are NOT reached (quick set, on
+    the plate with implicit loads: twist -7.4 %, mean lift +4.5 %, KERS power +4.9 %, within its 5 % target; the
+    full set's 8x4 plate: -8.3, +4.9, +5.4 %). The report traces the twist deficit to the static one at the same
+    twist (rom's chord-uniform spanwise shortening over-stiffens its membrane coupling; static case (b) at 40-48
+    deg: rom's twist 9-12 % low). These bounds (10 %, 5.5 %, 6 %) are the measured values plus a margin for the
+    coarse 4x2 plate (1 % in these metrics against 8x4, report.md's mesh check), so a change that widens the gap
+    fails; the sign (rom twists less than the plate) is asserted as part of the finding."""
     _, summ = quick
     d = summ["dynamic"]["E=1e6"]
     assert not d["ref_error"], d["ref_error"]
     assert -0.10 <= d["rel_twist_amplitude"] < 0.0, d["rel_twist_amplitude"]
     assert abs(d["rel_pitch_amplitude"]) <= 0.04, d["rel_pitch_amplitude"]
-    assert abs(d["rel_lift_mean"]) <= 0.05, d["rel_lift_mean"]
+    assert abs(d["rel_lift_mean"]) <= 0.055, d["rel_lift_mean"]
     assert abs(d["rel_power_kers"]) <= 0.06, d["rel_power_kers"]
 
 
@@ -157,8 +158,8 @@ def test_enriched_static_side_by_side(quick):
 
 def test_enriched_dynamic_side_by_side(quick):
     """The quick set runs the enriched model at E = 1e6 against the same (4x2, 2-cycle) plate run as the paper
-    model; summary.json carries its differences. Lift and KERS within 3 %: measured -0.3 % and -0.9 % against the
-    8x4 plate (3 cycles), and the 4x2 plate differs from 8x4 by 0.4 % in both (report.md's mesh check)."""
+    model; summary.json carries its differences. Lift and KERS within 3 %: measured -0.4 % and -0.1 % (the 8x4
+    plate, 3 cycles: +0.1 %, +0.2 %; the 4x2 plate differs from 8x4 by 0.4 % in both, report.md's mesh check)."""
     out, summ = quick
     assert (out / "enriched_dynamic.png").is_file() and (out / "enriched_dynamic.json").is_file()
     d = summ["dynamic"]["E=1e6"]

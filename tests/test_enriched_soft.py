@@ -125,9 +125,10 @@ def _plate_row(E):
 @pytest.mark.slow
 def test_soft_wing_E1e5_completes_and_twists_as_the_plate():
     """The Fig. 4 wing at E = 1e5 Pa (tip pitch past 90 deg) runs its 3 cycles of 500 steps (before: Newton failed
-    at step 119) and its tip twist meets the issue's 5 % (measured -2.2 %), the pitch 5 % (+3.5 %). The mean lift
-    does not meet its 3 % (measured -16.6 %, documented in docs/validation/enriched_dynamic.md); it is held within
-    20 % here so that a regression shows."""
+    at step 119) and meets the issue's targets against the committed plate run (implicit loads, 8x4): tip twist
+    5 % (measured -1.6 %), pitch 5 % (+0.8 %), mean lift 3 % (+0.4 %), non-KERS power 5 % (-0.6 %). The KERS
+    power does not meet its 3 % (measured +3.3 %, docs/validation/enriched_dynamic.md); it is held within 4 % so
+    that a regression shows."""
     from rom import simulate
 
     case = dataclasses.replace(fig4_case(1e5), model=DEFAULT_ENRICHED)
@@ -135,7 +136,9 @@ def test_soft_wing_E1e5_completes_and_twists_as_the_plate():
     p = _plate_row(1e5)
     assert m.twist_amplitude == pytest.approx(p["ref_twist_amplitude"], rel=0.05)
     assert m.pitch_amplitude == pytest.approx(p["ref_pitch_amplitude"], rel=0.05)
-    assert m.lift_mean_N == pytest.approx(p["ref_lift_mean_N"], rel=0.20)
+    assert m.lift_mean_N == pytest.approx(p["ref_lift_mean_N"], rel=0.03)
+    assert m.power_nonkers_W == pytest.approx(p["ref_power_nonkers_W"], rel=0.05)
+    assert m.power_kers_W == pytest.approx(p["ref_power_kers_W"], rel=0.04)
 
 
 @pytest.mark.slow
