@@ -111,11 +111,16 @@ class Design:
             kinematics=dataclasses.replace(b.kinematics, frequency=self.frequency), model=model, solver=solver)
 
     def rom_case(self, model: str, solver: SolverSettings) -> Case:
-        kw = {"rigid": self.rigid}
-        if not self.rigid and (model != "paper" or "structure" in {f.name for f in dataclasses.fields(ModelParams)}):
-            kw["structure"] = model  # a rigid wing has no structural model: the same rigid rom for every model
+        """rom's case of the design: the paper model (order 2), the enriched model as validated
+        (rom.enriched.DEFAULT_ENRICHED), or for a rigid wing the one rigid rom of every model."""
+        from rom.enriched import DEFAULT_ENRICHED
+
+        if self.rigid:
+            params = ModelParams(rigid=True)
+        else:
+            params = DEFAULT_ENRICHED if model == "enriched" else ModelParams(structure=model)
         E = float(self.young_modulus) if not self.rigid else Case().wing.young_modulus
-        return self._case(E, ModelParams(**kw), solver)
+        return self._case(E, params, solver)
 
     def reference_case(self, solver: SolverSettings) -> Case:
         return self._case(self.plate_modulus, ModelParams(), solver)

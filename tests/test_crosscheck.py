@@ -20,6 +20,7 @@ import pytest
 
 from comparison import crosscheck, crosscheck_optima, tasks, validity_map
 from comparison.crosscheck_designs import DESIGN_DIGITS, Design, available_models, resolve_models, solver_settings
+from rom.enriched import DEFAULT_ENRICHED
 from rom.params import G0, ModelParams, ParameterError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -111,7 +112,8 @@ def test_models():
             resolve_models("enriched")
     else:
         assert resolve_models("enriched") == ("enriched",)
-        assert _design().rom_case("enriched", SOLVER).model.structure == "enriched"
+        assert _design().rom_case("enriched", SOLVER).model == DEFAULT_ENRICHED  # as validated (twist order 5)
+        assert _design().rom_case("paper", SOLVER).model == ModelParams()
         rigid = _design(wing="rigid", young_modulus=None)
         assert rigid.rom_case("enriched", SOLVER).model == rigid.rom_case("paper", SOLVER).model  # one rigid rom
 
