@@ -298,20 +298,20 @@ def test_agreement_at_case1_optima(case1_optima_on_plate):
     by = {d["parameters"]["wing"]: d for d in res.summary["designs"]}
     tw, rg = by["twistable"], by["rigid"]
     assert tw["status"] == rg["status"] == "ok"
-    # Measured (docs/crosscheck): rigid lift -0.63 %, KERS -0.22 %, non-KERS -0.19 %, pitch -0.10 %; twistable
-    # lift +0.07 %, KERS +0.90 %, non-KERS +0.99 %, twist +0.95 %. Both runs are deterministic; the bounds guard
-    # the reached agreement with room for a platform's round-off and solver-path changes (the plate's own mesh
-    # sensitivity is 0.05 %, README), not more.
+    # Measured (docs/crosscheck, the plate with implicit loads): rigid lift +0.10 %, KERS +0.15 %, non-KERS +0.15 %,
+    # pitch -0.00 %; twistable lift +0.81 %, KERS +1.21 %, non-KERS +1.29 %, twist +1.09 %. Both runs are
+    # deterministic; the bounds guard the reached agreement with room for a platform's round-off and solver-path
+    # changes (the plate's own mesh sensitivity is 0.05 %, README), not more.
     # rigid: the plate of E = 1e10 Pa against rom's rigid wing: no twist, so the gap is the plate's discretisation
-    # and its loads' one-step lag; 1 % in lift (measured -0.63 %), 0.5 % in power and pitch
-    assert abs(rg["diff"]["lift_mean_N"]) <= 0.01, rg["diff"]
+    # (with the former lagged loads it was -0.63 % in lift, their one-step lag); 0.3 % in lift, power and pitch
+    assert abs(rg["diff"]["lift_mean_N"]) <= 0.003, rg["diff"]
     for k in ("power_kers_W", "power_nonkers_W", "pitch_amplitude_deg"):
-        assert abs(rg["diff"][k]) <= 0.005, (k, rg["diff"][k])
+        assert abs(rg["diff"][k]) <= 0.003, (k, rg["diff"][k])
     assert rg["diff"]["twist_amplitude_deg"] is None or math.isnan(rg["diff"]["twist_amplitude_deg"])
-    # twistable (E = 7.2e6 Pa, 12.5 deg tip twist): like the Fig. 4 wing of E = 1e7 (lift +0.1 %, KERS +1.0 %,
-    # twist -2.1 %, README); bounds 0.5 % lift, 1.5 % KERS power, 2 % twist amplitude
-    assert abs(tw["diff"]["lift_mean_N"]) <= 0.005, tw["diff"]
-    assert abs(tw["diff"]["power_kers_W"]) <= 0.015, tw["diff"]
+    # twistable (E = 7.2e6 Pa, 12.5 deg tip twist): like the Fig. 4 wing of E = 1e7 (lift +0.4 %, KERS +1.1 %,
+    # twist -2.3 %, README); bounds 1.2 % lift, 1.6 % KERS power, 2 % twist amplitude
+    assert abs(tw["diff"]["lift_mean_N"]) <= 0.012, tw["diff"]
+    assert abs(tw["diff"]["power_kers_W"]) <= 0.016, tw["diff"]
     assert abs(tw["diff"]["twist_amplitude_deg"]) <= 0.02, tw["diff"]
     # the rom optimum sits on its lift constraint; the plate keeps it when its lift is not below 1 g by > 0.1 %
     assert tw["lift_constraint_holds"] == (tw["reference"]["lift_mean_g"] >= 1.0 - 1e-3)
