@@ -307,6 +307,12 @@ def test_cli_writes_roms_json_keys(tmp_path):
     assert set(rom) <= set(ref)
     assert ref["model"] == "reference-2x1"
     assert ref["lift_mean_N"] > 0
+    assert ref["reference_settings"]["load_coupling"] == "implicit"
+    out_lag = tmp_path / "lag.json"
+    assert main(["reference", "simulate", "--mesh", "2x1", "--lagged-loads", "--json", str(out_lag), *common]) == 0
+    lag = json.loads(out_lag.read_text())
+    assert lag["reference_settings"]["load_coupling"] == "lagged"
+    assert lag["lift_mean_N"] != ref["lift_mean_N"]  # the flag reaches the model (one step of lag moves the lift)
 
 
 @pytest.mark.slow
