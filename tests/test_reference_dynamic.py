@@ -192,8 +192,9 @@ def test_stiff_plate_matches_rom_rigid_wing_coarse():
 def test_stiff_plate_matches_rom_rigid_wing_fine():
     """8x4, 500 steps per cycle, 3 cycles: pitch, lift and KERS / non-KERS power within 0.5 % of rom's rigid wing.
 
-    Residual differences: the one-step load lag (h = T/500) and generalised-alpha's damping; measured 0.13 %
-    (pitch), 0.05 % (lift), 0.1-0.15 % (powers).
+    Residual differences: the plate's discretisation and generalised-alpha's damping (and, with the former lagged
+    loads, their one-step lag: measured 0.13 % (pitch), 0.05 % (lift), 0.1-0.15 % (powers); with the implicit
+    loads twistwing validate's rigid row is within 0.05 %).
     """
     ref, rom = _rigid_limit_cases(500, 3, "8x4")
     mr, mo = ref.metrics(), rom.metrics()
@@ -206,8 +207,8 @@ def test_stiff_plate_with_heave_matches_rom_rigid_wing():
     stiff plate agree with rom's rigid wing.
 
     2x1 mesh, 200 steps per cycle, 2 cycles. Mean lift within 1 % and KERS power and the heave drive torque (rms)
-    within 4 % (measured 0.03 %, 1.8 % and 1.8 %): the one-step load lag at h = T/200 and generalised-alpha's
-    damping; the heave enters both through the prescribed frame only, so a sign or axis error would show as a
+    within 4 % (measured 0.03 %, 1.8 % and 1.8 % with the former lagged loads): generalised-alpha's damping at
+    h = T/200; the heave enters both through the prescribed frame only, so a sign or axis error would show as a
     factor. (At 100 steps per cycle this case does not converge: the lagged loads are too coarse.)
     """
     case = fig4_case(1e10)
