@@ -319,15 +319,17 @@ def test_cli_writes_roms_json_keys(tmp_path):
 @pytest.mark.slow
 def test_default_newton_tolerance_moves_no_metric_by_1e4():
     """The default Newton relative tolerance (E <= 3e8 Pa; issue 11: 1e-4 with the lagged loads, then 3e-5 with the
-    implicit ones, whose load part Newton converges linearly) against 1e-6: a soft wing (E = 1e6 Pa, 8x4, 200 steps
-    per cycle, 2 cycles), implicit (the lagged loads' 1e-4 was measured so in issue 11). Every cycle metric within 1e-4 (amplitudes, lift and the KERS, non-KERS and
-    aerodynamic powers relative to themselves; the means that nearly vanish over a cycle, drag and inertial /
-    elastic power, against the lift or the KERS power). Measured: implicit at 3e-5 1.3e-5 (at 1e-4 it was 1.2e-4);
-    bench/bench_reference_tolerance.py gives the table at the paper's resolution for the Fig. 4 wings."""
+    implicit ones, whose load part Newton converges linearly) against 1e-6: a soft wing (E = 1e6 Pa, 200 steps per
+    cycle, 2 cycles), implicit (the lagged loads' 1e-4 was measured so in issue 11). Every cycle metric within 1e-4
+    (amplitudes, lift and the KERS, non-KERS and aerodynamic powers relative to themselves; the means that nearly
+    vanish over a cycle, drag and inertial / elastic power, against the lift or the KERS power). Measured on 8x4:
+    at 3e-5 1.3e-5 (at 1e-4 it was 1.2e-4, in the twist amplitude); on the 4x2 mesh run here (8x4 took 50 s of
+    the suite) 1.1e-5 at 3e-5 and 7.4e-5 at 1e-4. bench/bench_reference_tolerance.py gives the table at the
+    paper's resolution for the Fig. 4 wings."""
     case = dataclasses.replace(fig4_case(1e6), solver=SolverSettings(steps_per_cycle=200, cycles=2))
     assert DynamicSettings().tolerance_for(case) == 3e-5
     assert DynamicSettings(load_coupling="lagged").tolerance_for(case) == 1e-4
-    old, new = (simulate_reference(case, settings=DynamicSettings.with_mesh("8x4", newton_relative_tolerance=tol))
+    old, new = (simulate_reference(case, settings=DynamicSettings.with_mesh("4x2", newton_relative_tolerance=tol))
                 .metrics() for tol in (1e-6, None))
     relative = ("lift_mean_N", "power_kers_W", "power_nonkers_W", "power_aero_W", "pitch_amplitude",
                 "twist_amplitude", "tip_pitch_amplitude", "lift_first_half_N", "lift_second_half_N")
