@@ -41,13 +41,13 @@ Time accuracy (``DynamicSettings.load_coupling``):
   Newton residual from the iterate's plate state (t_{n+1}); the added-mass entries are extrapolated linearly from
   the states of t_n and t_{n-1}, M_a = 2 M_a(t_n) - M_a(t_{n-1}) = M_a(t_{n+1}) + O(h^2) (the first step: M_a(t_0)).
   The loads' state derivatives are left out of the Jacobian (modified Newton converges on them linearly: about
-  6 force evaluations per step at 500 steps per cycle, ~30 % more time on 8x4 at E = 1e5). Second order, as the
+  6 force evaluations per step at 500 steps per cycle, ~1.35x the lagged run's time on 8x4 at E = 1e6). Second order, as the
   integrator.
 * ``"lagged"`` (before issue 12's follow-up): the force vector of the state at t_n, constant over the step, and the
   added mass of t_n: positions and velocities lag one step h (0.72 deg of phase at 500 steps per cycle), an error
   of first order in the step.
 Measured on 8x4, the E = 1e5 wing's mean lift at 500 / 1000 / 2000 steps per cycle: lagged 5.947 / 5.814 / 5.749
-mN (first order, extrapolated 5.684); implicit 5.678 / 5.681 / - mN. Robustness (E = 1e5, 8x4): implicit runs
+mN (first order, extrapolated 5.684); implicit 5.678 / 5.681 / 5.683 mN. Robustness (E = 1e5, 8x4): implicit runs
 at 300 steps per cycle, lagged fails below 500; linear extrapolation of the force vector too (explicit, as
 Adams-Bashforth) was second order but unstable at 400 steps per cycle; a Taylor prediction of the state to
 t_{n+1}, tried before, fed the accelerations back through the predicted velocities and was unstable on 4x2 and

@@ -495,8 +495,7 @@ class StripLoads:
     def _split_parts(self, Q, Qd):
         """Q_rest and the state-dependent factors of the added-mass block (see :meth:`split`)."""
         F, d, ey, _, E, t, b_all = self._loads_all_lines(Q, Qd, None)
-        forces, xs, zs = self.point_forces(F, d, ey)
-        Q_rest = self.pmap.scatter_forces(xs, zs, forces)
+        Q_rest = self._generalised(F, d, ey)
         if not self.active:
             return Q_rest, None
         la, lal = self._fixed_line[4], self._fixed_line[5]
@@ -519,7 +518,10 @@ class StripLoads:
 
     def rest_forces(self, Q, Qd):
         """Q_rest of :meth:`split` alone (3 n_nodes, 3): the generalised forces at zero plate accelerations."""
-        F, d, ey, _, _, _, _ = self._loads_all_lines(Q, Qd, None)
+        return self._generalised(*self._loads_all_lines(Q, Qd, None)[:3])
+
+    def _generalised(self, F, d, ey):
+        """Work-consistent generalised forces (3 n_nodes, 3) of the strip load parts F, d, ey."""
         forces, xs, zs = self.point_forces(F, d, ey)
         return self.pmap.scatter_forces(xs, zs, forces)
 
