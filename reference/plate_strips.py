@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rom.aero import strip_loads
+from rom.aero import force_coefficient_slope, qs_terms, strip_loads
 from rom.jit import njit, njit_inline
 from rom.params import Case
 
@@ -201,38 +201,44 @@ def _point_power_kernel(elem_nodes, dx, ds, R, c, x, z0, forces, state, Qd, out)
 # --------------------------------------------------------------------------------------------------
 # strip kinematics on the deformed plate and the strip loads
 # --------------------------------------------------------------------------------------------------
+@njit_inline
+def _frame_one(t0, t1, t2, td0, td1, td2, b0, b1, b2, bd0, bd1, bd2, E, om):
+    """One strip's frame E (3, 3) (columns e_x, e_y, e_z) and omega (3,) from t, t', b, b' (see :func:`strip_frame`)."""
+    # e_x = t/|t| and its rate
+    nt = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+    ex0, ex1, ex2 = t0 / nt, t1 / nt, t2 / nt
+    s = ex0 * td0 + ex1 * td1 + ex2 * td2
+    exd0, exd1, exd2 = (td0 - ex0 * s) / nt, (td1 - ex1 * s) / nt, (td2 - ex2 * s) / nt
+    # u = b - (b.e_x) e_x, e_z = u/|u| and their rates
+    bx = b0 * ex0 + b1 * ex1 + b2 * ex2
+    bxd = bd0 * ex0 + bd1 * ex1 + bd2 * ex2 + b0 * exd0 + b1 * exd1 + b2 * exd2
+    u0, u1, u2 = b0 - bx * ex0, b1 - bx * ex1, b2 - bx * ex2
+    ud0 = bd0 - bxd * ex0 - bx * exd0
+    ud1 = bd1 - bxd * ex1 - bx * exd1
+    ud2 = bd2 - bxd * ex2 - bx * exd2
+    nu = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+    ez0, ez1, ez2 = u0 / nu, u1 / nu, u2 / nu
+    s = ez0 * ud0 + ez1 * ud1 + ez2 * ud2
+    ezd0, ezd1, ezd2 = (ud0 - ez0 * s) / nu, (ud1 - ez1 * s) / nu, (ud2 - ez2 * s) / nu
+    # e_y = e_z x e_x and its rate
+    ey0, ey1, ey2 = ez1 * ex2 - ez2 * ex1, ez2 * ex0 - ez0 * ex2, ez0 * ex1 - ez1 * ex0
+    eyd0 = ezd1 * ex2 - ezd2 * ex1 + ez1 * exd2 - ez2 * exd1
+    eyd1 = ezd2 * ex0 - ezd0 * ex2 + ez2 * exd0 - ez0 * exd2
+    eyd2 = ezd0 * ex1 - ezd1 * ex0 + ez0 * exd1 - ez1 * exd0
+    # omega = 1/2 sum_i e_i x de_i/dt
+    om[0] = 0.5 * ((ex1 * exd2 - ex2 * exd1) + (ey1 * eyd2 - ey2 * eyd1) + (ez1 * ezd2 - ez2 * ezd1))
+    om[1] = 0.5 * ((ex2 * exd0 - ex0 * exd2) + (ey2 * eyd0 - ey0 * eyd2) + (ez2 * ezd0 - ez0 * ezd2))
+    om[2] = 0.5 * ((ex0 * exd1 - ex1 * exd0) + (ey0 * eyd1 - ey1 * eyd0) + (ez0 * ezd1 - ez1 * ezd0))
+    E[0, 0], E[1, 0], E[2, 0] = ex0, ex1, ex2
+    E[0, 1], E[1, 1], E[2, 1] = ey0, ey1, ey2
+    E[0, 2], E[1, 2], E[2, 2] = ez0, ez1, ez2
+
+
 @njit
 def _strip_frame_kernel(t, td, b, bd, E, om):
-    n = t.shape[0]
-    for j in range(n):
-        # e_x = t/|t| and its rate
-        nt = math.sqrt(t[j, 0] ** 2 + t[j, 1] ** 2 + t[j, 2] ** 2)
-        ex0, ex1, ex2 = t[j, 0] / nt, t[j, 1] / nt, t[j, 2] / nt
-        s = ex0 * td[j, 0] + ex1 * td[j, 1] + ex2 * td[j, 2]
-        exd0, exd1, exd2 = (td[j, 0] - ex0 * s) / nt, (td[j, 1] - ex1 * s) / nt, (td[j, 2] - ex2 * s) / nt
-        # u = b - (b.e_x) e_x, e_z = u/|u| and their rates
-        bx = b[j, 0] * ex0 + b[j, 1] * ex1 + b[j, 2] * ex2
-        bxd = bd[j, 0] * ex0 + bd[j, 1] * ex1 + bd[j, 2] * ex2 + b[j, 0] * exd0 + b[j, 1] * exd1 + b[j, 2] * exd2
-        u0, u1, u2 = b[j, 0] - bx * ex0, b[j, 1] - bx * ex1, b[j, 2] - bx * ex2
-        ud0 = bd[j, 0] - bxd * ex0 - bx * exd0
-        ud1 = bd[j, 1] - bxd * ex1 - bx * exd1
-        ud2 = bd[j, 2] - bxd * ex2 - bx * exd2
-        nu = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
-        ez0, ez1, ez2 = u0 / nu, u1 / nu, u2 / nu
-        s = ez0 * ud0 + ez1 * ud1 + ez2 * ud2
-        ezd0, ezd1, ezd2 = (ud0 - ez0 * s) / nu, (ud1 - ez1 * s) / nu, (ud2 - ez2 * s) / nu
-        # e_y = e_z x e_x and its rate
-        ey0, ey1, ey2 = ez1 * ex2 - ez2 * ex1, ez2 * ex0 - ez0 * ex2, ez0 * ex1 - ez1 * ex0
-        eyd0 = ezd1 * ex2 - ezd2 * ex1 + ez1 * exd2 - ez2 * exd1
-        eyd1 = ezd2 * ex0 - ezd0 * ex2 + ez2 * exd0 - ez0 * exd2
-        eyd2 = ezd0 * ex1 - ezd1 * ex0 + ez0 * exd1 - ez1 * exd0
-        # omega = 1/2 sum_i e_i x de_i/dt
-        om[j, 0] = 0.5 * ((ex1 * exd2 - ex2 * exd1) + (ey1 * eyd2 - ey2 * eyd1) + (ez1 * ezd2 - ez2 * ezd1))
-        om[j, 1] = 0.5 * ((ex2 * exd0 - ex0 * exd2) + (ey2 * eyd0 - ey0 * eyd2) + (ez2 * ezd0 - ez0 * ezd2))
-        om[j, 2] = 0.5 * ((ex0 * exd1 - ex1 * exd0) + (ey0 * eyd1 - ey1 * eyd0) + (ez0 * ezd1 - ez1 * ezd0))
-        E[j, 0, 0], E[j, 1, 0], E[j, 2, 0] = ex0, ex1, ex2
-        E[j, 0, 1], E[j, 1, 1], E[j, 2, 1] = ey0, ey1, ey2
-        E[j, 0, 2], E[j, 1, 2], E[j, 2, 2] = ez0, ez1, ez2
+    for j in range(t.shape[0]):
+        _frame_one(t[j, 0], t[j, 1], t[j, 2], td[j, 0], td[j, 1], td[j, 2], b[j, 0], b[j, 1], b[j, 2],
+                   bd[j, 0], bd[j, 1], bd[j, 2], E[j], om[j])
 
 
 def strip_frame(t, td, b, bd):
@@ -517,8 +523,27 @@ class StripLoads:
         return Q_rest, (ey_a, ey_al, gA, gB)
 
     def rest_forces(self, Q, Qd):
-        """Q_rest of :meth:`split` alone (3 n_nodes, 3): the generalised forces at zero plate accelerations."""
-        return self._generalised(*self._loads_all_lines(Q, Qd, None)[:3])
+        """Q_rest of :meth:`split` alone (3 n_nodes, 3): the generalised forces at zero plate accelerations.
+
+        The same numbers as ``_generalised(*_loads_all_lines(Q, Qd, None)[:3])`` (to round-off; checked in the
+        tests), by one compiled kernel: the implicit coupling calls this at every Newton residual, where the
+        numpy path's small-array overhead (~0.3 ms) was most of the call.
+        """
+        out = np.zeros((3 * self.pmap.n_nodes, 3))
+        if not self.active:
+            return out
+        if getattr(self, "_kernel_args", None) is None:
+            csr = lambda M: (M.indptr.astype(np.int64), M.indices.astype(np.int64), M.data.astype(float))  # noqa: E731
+            part_line = np.array([self._fixed_line.get(k, -1) for k in range(6)], np.int64)
+            w, pm = self.case.wing, self.pmap
+            self._kernel_args = (*csr(self.W_tan), *csr(self.W_le), *csr(self.W_B), len(self.fractions), self.eps,
+                                 float(w.chord), force_coefficient_slope(float(w.aspect_ratio)),
+                                 float(self.case.fluid.density), self.width, self.x, part_line,
+                                 self._line_of[0.25], self._line_of[0.75], pm.elem_nodes, pm.dx, pm.ds, pm.R, pm.c)
+        a = self._kernel_args
+        _rest_forces_kernel(*a[:9], np.ascontiguousarray(Q, dtype=float), np.ascontiguousarray(Qd, dtype=float),
+                            *a[9:], out)
+        return out
 
     def _generalised(self, F, d, ey):
         """Work-consistent generalised forces (3 n_nodes, 3) of the strip load parts F, d, ey."""
@@ -615,3 +640,64 @@ def _added_mass_kernel(wca, wcal, ey_a, ey_al, gA, gB, Sa, Sal, Wle, Wtan, Wb, r
                     fa = fr * ey_al[n, a]
                     for b in range(3):
                         out[k + 3 * a + b] += fa * (wt * gA[n, b] + wb * gB[n, b])
+
+
+@njit_inline
+def _csr_row(ptr, idx, val, row, X, out):
+    """out (3,) = W[row] @ X for a CSR matrix W (ptr, idx, val) and X (n, 3)."""
+    out[0] = out[1] = out[2] = 0.0
+    for k in range(ptr[row], ptr[row + 1]):
+        r, w = idx[k], val[k]
+        out[0] += w * X[r, 0]
+        out[1] += w * X[r, 1]
+        out[2] += w * X[r, 2]
+
+
+@njit
+def _rest_forces_kernel(tp, ti, tv, lp, li, lv, bp, bi, bv, Q, Qd, L, eps, chord, K, rho, width, xs, part_line,
+                        l25, l75, elem_nodes, dx, ds, R, c, out):
+    """out += StripLoads.rest_forces(Q, Qd), strip by strip: on each chord line l the frame and omega of the
+    tangent t = W_tan Q and secant b = W_B[l] Q, alpha's velocity part by the directional difference of
+    :meth:`StripLoads._lines`, rom.aero's qs_terms (Eq. A.2-A.7) at zero accelerations a_ye, the acceleration
+    part of alpha_xe; then each part k from its own line (``part_line[k]``, or the 1/4 or 3/4 line by the line-0
+    centre of pressure for the coupling parts) scattered as F_k w e_y at (x_j, -c d_k) (:func:`_scatter_kernel`)."""
+    ns = xs.shape[0]
+    E = np.empty((L, 3, 3))
+    Ed = np.empty((3, 3))
+    om, omp, omm = np.empty(3), np.empty(3), np.empty(3)
+    t, td, pd, b, bd = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    F = np.empty((L, 6))
+    d = np.empty((L, 6))
+    S = np.empty(12)
+    for j in range(ns):
+        _csr_row(tp, ti, tv, j, Q, t)
+        _csr_row(tp, ti, tv, j, Qd, td)
+        _csr_row(lp, li, lv, j, Qd, pd)
+        for ln in range(L):
+            _csr_row(bp, bi, bv, ln * ns + j, Q, b)
+            _csr_row(bp, bi, bv, ln * ns + j, Qd, bd)
+            _frame_one(t[0], t[1], t[2], td[0], td[1], td[2], b[0], b[1], b[2], bd[0], bd[1], bd[2], E[ln], om)
+            _frame_one(t[0] + eps * td[0], t[1] + eps * td[1], t[2] + eps * td[2], td[0], td[1], td[2],
+                       b[0] + eps * bd[0], b[1] + eps * bd[1], b[2] + eps * bd[2], bd[0], bd[1], bd[2], Ed, omp)
+            _frame_one(t[0] - eps * td[0], t[1] - eps * td[1], t[2] - eps * td[2], td[0], td[1], td[2],
+                       b[0] - eps * bd[0], b[1] - eps * bd[1], b[2] - eps * bd[2], bd[0], bd[1], bd[2], Ed, omm)
+            vy = vz = wx = alx = 0.0
+            for i in range(3):
+                vy += E[ln, i, 1] * pd[i]
+                vz += E[ln, i, 2] * pd[i]
+                wx += E[ln, i, 0] * om[i]
+                alx += E[ln, i, 0] * (omp[i] - omm[i]) / (2.0 * eps)
+            qs_terms(vy, vz, wx, 0.0, alx, chord, K, rho, F[ln], d[ln])
+        for k in range(6):
+            ln = part_line[k]
+            if ln < 0:
+                ln = l25 if d[0, k] < 0.5 else l75
+            f = F[ln, k] * width
+            dk = min(max(d[0, k], 0.0), 1.0)
+            i, jj = _point_shape(elem_nodes, dx, ds, R, c, xs[j], -c * dk, S)
+            for a in range(4):
+                r = 3 * elem_nodes[i, jj, a]
+                for slot in range(3):
+                    ws = S[3 * a + slot] * f
+                    for col in range(3):
+                        out[r + slot, col] += ws * E[ln, col, 1]

@@ -151,6 +151,23 @@ def test_sparse_added_mass_is_the_dense_block():
     assert np.allclose(sparse, dense, rtol=0, atol=1e-13 * np.abs(dense).max())
 
 
+@pytest.mark.parametrize("seed", [3, 4])
+def test_compiled_rest_forces_are_the_split_force_vector(seed):
+    """rest_forces (the compiled kernel Exudyn's force function calls at every Newton residual) is split's Q_rest
+    (the numpy path over all chord lines) on a deformed, moving plate, both coupling-part lines visited (a state
+    with positive and negative v_ze over the strips). Same arithmetic in another order, but alpha_xe is a
+    directional difference (step 1e-6 T) that amplifies round-off by ~1/(omega 1e-6 T): 1e-10 of the largest."""
+    m = _model(mesh="8x4", strips=20)
+    Q, Qd, _ = _deformed_moving_state(m, seed)
+    Qd = Qd + 3.0 * np.random.default_rng(seed).standard_normal(Qd.shape)  # flow from the LE and from the TE
+    ref = m.strips.split(Q, Qd)[0]
+    vz = m.strips.loads(Q, Qd, None)[3].v_e[:, 2]
+    assert (vz > 0).any() and (vz < 0).any()
+    got = m.strips.rest_forces(Q, Qd)
+    assert np.abs(ref).max() > 0
+    assert np.allclose(got, ref, rtol=0, atol=1e-10 * np.abs(ref).max())
+
+
 def test_recorded_power_is_the_generalised_forces_power():
     """forces_many (the loads recorded after the run, with the compiled point-power kernel) against generalised()
     state by state: total force and -Q_aero . q' of each state. Roundoff of sums over ~300 load points: 1e-11."""

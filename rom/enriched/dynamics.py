@@ -1382,7 +1382,9 @@ def integrate(EA, pres, k0, free0, relaxed, h, ga, tol, maxit, modified, z, zd, 
                     for l in range(nz):
                         sel = sel or (pos[l] and dyn[l])
                     if sel:
-                        forces(EA, R_A, Om, Omd, z[k], zd[k], zdd[k], 0.0, 1.0, True, W1)
+                        # new_J (True here) rather than the literal True, for jac and transform: numba would
+                        # compile forces a second time (~40 s) for the literal argument types
+                        forces(EA, R_A, Om, Omd, z[k], zd[k], zdd[k], 0.0, 1.0, new_J, W1, new_J)
                         for i in range(nz):
                             for l in range(nz):
                                 if pos[l] and dyn[l]:
