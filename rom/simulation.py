@@ -161,7 +161,9 @@ def relaxed_start(case: Case, M: ModelArrays, pres0: np.ndarray, z: np.ndarray, 
         return z
     free0 = 1 if case.model.prescribed_pitch is not None else 0
     z = np.array(z, dtype=float)
-    if not nm.relaxed_state(M, np.ascontiguousarray(pres0, dtype=float), free0, case.solver.newton_tol, 50, z,
+    p0 = np.array(pres0, dtype=float)
+    p0.setflags(write=False)  # read-only, as rom.threaded passes it: one compiled version of the kernel for both
+    if not nm.relaxed_state(M, p0, free0, case.solver.newton_tol, 50, z,
                             np.ascontiguousarray(zd, dtype=float)):
         raise nm.NewtonError("the relaxed start (quasi-static elastic state at t = 0) did not converge; "
                              "try SolverSettings(start='undeformed')")
@@ -198,6 +200,7 @@ def simulate(case: Case | None = None, z0=None, zd0=None, model: ModelArrays | N
     t = time_grid(case)
     pres = prescribed_motion(case, t)
     check_prescribed_motion(case, t, pres)
+    pres.setflags(write=False)  # as rom.threaded's cached motions: numba compiles integrate once for both (~25 s)
     nt, nz = t.size, M.nz
     z = np.zeros((nt, nz))
     zd = np.zeros((nt, nz))

@@ -52,7 +52,7 @@ def _run_designs(models, pres, ints, reals, out):
             z[0, 0], zd[0, 0] = P[0, 2], P[0, 5]
         ok = True
         if relaxed == 1:
-            ok = nm.relaxed_state(M, P[0], free0, tol, 50, z[0], zd[0])
+            ok = nm.relaxed_state(M, P[0], free0, tol, np.int64(50), z[0], zd[0])  # int64, as from Python
         if ok:
             status, _, _ = nm.integrate(M, P, free0, h, gamma, beta, tol, maxit, z, zd, zdd, hist)
             ok = status == 0

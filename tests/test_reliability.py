@@ -160,6 +160,16 @@ assert rom.__file__.startswith(sys.argv[1]), rom.__file__
 m = rom.simulate(Case(solver=SolverSettings(steps_per_cycle=100, cycles=2, strips=10))).metrics()
 print("LIFT", m.lift_mean_N)
 """
+# without any cache: two small kernels instead of a simulation (whose in-memory compilation takes ~35 s; the
+# fallback is the same decorator for every kernel, and "said once" needs more than one)
+_RO_SCRIPT_NO_CACHE = """
+import sys, rom
+from rom.aero import force_coefficient_slope, qs_pitch_moment, strip_loads
+assert rom.__file__.startswith(sys.argv[1]), rom.__file__
+F, d = strip_loads([[0.0, 1.0, 1.0]], [[0.0, 0.0, 0.0]], [[0.0, 0.0, 0.0]], [[0.0, 0.0, 0.0]], 0.02, 4.0, 1.2)
+M = qs_pitch_moment(1.0, 1.0, 0.0, 0.0, 0.0, 0.02, force_coefficient_slope(4.0), 1.2)[0]
+print("FTRANS", F[0, 0], "MOMENT", M)
+"""
 
 
 @pytest.mark.slow
@@ -167,12 +177,13 @@ print("LIFT", m.lift_mean_N)
 @pytest.mark.parametrize("tmp_writable", [True, False], ids=["cache-in-tmp", "no-cache-at-all"])
 def test_read_only_install_imports_and_simulates(tmp_path, tmp_writable):
     """numba finds no cache locator next to the sources nor in the home: rom falls back to a cache under the
-    temporary folder (or, with that read-only too, to in-memory compilation) with one note, and simulates."""
+    temporary folder (and simulates) or, with that read-only too, to in-memory compilation (and computes strip
+    loads), with one note."""
     pkg, home, tmpd = tmp_path / "site", tmp_path / "home", tmp_path / "tmp"
     for d in (pkg, home, tmpd):
         d.mkdir()
     shutil.copytree(ROOT / "rom", pkg / "rom", ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
-    (tmp_path / "run.py").write_text(_RO_SCRIPT)
+    (tmp_path / "run.py").write_text(_RO_SCRIPT if tmp_writable else _RO_SCRIPT_NO_CACHE)
     ro = [pkg, home] + ([] if tmp_writable else [tmpd, Path("/tmp"), Path("/var/tmp")])
     mounts = " && ".join(f"mount --bind {d} {d} && mount -o remount,ro,bind {d}" for d in ro)
     env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "XDG_"))}
@@ -191,8 +202,14 @@ def test_read_only_install_imports_and_simulates(tmp_path, tmp_writable):
         if os.geteuid() != 0:
             d.chmod(0o755)
     assert r.returncode == 0, r.stderr[-3000:]
-    lift = float(r.stdout.split("LIFT")[1])
-    assert 0.0 < lift < 0.1  # N: a 50 mg wing makes about 14 mN
+    if tmp_writable:
+        lift = float(r.stdout.split("LIFT")[1])
+        assert 0.0 < lift < 0.1  # N: a 50 mg wing makes about 14 mN
+    else:  # v_y = v_z = 1 m/s (alpha = 45 deg): F = -rho/2 K c v_y |v| (Eq. A.2-A.3), at c/4
+        f, m = (float(v) for v in r.stdout.split("FTRANS")[1].split("MOMENT"))
+        K = 2 * math.pi * 4.0 / (2 + math.sqrt(20.0))
+        assert f == pytest.approx(-0.5 * 1.2 * K * 0.02 * math.sqrt(2.0), rel=1e-12)
+        assert m == pytest.approx(0.02 * 0.25 * f, rel=1e-12)
     assert r.stderr.count("twistwing: note:") == 1, r.stderr  # said once, not per kernel
     if tmp_writable:
         assert "caches the compiled kernels in" in r.stderr and any(tmpd.glob("twistwing-numba-cache-*/*"))
