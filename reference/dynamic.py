@@ -41,8 +41,11 @@ Time accuracy (``DynamicSettings.load_coupling``):
   Newton residual from the iterate's plate state (t_{n+1}); the added-mass entries are extrapolated linearly from
   the states of t_n and t_{n-1}, M_a = 2 M_a(t_n) - M_a(t_{n-1}) = M_a(t_{n+1}) + O(h^2) (the first step: M_a(t_0)).
   The loads' state derivatives are left out of the Jacobian (modified Newton converges on them linearly: about
-  6 force evaluations per step at 500 steps per cycle, ~1.35x the lagged run's time on 8x4 at E = 1e6). Second order, as the
-  integrator.
+  6 force evaluations per step at 500 steps per cycle). The force function is one compiled kernel
+  (``StripLoads.rest_forces``, 0.05 ms a call). Measured on 8x4 at E = 1e6, 3 cycles, CPU: 13.3-14.3 s against
+  10.7 s for the lagged coupling (8098 against 7546 Newton iterations at the same tolerance 3e-5, 6724 at its 1e-4;
+  0.9 s of the difference is the 9599 Python calls, the rest Exudyn's side of the user function and the extra
+  iterations). Second order, as the integrator.
 * ``"lagged"`` (before issue 12's follow-up): the force vector of the state at t_n, constant over the step, and the
   added mass of t_n: positions and velocities lag one step h (0.72 deg of phase at 500 steps per cycle), an error
   of first order in the step.

@@ -36,3 +36,22 @@ def test_second_order_extrapolation_is_exact_for_a_second_order_error():
 
 def test_no_order_when_the_differences_change_sign():
     assert math.isnan(extrapolate(1.0, 2.0, 1.5)[1])
+
+
+def test_kers_gap_rate_measure_of_a_sine_is_the_closed_form():
+    """kers_gap's flip measure: a pitch A sin(2 pi t / T) has mean |rate|^3 = (A w)^3 4 / (3 pi), w = 2 pi / T
+    (mean of |cos|^3); central differences on 2000 samples: relative error (w dt)^2 / 2 ~ 5e-6."""
+    import numpy as np
+
+    from comparison.studies.kers_gap import part_means, rate_cube_mean
+
+    T, A, n = 0.04, 0.7, 2000
+    t = np.arange(n) * T / n
+    w = 2 * math.pi / T
+    assert rate_cube_mean(A * np.sin(w * t), T / n) == pytest.approx((A * w) ** 3 * 4 / (3 * math.pi), rel=2e-5)
+    # tenths of a cycle of sin: their means are (cos(2 pi i/10) - cos(2 pi (i+1)/10)) / (2 pi / 10), to O(1/n)
+    edges = np.arange(11) / 10
+    want = (np.cos(2 * math.pi * edges[:-1]) - np.cos(2 * math.pi * edges[1:])) / (2 * math.pi / 10)
+    assert np.allclose(part_means(np.sin(w * t)), want, atol=2e-3)
+    with pytest.raises(ValueError, match="equal parts"):
+        part_means(np.zeros(7))

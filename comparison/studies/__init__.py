@@ -15,7 +15,9 @@ Each module has ``run(outdir, ...) -> results`` and runs by one command, ``pytho
   convergence on the soft Fig. 4 wings: ``docs/validation/enriched_dynamic.md``;
 * :mod:`comparison.studies.enriched_gap` -- the enriched model's E = 1e5 Pa lift and power gap measured on the
   plate's own motion (loads on the same shape, the structure under the plate's forces):
-  ``docs/validation/enriched_gap.md`` (``python -m comparison.studies.enriched_gap OUTDIR``).
+  ``docs/validation/enriched_gap.md`` (``python -m comparison.studies.enriched_gap OUTDIR``);
+* :mod:`comparison.studies.kers_gap` -- where in the cycle the enriched model's E = 1e5 Pa KERS power excess sits
+  (the flip at the reversal) and the rates of the chord there: ``docs/validation/enriched_dynamic.md``.
 """
 from __future__ import annotations
 

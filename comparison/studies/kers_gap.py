@@ -1,0 +1,163 @@
+"""Where the enriched model's E = 1e5 Pa KERS power gap sits in the cycle (issue 12).
+
+At E = 1e5 Pa (Fig. 4 wing: f = 25 Hz, k_eta = 5e-4 N m/rad) the enriched model (``rom.enriched.DEFAULT_ENRICHED``)
+is within 1.6 % of the 8x4 plate in tip twist and 0.4 % in mean lift, but 3.3 % high in KERS power (the mean
+drive power), above issue 12's 3 %. Earlier checks ruled out the step, the field orders, the integrator's damping
+and dissipation (``docs/validation/enriched_dynamic.md``): the excess is aerodynamic power. This study asks when in
+the cycle, and which motion, it comes from. Both models are run as the cross-check runs them (500 steps per cycle,
+3 cycles, cycle 3 analysed; the plate with its default, implicit load coupling) and compared, on cycle 3:
+
+* the mean aerodynamic and total power by tenths of the cycle;
+* the rates of the root pitch eta and of the tip chord (eta + the tip twist, the LE-TE secant's angle in both);
+* the rotation part of the strip loads (Eq. A.4) on the tip chord as a measure of the flip's dissipation: a
+  straight chord turning at omega about its LE carries F = -rho K c^3 / 6 omega |omega| at 3/4 c, whose velocity
+  is 3 c omega / 4, so its power per unit span is rho K c^4 |omega|^3 / 8 (the cycle mean of |omega|^3 is what
+  differs between the models).
+
+Run: ``python -m comparison.studies.kers_gap --out DIR`` (about 30 s); writes kers_gap.json, kers_gap.csv (cycle-3
+histories), kers_gap.png and kers_gap_tables.md. Findings: docs/validation/enriched_dynamic.md.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+
+import numpy as np
+
+from rom.aero import force_coefficient_slope
+from rom.cases import fig4_case
+from rom.enriched import DEFAULT_ENRICHED
+from rom.io import atomic_write_bytes, save_figure, write_csv, write_json
+from rom.simulation import simulate
+
+from ..common import outdir_path, plt, progress, rel_diff
+from . import study_main
+
+#: the wing's Young's modulus [Pa]
+YOUNG_MODULUS = 1e5
+#: the plate mesh (the cross-check's)
+MESH = "8x4"
+#: the cycle is compared in this many equal parts
+PARTS = 10
+
+
+def part_means(x: np.ndarray, parts: int = PARTS) -> np.ndarray:
+    """Means of a cycle's samples x[0..N-1] over ``parts`` equal parts of the cycle (N a multiple of parts)."""
+    x = np.asarray(x, float)
+    if x.size % parts:
+        raise ValueError(f"part_means: {x.size} samples do not split into {parts} equal parts")
+    return x.reshape(parts, -1).mean(axis=1)
+
+
+def rate_cube_mean(angle: np.ndarray, dt: float) -> float:
+    """Cycle mean of |d angle / dt|^3 [rad^3/s^3] of samples of one periodic cycle (angle[0..N-1], step dt [s]),
+    by central differences on the periodic extension."""
+    a = np.asarray(angle, float)
+    rate = (np.roll(a, -1) - np.roll(a, 1)) / (2.0 * dt)
+    return float(np.mean(np.abs(rate) ** 3))
+
+
+def _cycle(case, histories: dict) -> dict:
+    """The last cycle's samples (N of them: the cycle's end is the next cycle's start) of each history."""
+    N = case.solver.steps_per_cycle
+    return {k: np.asarray(v, float)[-N - 1:-1] for k, v in histories.items()}
+
+
+def run(outdir, quiet: bool = False) -> dict:
+    from reference.dynamic import DynamicSettings, simulate_reference
+
+    out = outdir_path(outdir)
+    case = fig4_case(YOUNG_MODULUS)
+    progress(f"KERS gap: plate {MESH}, E = {YOUNG_MODULUS:.0e} Pa (~25 s)", quiet)
+    ref = simulate_reference(case, settings=DynamicSettings.with_mesh(MESH))
+    progress("KERS gap: enriched model", quiet)
+    enr = simulate(dataclasses.replace(case, model=DEFAULT_ENRICHED))
+    models = {}
+    for label, r in (("plate", ref), ("enriched", enr)):
+        eta = r.pitch if label == "plate" else r.q[:, 2]
+        models[label] = _cycle(case, {"power_aero_W": r.power_aero, "power_total_W": r.power_total,
+                                      "lift_N": r.lift, "pitch_rad": eta, "tip_chord_rad": eta + r.tip_twist})
+    N = case.solver.steps_per_cycle
+    dt = case.kinematics.period / N
+    w = case.wing
+    rot = case.fluid.density * force_coefficient_slope(w.aspect_ratio) * w.chord ** 4 / 8.0  # [kg m]; times |omega|^3 [1/s^3]: W per m of span
+    summary = {"young_modulus_Pa": YOUNG_MODULUS, "mesh": MESH, "steps_per_cycle": N, "parts": PARTS}
+    for label, h in models.items():
+        s = summary[label] = {}
+        s["power_kers_W"] = float(h["power_total_W"].mean())
+        s["power_aero_mean_W"] = float(h["power_aero_W"].mean())
+        s["lift_mean_N"] = float(h["lift_N"].mean())
+        s["power_aero_parts_W"] = part_means(h["power_aero_W"]).tolist()
+        s["power_total_parts_W"] = part_means(h["power_total_W"]).tolist()
+        for name in ("pitch_rad", "tip_chord_rad"):
+            a = h[name]
+            rate = (np.roll(a, -1) - np.roll(a, 1)) / (2.0 * dt)
+            s[f"{name}_rate_max"] = float(np.abs(rate).max())
+            s[f"{name}_rate_cube_mean"] = rate_cube_mean(a, dt)
+        s["tip_rotation_power_per_span_W_m"] = rot * s["tip_chord_rad_rate_cube_mean"]
+    p, e = summary["plate"], summary["enriched"]
+    summary["rel"] = {k: rel_diff(e[k], p[k]) for k in ("power_kers_W", "power_aero_mean_W", "lift_mean_N",
+                                                         "pitch_rad_rate_max", "tip_chord_rad_rate_max",
+                                                         "pitch_rad_rate_cube_mean", "tip_chord_rad_rate_cube_mean")}
+    summary["aero_power_excess_parts_W"] = [b - a for a, b in zip(p["power_aero_parts_W"], e["power_aero_parts_W"])]
+    t = np.arange(N) / N
+    cols = {"t_over_T": t}
+    for label, h in models.items():
+        for k, v in h.items():
+            cols[f"{label}_{k}"] = v
+    write_json(out / "kers_gap.json", summary)
+    write_csv(out / "kers_gap.csv", cols)
+    _figure(t, models, dt, out / "kers_gap.png")
+    atomic_write_bytes(out / "kers_gap_tables.md", tables(summary).encode())
+    return summary
+
+
+def tables(s: dict) -> str:
+    p, e = s["plate"], s["enriched"]
+    L = [f"E = {s['young_modulus_Pa']:.0e} Pa, cycle 3, plate {s['mesh']} (implicit loads) / enriched model; "
+         "differences (enriched - plate) / plate:", "",
+         "| quantity | plate | enriched | difference |", "|---|---|---|---|"]
+    rows = (("KERS power (mean total) [mW]", "power_kers_W", 1e3), ("mean aerodynamic power [mW]",
+            "power_aero_mean_W", 1e3), ("mean lift [mN]", "lift_mean_N", 1e3),
+            ("peak root pitch rate [rad/s]", "pitch_rad_rate_max", 1.0),
+            ("peak tip-chord rate [rad/s]", "tip_chord_rad_rate_max", 1.0),
+            ("mean cubed root pitch rate [1e6 rad^3/s^3]", "pitch_rad_rate_cube_mean", 1e-6),
+            ("mean cubed tip-chord rate [1e6 rad^3/s^3]", "tip_chord_rad_rate_cube_mean", 1e-6))
+    for name, k, f in rows:
+        L.append(f"| {name} | {f * p[k]:.4g} | {f * e[k]:.4g} | {100 * s['rel'][k]:+.1f} % |")
+    L += ["", f"Mean aerodynamic power by tenths of the cycle [mW] (t/T from the cycle's start; plate / enriched / "
+          "excess, and the excess's share of the cycle mean):", "",
+          "| t / T | plate | enriched | excess | share of the mean |", "|---|---|---|---|---|"]
+    n = s["parts"]
+    for i in range(n):
+        a, b = p["power_aero_parts_W"][i], e["power_aero_parts_W"][i]
+        L.append(f"| {i / n:.1f}-{(i + 1) / n:.1f} | {1e3 * a:.2f} | {1e3 * b:.2f} | {1e3 * (b - a):+.2f} | "
+                 f"{1e3 * (b - a) / n:+.3f} |")
+    return "\n".join(L) + "\n"
+
+
+def _figure(t, models, dt, path):
+    fig, axes = plt.subplots(1, 3, figsize=(15, 3.8))
+    for label, h in models.items():
+        axes[0].plot(t, 1e3 * h["power_aero_W"], label=label)
+        axes[1].plot(t, np.degrees(h["tip_chord_rad"]), label=label)
+        a = h["tip_chord_rad"]
+        axes[2].plot(t, (np.roll(a, -1) - np.roll(a, 1)) / (2.0 * dt), label=label)
+    for ax, yl in zip(axes, ("aerodynamic power [mW]", "tip chord angle eta + twist [deg]",
+                             "tip chord rate [rad/s]")):
+        ax.set_xlabel("t / T (cycle 3)")
+        ax.set_ylabel(yl)
+        ax.grid(alpha=0.3)
+        ax.legend()
+    fig.suptitle(f"E = {YOUNG_MODULUS:.0e} Pa Fig. 4 wing: enriched model against the {MESH} plate")
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def main(argv=None) -> int:
+    return study_main(__name__, __doc__, run, "out/kers_gap", "output folder", argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
