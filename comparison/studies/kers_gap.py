@@ -12,16 +12,20 @@ the cycle, and which motion, it comes from. Both models are run as the cross-che
 * the rotation part of the strip loads (Eq. A.4) on the tip chord as a measure of the flip's dissipation: a
   straight chord turning at omega about its LE carries F = -rho K c^3 / 6 omega |omega| at 3/4 c, whose velocity
   is 3 c omega / 4, so its power per unit span is rho K c^4 |omega|^3 / 8 (the cycle mean of |omega|^3 is what
-  differs between the models).
+  differs between the models);
+* the same rates in vacuo, cycle 1 from the undeformed start, against the committed plate run
+  (``docs/validation/soft_wing_vacuum_E1e+05.csv`` of the soft-wing investigation, 500 steps per cycle): whether
+  the faster turn is there without the loads.
 
 Run: ``python -m comparison.studies.kers_gap --out DIR`` (about 30 s); writes kers_gap.json, kers_gap.csv (cycle-3
 histories), kers_gap.png and kers_gap_tables.md. Findings: docs/validation/enriched_dynamic.md.
 """
 from __future__ import annotations
 
+import csv
 import dataclasses
-import math
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -29,6 +33,7 @@ from rom.aero import force_coefficient_slope
 from rom.cases import fig4_case
 from rom.enriched import DEFAULT_ENRICHED
 from rom.io import atomic_write_bytes, save_figure, write_csv, write_json
+from rom.params import FluidParams, SolverSettings
 from rom.simulation import simulate
 
 from ..common import outdir_path, plt, progress, rel_diff
@@ -40,6 +45,8 @@ YOUNG_MODULUS = 1e5
 MESH = "8x4"
 #: the cycle is compared in this many equal parts
 PARTS = 10
+#: the committed plate run in vacuo (comparison.studies.soft_wing_investigation), its histories
+PLATE_VACUUM_CSV = Path(__file__).resolve().parents[2] / "docs" / "validation" / "soft_wing_vacuum_E1e+05.csv"
 
 
 def part_means(x: np.ndarray, parts: int = PARTS) -> np.ndarray:
@@ -101,6 +108,7 @@ def run(outdir, quiet: bool = False) -> dict:
                                                          "pitch_rad_rate_max", "tip_chord_rad_rate_max",
                                                          "pitch_rad_rate_cube_mean", "tip_chord_rad_rate_cube_mean")}
     summary["aero_power_excess_parts_W"] = [b - a for a, b in zip(p["power_aero_parts_W"], e["power_aero_parts_W"])]
+    summary["vacuum_cycle1"] = _vacuum(case, dt, quiet)
     t = np.arange(N) / N
     cols = {"t_over_T": t}
     for label, h in models.items():
@@ -111,6 +119,28 @@ def run(outdir, quiet: bool = False) -> dict:
     _figure(t, models, dt, out / "kers_gap.png")
     atomic_write_bytes(out / "kers_gap_tables.md", tables(summary).encode())
     return summary
+
+
+def _vacuum(case, dt: float, quiet: bool) -> dict:
+    """Peak rates and mean cubed rates of the root pitch and the tip chord over cycle 1 in vacuo, plate (committed
+    histories) and enriched model (run here as the soft-wing investigation ran the plate)."""
+    rows = list(csv.DictReader(PLATE_VACUUM_CSV.open()))
+    N = case.solver.steps_per_cycle
+    plate_eta = np.radians([float(r["plate_pitch_deg"]) for r in rows])
+    plate_tip = plate_eta + np.radians([float(r["plate_tip_twist_deg"]) for r in rows])
+    progress("KERS gap: enriched model in vacuo, cycle 1", quiet)
+    r = simulate(dataclasses.replace(case, model=DEFAULT_ENRICHED, fluid=FluidParams(density=0.0),
+                                     solver=SolverSettings(steps_per_cycle=N, cycles=1, start="undeformed")))
+    out = {}
+    for label, eta, tip in (("plate", plate_eta[:N + 1], plate_tip[:N + 1]),
+                            ("enriched", r.q[:N + 1, 2], r.q[:N + 1, 2] + r.tip_twist[:N + 1])):
+        for name, a in (("pitch_rad", eta), ("tip_chord_rad", tip)):
+            rate = np.gradient(a, dt)[:N]  # one-sided at the start: the run is not periodic
+            out[f"{label}_{name}_rate_max"] = float(np.abs(rate).max())
+            out[f"{label}_{name}_rate_cube_mean"] = float(np.mean(np.abs(rate) ** 3))
+    for k in [k.removeprefix("plate_") for k in out if k.startswith("plate_")]:
+        out[f"rel_{k}"] = rel_diff(out[f"enriched_{k}"], out[f"plate_{k}"])
+    return out
 
 
 def tables(s: dict) -> str:
@@ -134,6 +164,11 @@ def tables(s: dict) -> str:
         a, b = p["power_aero_parts_W"][i], e["power_aero_parts_W"][i]
         L.append(f"| {i / n:.1f}-{(i + 1) / n:.1f} | {1e3 * a:.2f} | {1e3 * b:.2f} | {1e3 * (b - a):+.2f} | "
                  f"{1e3 * (b - a) / n:+.3f} |")
+    v = s["vacuum_cycle1"]
+    L += ["", "In vacuo, cycle 1 from the undeformed start (plate: the soft-wing investigation's committed run): "
+          "plate / enriched / difference:", "", "| quantity | plate | enriched | difference |", "|---|---|---|---|"]
+    for name, k, f in rows[3:]:
+        L.append(f"| {name} | {f * v[f'plate_{k}']:.4g} | {f * v[f'enriched_{k}']:.4g} | {100 * v[f'rel_{k}']:+.1f} % |")
     return "\n".join(L) + "\n"
 
 
