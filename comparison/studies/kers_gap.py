@@ -13,9 +13,9 @@ the cycle, and which motion, it comes from. Both models are run as the cross-che
   straight chord turning at omega about its LE carries F = -rho K c^3 / 6 omega |omega| at 3/4 c, whose velocity
   is 3 c omega / 4, so its power per unit span is rho K c^4 |omega|^3 / 8 (the cycle mean of |omega|^3 is what
   differs between the models);
-* the same rates in vacuo, cycle 1 from the undeformed start, against the committed plate run
-  (``docs/validation/soft_wing_vacuum_E1e+05.csv`` of the soft-wing investigation, 500 steps per cycle): whether
-  the faster turn is there without the loads.
+* the same rates in vacuo from the undeformed start, over the first flip (0.3 T) and the whole first cycle,
+  against the committed plate run (``docs/validation/soft_wing_vacuum_E1e+05.csv`` of the soft-wing
+  investigation, 500 steps per cycle): whether the faster turn is there without the loads.
 
 Run: ``python -m comparison.studies.kers_gap --out DIR`` (about 30 s); writes kers_gap.json, kers_gap.csv (cycle-3
 histories), kers_gap.png and kers_gap_tables.md. Findings: docs/validation/enriched_dynamic.md.
@@ -121,9 +121,15 @@ def run(outdir, quiet: bool = False) -> dict:
     return summary
 
 
+#: in vacuo, the windows compared from the start [fractions of the first cycle]: the undamped motions drift apart
+#: over the cycle (an error grows without damping), so the first 0.3 T (the first flip) is the clean comparison
+VACUUM_WINDOWS = (0.3, 1.0)
+
+
 def _vacuum(case, dt: float, quiet: bool) -> dict:
-    """Peak rates and mean cubed rates of the root pitch and the tip chord over cycle 1 in vacuo, plate (committed
-    histories) and enriched model (run here as the soft-wing investigation ran the plate)."""
+    """Peak rates and mean cubed rates of the root pitch and the tip chord, and the angles at the window's end, over
+    the first VACUUM_WINDOWS of cycle 1 in vacuo: plate (committed histories) and enriched model (run here as the
+    soft-wing investigation ran the plate)."""
     rows = list(csv.DictReader(PLATE_VACUUM_CSV.open()))
     N = case.solver.steps_per_cycle
     plate_eta = np.radians([float(r["plate_pitch_deg"]) for r in rows])
@@ -132,14 +138,18 @@ def _vacuum(case, dt: float, quiet: bool) -> dict:
     r = simulate(dataclasses.replace(case, model=DEFAULT_ENRICHED, fluid=FluidParams(density=0.0),
                                      solver=SolverSettings(steps_per_cycle=N, cycles=1, start="undeformed")))
     out = {}
-    for label, eta, tip in (("plate", plate_eta[:N + 1], plate_tip[:N + 1]),
-                            ("enriched", r.q[:N + 1, 2], r.q[:N + 1, 2] + r.tip_twist[:N + 1])):
-        for name, a in (("pitch_rad", eta), ("tip_chord_rad", tip)):
-            rate = np.gradient(a, dt)[:N]  # one-sided at the start: the run is not periodic
-            out[f"{label}_{name}_rate_max"] = float(np.abs(rate).max())
-            out[f"{label}_{name}_rate_cube_mean"] = float(np.mean(np.abs(rate) ** 3))
-    for k in [k.removeprefix("plate_") for k in out if k.startswith("plate_")]:
-        out[f"rel_{k}"] = rel_diff(out[f"enriched_{k}"], out[f"plate_{k}"])
+    for win in VACUUM_WINDOWS:
+        n = int(round(win * N))
+        w = out[f"{win:g}T"] = {}
+        for label, eta, tip in (("plate", plate_eta[:N + 1], plate_tip[:N + 1]),
+                                ("enriched", r.q[:N + 1, 2], r.q[:N + 1, 2] + r.tip_twist[:N + 1])):
+            for name, a in (("pitch_rad", eta), ("tip_chord_rad", tip)):
+                rate = np.gradient(a, dt)[:n]  # one-sided at the start: the run is not periodic
+                w[f"{label}_{name}_rate_max"] = float(np.abs(rate).max())
+                w[f"{label}_{name}_rate_cube_mean"] = float(np.mean(np.abs(rate) ** 3))
+                w[f"{label}_{name}_end"] = float(a[n])
+        for k in [k.removeprefix("plate_") for k in list(w) if k.startswith("plate_")]:
+            w[f"rel_{k}"] = rel_diff(w[f"enriched_{k}"], w[f"plate_{k}"])
     return out
 
 
@@ -164,11 +174,15 @@ def tables(s: dict) -> str:
         a, b = p["power_aero_parts_W"][i], e["power_aero_parts_W"][i]
         L.append(f"| {i / n:.1f}-{(i + 1) / n:.1f} | {1e3 * a:.2f} | {1e3 * b:.2f} | {1e3 * (b - a):+.2f} | "
                  f"{1e3 * (b - a) / n:+.3f} |")
-    v = s["vacuum_cycle1"]
-    L += ["", "In vacuo, cycle 1 from the undeformed start (plate: the soft-wing investigation's committed run): "
-          "plate / enriched / difference:", "", "| quantity | plate | enriched | difference |", "|---|---|---|---|"]
-    for name, k, f in rows[3:]:
-        L.append(f"| {name} | {f * v[f'plate_{k}']:.4g} | {f * v[f'enriched_{k}']:.4g} | {100 * v[f'rel_{k}']:+.1f} % |")
+    for win, v in s["vacuum_cycle1"].items():
+        L += ["", f"In vacuo, the first {win} of cycle 1 from the undeformed start (plate: the soft-wing "
+              "investigation's committed run): plate / enriched / difference:", "",
+              "| quantity | plate | enriched | difference |", "|---|---|---|---|"]
+        for name, k, f in rows[3:] + (("root pitch at the window's end [deg]", "pitch_rad_end", 180 / np.pi),
+                                      ("tip chord at the window's end [deg]", "tip_chord_rad_end", 180 / np.pi)):
+            a, b = f * v[f"plate_{k}"], f * v[f"enriched_{k}"]
+            diff = f"{b - a:+.2f} deg" if k.endswith("_end") else f"{100 * v[f'rel_{k}']:+.1f} %"
+            L.append(f"| {name} | {a:.4g} | {b:.4g} | {diff} |")
     return "\n".join(L) + "\n"
 
 
