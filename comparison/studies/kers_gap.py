@@ -15,9 +15,14 @@ the cycle, and which motion, it comes from. Both models are run as the cross-che
   differs between the models);
 * the same rates in vacuo from the undeformed start, over the first flip (0.3 T) and the whole first cycle,
   against the committed plate run (``docs/validation/soft_wing_vacuum_E1e+05.csv`` of the soft-wing
-  investigation, 500 steps per cycle): whether the faster turn is there without the loads.
+  investigation, 500 steps per cycle): whether the faster turn is there without the loads;
+* the linear modes at rest in vacuo (no sweep; pitch spring, plate elasticity and inertia): the plate's from
+  Exudyn's ``ComputeODE2Eigenvalues`` (constraints by null-space projection) on 8x4 and 12x6, the enriched
+  model's from its Hessian and mass matrix at z = 0 (``scipy.linalg.eigh``), for the default field and with the
+  camber's spanwise order raised (which moves its third mode onto the plate's), each with the dominant group of
+  the enriched mode (the kinetic-energy share of eta, twist, u, v, camber).
 
-Run: ``python -m comparison.studies.kers_gap --out DIR`` (about 30 s); writes kers_gap.json, kers_gap.csv (cycle-3
+Run: ``python -m comparison.studies.kers_gap --out DIR`` (about 1.5 min); writes kers_gap.json, kers_gap.csv (cycle-3
 histories), kers_gap.png and kers_gap_tables.md. Findings: docs/validation/enriched_dynamic.md.
 """
 from __future__ import annotations
@@ -76,7 +81,7 @@ def run(outdir, quiet: bool = False) -> dict:
 
     out = outdir_path(outdir)
     case = fig4_case(YOUNG_MODULUS)
-    progress(f"KERS gap: plate {MESH}, E = {YOUNG_MODULUS:.0e} Pa (~25 s)", quiet)
+    progress(f"KERS gap: plate {MESH}, E = {YOUNG_MODULUS:.0e} Pa (~25 s of ~1.5 min)", quiet)
     ref = simulate_reference(case, settings=DynamicSettings.with_mesh(MESH))
     progress("KERS gap: enriched model", quiet)
     enr = simulate(dataclasses.replace(case, model=DEFAULT_ENRICHED))
@@ -109,6 +114,13 @@ def run(outdir, quiet: bool = False) -> dict:
                                                          "pitch_rad_rate_cube_mean", "tip_chord_rad_rate_cube_mean")}
     summary["aero_power_excess_parts_W"] = [b - a for a, b in zip(p["power_aero_parts_W"], e["power_aero_parts_W"])]
     summary["vacuum_cycle1"] = _vacuum(case, dt, quiet)
+    summary["modes_at_rest"] = modes(quiet)
+    mref = ref.metrics()
+    variants = summary["variants_in_air"] = {}
+    for label, kw in MODE_VARIANTS:  # the field variants of the modal comparison, flapping in air
+        progress(f"KERS gap: enriched model, {label}, in air", quiet)
+        mv = simulate(dataclasses.replace(case, model=dataclasses.replace(DEFAULT_ENRICHED, **kw))).metrics()
+        variants[label] = {k: rel_diff(getattr(mv, k), getattr(mref, k)) for k in VARIANT_METRICS}
     t = np.arange(N) / N
     cols = {"t_over_T": t}
     for label, h in models.items():
@@ -120,6 +132,14 @@ def run(outdir, quiet: bool = False) -> dict:
     atomic_write_bytes(out / "kers_gap_tables.md", tables(summary).encode())
     return summary
 
+
+#: plate meshes of the modal comparison; enriched field variants (label, ModelParams changes) and modes compared
+MODE_MESHES = ("8x4", "12x6")
+MODE_VARIANTS = (("default", {}), ("camber span 5", {"camber_span_order": 5}),
+                 ("camber span 6", {"camber_span_order": 6}))
+N_MODES = 7
+#: cycle metrics of the variants in air, against the plate
+VARIANT_METRICS = ("twist_amplitude", "pitch_amplitude", "lift_mean_N", "power_kers_W", "power_nonkers_W")
 
 #: in vacuo, the windows compared from the start [fractions of the first cycle]: the undamped motions drift apart
 #: over the cycle (an error grows without damping), so the first 0.3 T (the first flip) is the clean comparison
@@ -153,6 +173,41 @@ def _vacuum(case, dt: float, quiet: bool) -> dict:
     return out
 
 
+def modes(quiet: bool = False) -> dict:
+    """Natural frequencies [Hz] at rest in vacuo of the plate (MODE_MESHES) and the enriched model
+    (MODE_VARIANTS), the lowest N_MODES, with each enriched mode's kinetic-energy share by coordinate group."""
+    import scipy.linalg
+
+    import exudyn.solver as exu_solver
+
+    from reference.dynamic import DynamicModel, DynamicSettings
+    from rom.enriched.dynamics import K_D, K_ETA, K_TWIST, K_U, K_V, EnrichedModel, _forces
+    from rom.kinematics import frame_rates
+
+    base = dataclasses.replace(fig4_case(YOUNG_MODULUS), fluid=FluidParams(density=0.0))
+    out = {"plate": {}, "enriched": {}}
+    for mesh in MODE_MESHES:
+        progress(f"KERS gap: plate modes at rest, {mesh}", quiet)
+        m = DynamicModel(base, DynamicSettings.with_mesh(mesh))
+        f = np.sort(np.asarray(exu_solver.ComputeODE2Eigenvalues(m.mbs, convert2Frequencies=True)[0]))
+        out["plate"][mesh] = f[f > 1e-3][:N_MODES].tolist()  # the three locked frame angles give zeros
+    groups = (("eta", K_ETA), ("twist", K_TWIST), ("u", K_U), ("v", K_V), ("camber", K_D))
+    fr = frame_rates(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    for label, kw in MODE_VARIANTS:
+        EM = EnrichedModel(dataclasses.replace(base, model=dataclasses.replace(DEFAULT_ENRICHED, **kw)))
+        z = np.zeros(EM.nz)
+        _, _, _, _, Mm, AJ, H, _ = _forces(EM, fr, z, z, z, 0.0, 0.0, jac=True)
+        M = np.array(Mm - AJ)
+        w2, V = scipy.linalg.eigh(np.array(H), M)
+        shares = []
+        for i in range(N_MODES):
+            ke = V[:, i] * (M @ V[:, i])  # sums to 1 (mass-normalised modes)
+            shares.append({g: float(ke[EM.kind == k].sum()) for g, k in groups})
+        out["enriched"][label] = {"nz": int(EM.nz), "frequencies_Hz": (np.sqrt(np.abs(w2[:N_MODES])) / (2 * np.pi)
+                                                                        ).tolist(), "shares": shares}
+    return out
+
+
 def tables(s: dict) -> str:
     p, e = s["plate"], s["enriched"]
     L = [f"E = {s['young_modulus_Pa']:.0e} Pa, cycle 3, plate {s['mesh']} (implicit loads) / enriched model; "
@@ -183,6 +238,25 @@ def tables(s: dict) -> str:
             a, b = f * v[f"plate_{k}"], f * v[f"enriched_{k}"]
             diff = f"{b - a:+.2f} deg" if k.endswith("_end") else f"{100 * v[f'rel_{k}']:+.1f} %"
             L.append(f"| {name} | {a:.4g} | {b:.4g} | {diff} |")
+    md = s["modes_at_rest"]
+    L += ["", "Natural frequencies at rest in vacuo [Hz] (no sweep; enriched mode's dominant coordinate group in "
+          "brackets, the default field's):", "",
+          "| mode | " + " | ".join(f"plate {m}" for m in md["plate"]) + " | "
+          + " | ".join(f"enriched, {v} ({md['enriched'][v]['nz']} coord.)" for v in md["enriched"]) + " |",
+          "|---|" + "---|" * (len(md["plate"]) + len(md["enriched"]))]
+    ref = md["plate"][MODE_MESHES[0]]
+    for i in range(N_MODES):
+        sh = md["enriched"][MODE_VARIANTS[0][0]]["shares"][i]
+        dom = max(sh, key=sh.get)
+        cells = [f"{md['plate'][m][i]:.2f}" for m in md["plate"]]
+        cells += [f"{v['frequencies_Hz'][i]:.2f} ({100 * (v['frequencies_Hz'][i] / ref[i] - 1):+.1f} %)"
+                  for v in md["enriched"].values()]
+        L.append(f"| {i + 1} ({dom}) | " + " | ".join(cells) + " |")
+    L += ["", "The same field variants flapping in air (cycle 3), against the plate (issue 12's targets: tip twist 5 %, "
+          "lift 3 %, KERS 3 %, non-KERS 5 %):", "", "| variant | " + " | ".join(VARIANT_METRICS) + " |",
+          "|---|" + "---|" * len(VARIANT_METRICS)]
+    for label, v in s["variants_in_air"].items():
+        L.append(f"| {label} | " + " | ".join(f"{100 * v[k]:+.2f} %" for k in VARIANT_METRICS) + " |")
     return "\n".join(L) + "\n"
 
 
