@@ -242,7 +242,7 @@ class ModelParams:
     # chosen by the convergence study of docs/validation/enriched_static.md (comparison/enriched_static.py).
     structure: str = "paper"
     u_span_order: int = 4  # spanwise in-plane displacement u: xi^1..this [-] (xi^1 zeta^0 is the paper's u_tip)
-    u_chord_order: int = 4  # u: zeta^0..this [-]
+    u_chord_order: int = 5  # u: zeta^0..this [-]
     v_span_order: int = 5  # chordwise in-plane displacement v: xi^1..this; 0 = no v [-]
     v_chord_order: int = 5  # v: zeta^1..this (v = 0 on the LE) [-]
     camber_span_order: int = 3  # camber d along the chord normal: xi^1..this; 0 = no camber [-]
