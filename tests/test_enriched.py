@@ -646,7 +646,7 @@ def test_compiled_loop_equals_the_python_loop(vacuum):
 
 @pytest.mark.parametrize("solver, zd0, match", [
     (dict(gauss_points=4), None, "SolverSettings.gauss_points must be >= 8"),
-    ({}, np.zeros(3), "zd0 must be 63 finite rates"),
+    ({}, np.zeros(3), "zd0 must be 67 finite rates"),  # the default field: 67 coordinates with eta
 ])
 def test_enriched_dynamics_refuse_unsupported_settings(solver, zd0, match):
     """Settings the enriched loop would otherwise ignore or change silently are refused by name."""
