@@ -395,7 +395,7 @@ def _enriched_dynamic_section(es: dict | None) -> list[str]:
     if not ed:
         return []
     return ["## 3b. Dynamic cross-check, enriched model (issue 12) beside the paper model", "",
-            "`rom.enriched.dynamics` (every coordinate dynamic, generalised-alpha with spectral radius 0.3, strip "
+            "`rom.enriched.dynamics` (every coordinate dynamic, generalised-alpha with spectral radius 0.2, strip "
             "kinematics on the cambered chord lines as the plate takes them), same wings, steps and plate as "
             "section 3; "
             "differences (model - plate) / plate. Details: `enriched_dynamic.md` in docs/validation.", "",

@@ -70,7 +70,7 @@ def test_newton_jacobian_with_air_matches_finite_differences(inplane_inertia):
     assert rho < 1e-5
 
 
-@pytest.mark.parametrize("rho_inf", [0.0, 0.3, 0.8, 1.0])
+@pytest.mark.parametrize("rho_inf", [0.0, 0.2, 0.3, 0.8, 1.0])
 def test_generalized_alpha_on_a_linear_oscillator(rho_inf):
     """x'' + w^2 x = 0 advanced by the loop's own update (D._newmark_update, unknown x'' solved exactly): per step
     the amplitude of an unresolved mode (w h = 1e4) falls by rho_inf (Chung & Hulbert's spectral radius at

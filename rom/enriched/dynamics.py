@@ -1496,11 +1496,14 @@ class EnrichedSimulationResult(SimulationResult):
 #: least by this factor per iteration; a slower iteration refreshes it at once
 REFRESH_CONTRACTION = 0.25
 #: default generalised-alpha spectral radius at infinity (SolverSettings.spectral_radius None; see
-#: generalized_alpha). The plate reference's 0.8 leaves the enriched field's camber-twist modes at omega h ~ 1
-#: (2-3 kHz, 500 steps per cycle) ringing until a step fails (E = 1e6 Pa in vacuo, cycle 2, with sub-steps too);
-#: 0.5 fails at E = 1e5 in vacuo; 0.3 runs both, and moves no metric of the Fig. 4 wings in air at E = 1e6..1e8
-#: by more than 0.1 % against 0.8 (docs/validation/enriched_dynamic.md)
-SPECTRAL_RADIUS = 0.3
+#: generalized_alpha): the largest value that runs the four validation wings (E = 1e5 and 1e6 Pa, in air and in
+#: vacuo from the undeformed start). The plate reference's 0.8 leaves the enriched field's camber-twist modes at
+#: omega h ~ 1 (2-3 kHz, 500 steps per cycle) ringing until a step fails (E = 1e6 Pa in vacuo, cycle 2, with
+#: sub-steps too); 0.5 fails at E = 1e5 in vacuo; with u chordwise order 5 (the default field) 0.3 fails at
+#: E = 1e6 in vacuo too (the energy jumps 20-fold at the end of cycle 2, Newton at step 1105), 0.2 runs all four
+#: and moves no metric of the Fig. 4 wings in air at E = 1e6..1e8 by more than 0.1 % against 0.3
+#: (docs/validation/enriched_dynamic.md)
+SPECTRAL_RADIUS = 0.2
 
 
 def generalized_alpha(rho_inf: float):
