@@ -55,3 +55,15 @@ def test_kers_gap_rate_measure_of_a_sine_is_the_closed_form():
     assert np.allclose(part_means(np.sin(w * t)), want, atol=2e-3)
     with pytest.raises(ValueError, match="equal parts"):
         part_means(np.zeros(7))
+
+
+def test_order_study_previous_default_is_the_documented_44_coordinate_field():
+    """The order study's 'previous default' row must be the field it names (44 coordinates with the pitch, the
+    paper's bending measure), whatever today's default orders are: it is built by replacing fields of
+    DEFAULT_ENRICHED, so a field left unpinned follows the default (u chordwise order 5 made it 47 once)."""
+    from comparison.studies.enriched_orders import PREVIOUS
+    from rom.enriched.field import EnrichedField
+    from rom.params import WingParams
+
+    assert PREVIOUS.curvature == "paper"
+    assert EnrichedField.build(WingParams(), PREVIOUS).nq + 1 == 44

@@ -32,7 +32,8 @@ from ..common import Timer, outdir_path, plt, progress
 from . import study_main
 
 #: the default before the plate's bending measure (44 coordinates; docs/validation/enriched_dynamic.md)
-PREVIOUS = dataclasses.replace(DEFAULT_ENRICHED, curvature="paper", order=4, u_span_order=3, v_span_order=3, v_chord_order=4)
+PREVIOUS = dataclasses.replace(DEFAULT_ENRICHED, curvature="paper", order=4, u_span_order=3, u_chord_order=4,
+                              v_span_order=3, v_chord_order=4)
 #: the wings of the dynamic part [Pa]
 YOUNG_MODULI = (1e5, 1e6)
 #: the dynamic metrics, as named in enriched_dynamic's rows
