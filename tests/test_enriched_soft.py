@@ -126,9 +126,9 @@ def _plate_row(E):
 def test_soft_wing_E1e5_completes_and_twists_as_the_plate():
     """The Fig. 4 wing at E = 1e5 Pa (tip pitch past 90 deg) runs its 3 cycles of 500 steps (before: Newton failed
     at step 119) and meets the issue's targets against the committed plate run (implicit loads, 8x4): tip twist
-    5 % (measured -1.6 %), pitch 5 % (+0.8 %), mean lift 3 % (+0.4 %), non-KERS power 5 % (-0.6 %). The KERS
-    power does not meet its 3 % (measured +3.3 %, docs/validation/enriched_dynamic.md); it is held within 4 % so
-    that a regression shows."""
+    5 % (measured -2.1 %), pitch 5 % (+0.5 %), mean lift 3 % (+0.3 %), non-KERS power 5 % (+0.2 %), KERS power
+    3 % (+2.93 %, the closest to its target: with u chordwise order 4 it was +3.3 %,
+    docs/validation/enriched_dynamic.md)."""
     from rom import simulate
 
     case = dataclasses.replace(fig4_case(1e5), model=DEFAULT_ENRICHED)
@@ -138,15 +138,17 @@ def test_soft_wing_E1e5_completes_and_twists_as_the_plate():
     assert m.pitch_amplitude == pytest.approx(p["ref_pitch_amplitude"], rel=0.05)
     assert m.lift_mean_N == pytest.approx(p["ref_lift_mean_N"], rel=0.03)
     assert m.power_nonkers_W == pytest.approx(p["ref_power_nonkers_W"], rel=0.05)
-    assert m.power_kers_W == pytest.approx(p["ref_power_kers_W"], rel=0.04)
+    assert m.power_kers_W == pytest.approx(p["ref_power_kers_W"], rel=0.03)
 
 
 @pytest.mark.slow
 def test_vacuum_E1e6_runs_three_cycles_and_its_first_cycle_twists_as_the_plate():
     """In vacuo at E = 1e6 Pa (no aerodynamic damping) the enriched model runs 3 cycles (before: Newton failed at
-    step 697); over cycle 1, the like-for-like transient from the undeformed start, its tip twist follows the
-    plate's (soft_wing_investigation.json, 8x4) within the issue's 5 % by max, fundamental harmonic and mean abs
-    (measured +1.6, +1.5, +1.4 %)."""
+    step 697; with u chordwise order 5 and spectral radius 0.3, at step 1105); over cycle 1, the like-for-like
+    transient from the undeformed start, its tip twist follows the plate's (soft_wing_investigation.json, 8x4)
+    within the issue's 5 % by max, fundamental harmonic and mean abs (measured -0.6, +0.2, -0.4 %). By cycle 3 the
+    undamped transients drift apart (measured +8.7 % in max), but the motion stays bounded: within 20 % of the
+    plate's maximum (a blow-up of the integrator, 272 deg with spectral radius 0.3, fails this)."""
     from rom import simulate
     from comparison.studies.soft_wing_investigation import cycle_slice, signal_metrics
 
@@ -157,3 +159,6 @@ def test_vacuum_E1e6_runs_three_cycles_and_its_first_cycle_twists_as_the_plate()
     plate = json.loads((VALIDATION / "soft_wing_investigation.json").read_text())["E=1e+06"]["vacuum"]["cycle1"]["ref"]
     for k in ("twist_max_deg", "twist_h1_deg", "twist_mean_abs_deg"):
         assert m[k] == pytest.approx(plate[k], rel=0.05), k
+    plate3 = json.loads((VALIDATION / "soft_wing_investigation.json").read_text())["E=1e+06"]["vacuum"]["cycle3"]["ref"]
+    m3 = signal_metrics(r.t, r.tip_twist, r.lift, r.power_total, cycle_slice(500, 3))
+    assert m3["twist_max_deg"] == pytest.approx(plate3["twist_max_deg"], rel=0.2)
