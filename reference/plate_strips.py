@@ -165,6 +165,19 @@ def _point_shape(elem_nodes, dx, ds, R, c, x, z0, S):
     return i, j
 
 
+@njit_inline
+def _add_point_force(elem_nodes, i, j, S, f0, f1, f2, Q):
+    """Q += S^T f: the work-consistent nodal forces of a point force f = (f0, f1, f2) [N] in element (i, j) with
+    the point's shape functions S (12,)."""
+    for a in range(4):
+        r = 3 * elem_nodes[i, j, a]
+        for slot in range(3):
+            w = S[3 * a + slot]
+            Q[r + slot, 0] += w * f0
+            Q[r + slot, 1] += w * f1
+            Q[r + slot, 2] += w * f2
+
+
 @njit
 def _scatter_kernel(elem_nodes, dx, ds, R, c, x, z0, forces, Q):
     """Q += S^T f for point forces f at undeformed (x, z0): :meth:`PlateMap.locate` and :func:`_shape12` per point,
@@ -172,12 +185,7 @@ def _scatter_kernel(elem_nodes, dx, ds, R, c, x, z0, forces, Q):
     S = np.empty(12)
     for p in range(x.shape[0]):
         i, j = _point_shape(elem_nodes, dx, ds, R, c, x[p], z0[p], S)
-        for a in range(4):
-            r = 3 * elem_nodes[i, j, a]
-            for slot in range(3):
-                w = S[3 * a + slot]
-                for col in range(3):
-                    Q[r + slot, col] += w * forces[p, col]
+        _add_point_force(elem_nodes, i, j, S, forces[p, 0], forces[p, 1], forces[p, 2], Q)
 
 
 @njit
@@ -535,9 +543,9 @@ class StripLoads:
         if getattr(self, "_kernel_args", None) is None:
             csr = lambda M: (M.indptr.astype(np.int64), M.indices.astype(np.int64), M.data.astype(float))  # noqa: E731
             part_line = np.array([self._fixed_line.get(k, -1) for k in range(6)], np.int64)
-            w, pm = self.case.wing, self.pmap
+            w, pm = self.case.wing, self.pmap  # pm.c is the wing's chord
             self._kernel_args = (*csr(self.W_tan), *csr(self.W_le), *csr(self.W_B), len(self.fractions), self.eps,
-                                 float(w.chord), force_coefficient_slope(float(w.aspect_ratio)),
+                                 force_coefficient_slope(float(w.aspect_ratio)),
                                  float(self.case.fluid.density), self.width, self.x, part_line,
                                  self._line_of[0.25], self._line_of[0.75], pm.elem_nodes, pm.dx, pm.ds, pm.R, pm.c)
         a = self._kernel_args
@@ -654,8 +662,8 @@ def _csr_row(ptr, idx, val, row, X, out):
 
 
 @njit
-def _rest_forces_kernel(tp, ti, tv, lp, li, lv, bp, bi, bv, Q, Qd, L, eps, chord, K, rho, width, xs, part_line,
-                        l25, l75, elem_nodes, dx, ds, R, c, out):
+def _rest_forces_kernel(tp, ti, tv, lp, li, lv, bp, bi, bv, Q, Qd, L, eps, K, rho, width, xs, part_line, l25, l75,
+                        elem_nodes, dx, ds, R, c, out):
     """out += StripLoads.rest_forces(Q, Qd), strip by strip: on each chord line l the frame and omega of the
     tangent t = W_tan Q and secant b = W_B[l] Q, alpha's velocity part by the directional difference of
     :meth:`StripLoads._lines`, rom.aero's qs_terms (Eq. A.2-A.7) at zero accelerations a_ye, the acceleration
@@ -687,7 +695,7 @@ def _rest_forces_kernel(tp, ti, tv, lp, li, lv, bp, bi, bv, Q, Qd, L, eps, chord
                 vz += E[ln, i, 2] * pd[i]
                 wx += E[ln, i, 0] * om[i]
                 alx += E[ln, i, 0] * (omp[i] - omm[i]) / (2.0 * eps)
-            qs_terms(vy, vz, wx, 0.0, alx, chord, K, rho, F[ln], d[ln])
+            qs_terms(vy, vz, wx, 0.0, alx, c, K, rho, F[ln], d[ln])
         for k in range(6):
             ln = part_line[k]
             if ln < 0:
@@ -695,9 +703,4 @@ def _rest_forces_kernel(tp, ti, tv, lp, li, lv, bp, bi, bv, Q, Qd, L, eps, chord
             f = F[ln, k] * width
             dk = min(max(d[0, k], 0.0), 1.0)
             i, jj = _point_shape(elem_nodes, dx, ds, R, c, xs[j], -c * dk, S)
-            for a in range(4):
-                r = 3 * elem_nodes[i, jj, a]
-                for slot in range(3):
-                    ws = S[3 * a + slot] * f
-                    for col in range(3):
-                        out[r + slot, col] += ws * E[ln, col, 1]
+            _add_point_force(elem_nodes, i, jj, S, f * E[ln, 0, 1], f * E[ln, 1, 1], f * E[ln, 2, 1], out)

@@ -198,9 +198,8 @@ def simulate(case: Case | None = None, z0=None, zd0=None, model: ModelArrays | N
     t0 = time.perf_counter()
     M = model if model is not None else build_model(case)
     t = time_grid(case)
-    pres = prescribed_motion(case, t)
+    pres = motion_of(case)  # read-only, as rom.threaded's: numba compiles integrate once for both (~25 s)
     check_prescribed_motion(case, t, pres)
-    pres.setflags(write=False)  # as rom.threaded's cached motions: numba compiles integrate once for both (~25 s)
     nt, nz = t.size, M.nz
     z = np.zeros((nt, nz))
     zd = np.zeros((nt, nz))

@@ -1,9 +1,9 @@
 """Compile (and cache on disk) the numba kernels most tests use, before the test workers start.
 
 ``tests/conftest.py`` runs this in two processes at once, on the pytest-xdist controller, when the suite runs on
-two or more workers: without it every worker compiled the same kernels itself, at the same time (about 3 min of
-CPU each on a clean checkout: the enriched loop ~100 s, the paper model's threaded kernel ~60 s, its serial loop
-~30 s). With the cache warm it takes a few seconds.
+two or more workers: without it every worker compiled the same kernels itself, at the same time (on a clean
+checkout: the enriched loop ~100 s, the paper model's serial loop ~35 s, its threaded kernel ~20 s). With the
+cache warm it takes a few seconds.
 
     python -m tests.numba_warmup paper|enriched
 """

@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rom.aero import force_coefficient_slope
+from rom.aero import strip_loads
 from rom.cases import fig4_case
 from rom.enriched import DEFAULT_ENRICHED
 from rom.io import atomic_write_bytes, save_figure, write_csv, write_json
@@ -62,12 +62,25 @@ def part_means(x: np.ndarray, parts: int = PARTS) -> np.ndarray:
     return x.reshape(parts, -1).mean(axis=1)
 
 
-def rate_cube_mean(angle: np.ndarray, dt: float) -> float:
-    """Cycle mean of |d angle / dt|^3 [rad^3/s^3] of samples of one periodic cycle (angle[0..N-1], step dt [s]),
-    by central differences on the periodic extension."""
+def periodic_rate(angle: np.ndarray, dt: float) -> np.ndarray:
+    """d angle / dt [rad/s] of samples of one periodic cycle (angle[0..N-1], step dt [s]), by central differences
+    on the periodic extension."""
     a = np.asarray(angle, float)
-    rate = (np.roll(a, -1) - np.roll(a, 1)) / (2.0 * dt)
-    return float(np.mean(np.abs(rate) ** 3))
+    return (np.roll(a, -1) - np.roll(a, 1)) / (2.0 * dt)
+
+
+def rate_cube_mean(angle: np.ndarray, dt: float) -> float:
+    """Cycle mean of |d angle / dt|^3 [rad^3/s^3] of one periodic cycle's samples (:func:`periodic_rate`)."""
+    return float(np.mean(np.abs(periodic_rate(angle, dt)) ** 3))
+
+
+def rotation_power_coefficient(case) -> float:
+    """b [kg m] with the rotation load's power per unit span b |omega|^3 [W/m] on a straight chord turning at
+    omega about its LE (Eq. A.4): rom.aero's rotation part F_1 (along y_e) at unit omega, times the velocity
+    omega c d_1 of its centre of pressure."""
+    z = np.zeros((1, 3))
+    F, d = strip_loads(z, [[1.0, 0.0, 0.0]], z, z, case.wing.chord, case.wing.aspect_ratio, case.fluid.density)
+    return float(-F[0, 1] * case.wing.chord * d[0, 1])
 
 
 def _cycle(case, histories: dict) -> dict:
@@ -92,8 +105,7 @@ def run(outdir, quiet: bool = False) -> dict:
                                       "lift_N": r.lift, "pitch_rad": eta, "tip_chord_rad": eta + r.tip_twist})
     N = case.solver.steps_per_cycle
     dt = case.kinematics.period / N
-    w = case.wing
-    rot = case.fluid.density * force_coefficient_slope(w.aspect_ratio) * w.chord ** 4 / 8.0  # [kg m]; times |omega|^3 [1/s^3]: W per m of span
+    rot = rotation_power_coefficient(case)  # rho K c^4 / 8
     summary = {"young_modulus_Pa": YOUNG_MODULUS, "mesh": MESH, "steps_per_cycle": N, "parts": PARTS}
     for label, h in models.items():
         s = summary[label] = {}
@@ -103,10 +115,8 @@ def run(outdir, quiet: bool = False) -> dict:
         s["power_aero_parts_W"] = part_means(h["power_aero_W"]).tolist()
         s["power_total_parts_W"] = part_means(h["power_total_W"]).tolist()
         for name in ("pitch_rad", "tip_chord_rad"):
-            a = h[name]
-            rate = (np.roll(a, -1) - np.roll(a, 1)) / (2.0 * dt)
-            s[f"{name}_rate_max"] = float(np.abs(rate).max())
-            s[f"{name}_rate_cube_mean"] = rate_cube_mean(a, dt)
+            s[f"{name}_rate_max"] = float(np.abs(periodic_rate(h[name], dt)).max())
+            s[f"{name}_rate_cube_mean"] = rate_cube_mean(h[name], dt)
         s["tip_rotation_power_per_span_W_m"] = rot * s["tip_chord_rad_rate_cube_mean"]
     p, e = summary["plate"], summary["enriched"]
     summary["rel"] = {k: rel_diff(e[k], p[k]) for k in ("power_kers_W", "power_aero_mean_W", "lift_mean_N",
@@ -265,8 +275,7 @@ def _figure(t, models, dt, path):
     for label, h in models.items():
         axes[0].plot(t, 1e3 * h["power_aero_W"], label=label)
         axes[1].plot(t, np.degrees(h["tip_chord_rad"]), label=label)
-        a = h["tip_chord_rad"]
-        axes[2].plot(t, (np.roll(a, -1) - np.roll(a, 1)) / (2.0 * dt), label=label)
+        axes[2].plot(t, periodic_rate(h["tip_chord_rad"], dt), label=label)
     for ax, yl in zip(axes, ("aerodynamic power [mW]", "tip chord angle eta + twist [deg]",
                              "tip chord rate [rad/s]")):
         ax.set_xlabel("t / T (cycle 3)")
