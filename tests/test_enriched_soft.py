@@ -70,6 +70,41 @@ def test_newton_jacobian_with_air_matches_finite_differences(inplane_inertia):
     assert rho < 1e-5
 
 
+def test_energy_balance_check_refuses_created_energy_and_passes_worked_energy():
+    """check_energy_balance against a closed-form history: an energy E = 1 + 0.3 sin(w t) fed by exactly its
+    power (P = dE/dt) passes; the same with 0.5 J added at step 40 and no work for it is refused at step 40, by
+    name of the step; the same jump paid for by the power (a drive impulse) passes. The balance's own error is the
+    trapezoid's, h^3 max|E'''| / 12 per step (1.2e-5 of E here), far below the limit."""
+    from rom.newmark import NewtonError
+
+    t = np.linspace(0.0, 0.1, 201)
+    w = 2 * np.pi * 25.0
+    energy = 1.0 + 0.3 * np.sin(w * t)
+    power = 0.3 * w * np.cos(w * t)
+    h = t[1] - t[0]
+    # the trapezoid's local error, h^3 max|E'''| / 12 (1.2e-5 J here)
+    assert np.abs(D.energy_created(t, energy, power)).max() <= 1.001 * h ** 3 * 0.3 * w ** 3 / 12
+    D.check_energy_balance(t, energy, power)
+    jump = energy + 0.5 * (np.arange(t.size) >= 40)
+    with pytest.raises(NewtonError, match=r"step 40 \(t = 0\.02 s\) created 0\.5"):
+        D.check_energy_balance(t, jump, power)
+    paid = power.copy()
+    paid[39:41] += 0.5 / h  # 0.5 J of work over step 40 (and 0.25 J over steps 39, 41: dissipated)
+    D.check_energy_balance(t, jump, paid)
+
+
+def test_flapping_run_keeps_lagranges_energy_balance_step_by_step():
+    """Lagrange's equations (Eq. 11) balance E_k + E_p against the work of the drive and of the air; the
+    integrator's per-step share (energy_created) stays below 1e-3 of the largest energy (measured 4e-5 at
+    E = 1e7 in air; a blow-up creates several times the energy in one step, ENERGY_CREATION_LIMIT)."""
+    from rom import simulate
+
+    r = simulate(dataclasses.replace(fig4_case(1e7), model=DEFAULT_ENRICHED))
+    energy = r.kinetic_energy + r.potential_energy
+    created = D.energy_created(r.t, energy, r.power_total - r.power_aero)
+    assert np.abs(created).max() < 1e-3 * np.abs(energy).max()
+
+
 @pytest.mark.parametrize("rho_inf", [0.0, 0.2, 0.3, 0.8, 1.0])
 def test_generalized_alpha_on_a_linear_oscillator(rho_inf):
     """x'' + w^2 x = 0 advanced by the loop's own update (D._newmark_update, unknown x'' solved exactly): per step

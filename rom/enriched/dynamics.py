@@ -1504,6 +1504,11 @@ REFRESH_CONTRACTION = 0.25
 #: and moves no metric of the Fig. 4 wings in air at E = 1e6..1e8 by more than 0.1 % against 0.3
 #: (docs/validation/enriched_dynamic.md)
 SPECTRAL_RADIUS = 0.2
+#: a step that creates more energy than this fraction of the largest E_k + E_p so far is refused as a numerical
+#: blow-up (check_energy_balance). Measured per-step creation: at most 1.1e-2 of it (E = 1e5 Pa in vacuo, tip past
+#: 125 deg, sub-steps), 5e-4 in air at E = 1e5..1e8, with and without the in-plane inertia; the blow-up that made
+#: the default 0.2 (E = 1e6 in vacuo, spectral radius 0.3, end of cycle 2) created 5.6 times it in one step
+ENERGY_CREATION_LIMIT = 0.25
 
 
 def generalized_alpha(rho_inf: float):
@@ -1622,7 +1627,8 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True,
     (the loop as first written; for benchmarks).
     compiled: the loop in one compiled kernel (:func:`integrate`; a step it cannot take is redone in sub-steps
     here, :func:`substep_recovery`, and the kernel resumes after it); False: the same iteration in Python
-    (:func:`_simulate_python`, kept to check the compiled one). Raises NewtonError if a step fails also so.
+    (:func:`_simulate_python`, kept to check the compiled one). Raises NewtonError if a step fails also so, or if a
+    step created energy as a numerical blow-up does (:func:`check_energy_balance`).
     """
     from ..newmark import NewtonError
 
@@ -1823,8 +1829,34 @@ def _simulate_python(case: Case, zd0, modified_newton: bool) -> EnrichedSimulati
     return _result(EM, case, t, pres, z, zd, zdd, hist, iters, substeps, n_jac, t_wall)
 
 
+def energy_created(t, energy, power_in) -> np.ndarray:
+    """Per step, the energy the integrator created: the change of E_k + E_p (``energy`` [J]) less the work of
+    ``power_in`` [W] (the drive's power less the power given to the air) over the step, by the trapezoidal rule.
+    Lagrange's equations conserve it (Eq. 11, dE/dt = P_drive - P_aero); the integrator's share is its error, and
+    negative (dissipation) for generalised-alpha below 1. Beyond the paper (a check, not part of the model)."""
+    t, energy, power_in = (np.asarray(a, float) for a in (t, energy, power_in))
+    return np.diff(energy) - 0.5 * (power_in[1:] + power_in[:-1]) * np.diff(t)
+
+
+def check_energy_balance(t, energy, power_in, limit: float = ENERGY_CREATION_LIMIT) -> None:
+    """Raise NewtonError at the first step that creates more energy (:func:`energy_created`) than ``limit`` times
+    the largest |E_k + E_p| before it: a numerical blow-up, which would otherwise be reported as a motion."""
+    from ..newmark import NewtonError
+
+    created = energy_created(t, energy, power_in)
+    before = np.maximum.accumulate(np.abs(np.asarray(energy, float)))[:-1]
+    bad = np.flatnonzero((before > 0) & (created > limit * before))
+    if bad.size:
+        k = int(bad[0])
+        raise NewtonError(f"enriched model: step {k + 1} (t = {t[k + 1]:.6g} s) created {created[k]:.3g} J of energy "
+                          f"beyond the work of the drive and the air, {created[k] / before[k]:.3g} times the largest "
+                          f"energy before it (limit {limit:g}): a numerical blow-up, not a motion; try more "
+                          "steps per cycle or a lower SolverSettings.spectral_radius")
+
+
 def _result(EM, case, t, pres, z, zd, zdd, hist, iters, substeps, n_jac, t_wall):
-    """The EnrichedSimulationResult of a finished loop."""
+    """The EnrichedSimulationResult of a finished loop (refused if the energy balance shows a blow-up)."""
+    check_energy_balance(t, hist[:, 9] + hist[:, 10], hist[:, 5] - hist[:, 6])
     fld = EM.field
     R, c = EM.R, EM.c
     # psi, u, v, d at the tip LE and TE are linear in the field coordinates: their map from the unit vectors
