@@ -95,7 +95,7 @@ def test_energy_balance_check_refuses_created_energy_and_passes_worked_energy():
 
 def test_flapping_run_keeps_lagranges_energy_balance_step_by_step():
     """Lagrange's equations (Eq. 11) balance E_k + E_p against the work of the drive and of the air; the
-    integrator's per-step share (energy_created) stays below 1e-3 of the largest energy (measured 4e-5 at
+    integrator's per-step share (energy_created) stays below 1e-3 of the largest energy (measured 3e-5 at
     E = 1e7 in air; a blow-up creates several times the energy in one step, ENERGY_CREATION_LIMIT)."""
     from rom import simulate
 
