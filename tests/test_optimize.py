@@ -365,3 +365,25 @@ def test_enriched_cases_run_one_per_task_and_report_as_they_go(monkeypatch):
     seen.clear()
     batch.evaluate_cases([fig4_case(1e6)] * 5, None)
     assert seen == [2, 2, 1]  # the paper model: about four chunks per worker (the threaded kernel takes a chunk)
+
+
+def test_enriched_map_defaults_to_a_process_per_core_with_the_in_process_numbers(tmp_path, capsys):
+    """`map --model enriched` without --workers runs its designs in one worker process per core (the enriched model
+    has no threaded kernel, so one process would use one core; measured 1.6x faster on 2 cores), and gives the
+    numbers of --workers 1 exactly (the same simulation of each design, only elsewhere)."""
+    import json
+    import os
+
+    from rom.cli import main
+
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    args = ["map", "--model", "enriched", "--grid", "2", "--frequency", "25", "--steps-per-cycle", "100",
+            "--strips", "10", "--gauss-points", "6"]
+    assert main(args + ["--json", str(a)]) == 0
+    note = capsys.readouterr().out
+    n = os.cpu_count() or 1
+    assert f"in each of {n} worker process" in note
+    assert main(args + ["--workers", "1", "--json", str(b)]) == 0
+    for k in ("lift_mean_g", "power_kers_W_per_kg"):
+        np.testing.assert_array_equal(np.array(json.loads(a.read_text())[k], float),
+                                      np.array(json.loads(b.read_text())[k], float))

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -41,16 +42,18 @@ def _add_common(p) -> None:
     g.add_argument("--E-bounds", type=float, nargs=2, default=None, metavar=("LO", "HI"), help="E [Pa]")
     g.add_argument("--f-bounds", type=float, nargs=2, default=None, metavar=("LO", "HI"), help="f [Hz]")
     g = p.add_argument_group("execution")
-    g.add_argument("--workers", type=int, default=1, metavar="N",
-                   help="1 (default): this process, the designs on a threaded kernel over every core; "
-                        "N > 1: N local worker processes of one thread each")
+    g.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="1: this process, the designs on a threaded kernel over every core (the default for the "
+                        "paper model); N > 1: N local worker processes of one thread each (default for --model "
+                        "enriched: one per core, its designs having no threaded kernel)")
     g.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="run the batches on a Dask distributed cluster (e.g. tcp://host:8786); needs dask; an "
                         "unreachable scheduler is an error after 10 s")
     g.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--model", choices=("paper", "enriched"), default="paper",
                    help="structural model: the paper's (default; threaded kernel) or the enriched one (rom.enriched: "
-                        "about 0.3-1 s CPU per design, run one by one; --workers N spreads them over N processes)")
+                        "about 0.3-1 s CPU per design, one by one in each of --workers processes, one per core by "
+                        "default)")
     add_case_arguments(p)
 
 
@@ -63,6 +66,8 @@ def _problem_kw(a) -> dict:
         raise ParameterError("use --wing rigid instead of --rigid")
     if not (a.lift_g > 0 and math.isfinite(a.lift_g)):
         raise ParameterError(f"--lift-g must be a finite number > 0, got {a.lift_g!r}")
+    if a.workers is None:  # the paper model's threaded kernel uses every core in one process; the enriched model
+        a.workers = (os.cpu_count() or 1) if a.model == "enriched" else 1  # does so through processes
     check_workers(a.workers, "--workers")
     base = case_from_args(a)
     if a.model == "enriched":
@@ -77,7 +82,8 @@ def _problem_kw(a) -> dict:
         base = dataclasses.replace(base, model=dataclasses.replace(DEFAULT_ENRICHED, order=order))
         if not a.quiet:
             print("note: --model enriched: each design is a full enriched simulation (about 0.3-1 s CPU for 3 cycles), "
-                  "run one by one (the threaded kernel is the paper model's)")
+                  f"run one by one in each of {a.workers} worker process{'es' if a.workers > 1 else ''} (the "
+                  "threaded kernel is the paper model's)")
     b = {}
     for opt, name in (("k_bounds", "root_stiffness"), ("E_bounds", "young_modulus"), ("f_bounds", "frequency")):
         if getattr(a, opt) is not None:
