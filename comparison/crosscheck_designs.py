@@ -158,20 +158,32 @@ def rom_metrics(design: Design, model: str, solver: SolverSettings) -> tuple[dic
 
 
 def rom_records(designs, outcomes, models, mesh: str, solver: SolverSettings, *, quiet: bool = False,
-                desc: str = "rom") -> list[dict]:
+                desc: str = "rom", executor=None) -> list[dict]:
     """compare() entries of every design (with its plate outcome) and rom model, in design order; a progress bar
-    over the rom runs (the enriched model takes seconds per run)."""
+    over the rom runs (the enriched model takes seconds per run). ``executor`` (a comparison.tasks.Executor):
+    the runs go to its workers as they are free, as the plate runs do; inline or None: one by one here."""
     from tqdm.auto import tqdm
 
-    records = []
-    with tqdm(total=len(designs) * len(models), desc=desc, unit="run", disable=quiet or not designs,
-              file=sys.stderr, dynamic_ncols=True) as bar:
-        for d, o in zip(designs, outcomes):
-            for model in models:
-                rom, err = rom_metrics(d, model, solver)
-                records.append(compare(d, model, rom, err, o, mesh, solver))
+    jobs = [(i, d, o, model) for i, (d, o) in enumerate(zip(designs, outcomes)) for model in models]
+    results: dict[int, tuple] = {}
+    with tqdm(total=len(jobs), desc=desc, unit="run", disable=quiet or not jobs, file=sys.stderr,
+              dynamic_ncols=True) as bar:
+        futs = {}
+        for n, (_, d, _, model) in enumerate(jobs):
+            fut = executor.submit_call(rom_metrics, d, model, solver) if executor is not None else None
+            if fut is None:
+                results[n] = rom_metrics(d, model, solver)
                 bar.update()
-    return records
+            else:
+                futs[fut] = n
+        try:
+            for fut in (executor.as_completed(list(futs)) if futs else ()):
+                results[futs[fut]] = fut.result()
+                bar.update()
+        except BaseException:
+            executor.kill()  # Ctrl-C or a lost worker: stop at once, as run_tasks does
+            raise
+    return [compare(d, model, *results[n], o, mesh, solver) for n, (_, d, o, model) in enumerate(jobs)]
 
 
 def per_kg(power_W: float, lift_N: float) -> float:

@@ -229,7 +229,8 @@ def run(outdir, designs, models=("paper",), *, mesh="8x4", steps_per_cycle=500, 
     if outcomes is None:
         outcomes = run_tasks([d.task(mesh, solver) for d in designs], executor, cache, quiet=quiet, desc="optima",
                              cached_only=cached_only)
-    records = rom_records(designs, outcomes, models, mesh, solver, quiet=quiet, desc="rom, optima")
+    records = rom_records(designs, outcomes, models, mesh, solver, quiet=quiet, desc="rom, optima",
+                          executor=executor)
     res = OptimaResults(records=records, outcomes=list(outcomes))
     if do_polish:
         res.polish, extra = polish(designs, outcomes, executor, cache, mesh, solver, quiet, cached_only)

@@ -207,6 +207,14 @@ class Executor:
             return self.client.submit(run_task, task, pure=False)
         return self.pool.submit(run_task, task)
 
+    def submit_call(self, fn, *args):
+        """A future of ``fn(*args)`` on the workers (``fn`` and ``args`` picklable); None when inline."""
+        if self.kind == "dask":
+            return self.client.submit(fn, *args, pure=False)
+        if self.kind == "local":
+            return self.pool.submit(fn, *args)
+        return None
+
     def as_completed(self, futures):
         if self.kind == "dask":
             from distributed import as_completed

@@ -119,7 +119,8 @@ def run(outdir, n: int, frequency: float, models=("paper",), *, k_bounds=None, E
     if outcomes is None:
         outcomes = run_tasks([d.task(mesh, solver) for d in designs], executor, cache, quiet=quiet, desc="map",
                              cached_only=cached_only)
-    records = rom_records(designs, outcomes, models, mesh, solver, quiet=quiet, desc="rom, map")
+    records = rom_records(designs, outcomes, models, mesh, solver, quiet=quiet, desc="rom, map",
+                          executor=executor)
     by_model = {m: [r for r in records if r["model"] == m] for m in models}
     res = MapResults(n=n, frequency=float(frequency), records=records, outcomes=list(outcomes))
     for model, recs in by_model.items():

@@ -184,6 +184,30 @@ def test_dask_local_cluster_gives_the_inline_results(tmp_path, monkeypatch):
     assert [(o.status, o.metrics) for o in on_dask] == [(o.status, o.metrics) for o in inline]
 
 
+def test_rom_runs_on_worker_processes_give_the_inline_records():
+    """rom_records hands the rom runs to the plate runs' executor (a process per worker; measured: the committed
+    crosscheck's rom part 184 s inline, 98 s on 2 workers); the records are those of the runs one by one here,
+    in design order, both models (the enriched one on a coarse step, to be quick)."""
+    from comparison.crosscheck_designs import rom_records
+
+    solver = solver_settings(100, 2)
+    designs = [d for d in validity_map.map_designs(2, 20.0, (2e-4, 4e-4), (1e6, 1e7))]
+    outcomes = []
+    for d in designs:
+        m = {k: 1e-3 for k in tasks._METRIC_FIELDS}
+        outcomes.append(tasks.TaskOutcome(task=d.task("8x4", solver), key="k", status="ok", metrics=m, error="",
+                                          cached=True, wall_time_s=0.0))
+    models = ("paper", "enriched")
+    with tasks.open_executor(1) as ex:
+        inline = rom_records(designs, outcomes, models, "8x4", solver, quiet=True, executor=ex)
+    with tasks.open_executor(2) as ex:
+        assert ex.kind == "local"
+        pooled = rom_records(designs, outcomes, models, "8x4", solver, quiet=True, executor=ex)
+    assert [(r["label"], r["model"]) for r in pooled] == [(d.label, m) for d in designs for m in models]
+    assert [r["rom"] for r in pooled] == [r["rom"] for r in inline]
+    assert all(r["rom"] is not None for r in pooled)
+
+
 def test_crosscheck_json_keys_and_second_run_all_cached(tmp_path, monkeypatch):
     monkeypatch.setattr(tasks, "run_task", _stub)
     opt = tmp_path / "opt.json"
