@@ -186,8 +186,8 @@ def test_dask_local_cluster_gives_the_inline_results(tmp_path, monkeypatch):
 
 def test_rom_runs_on_worker_processes_give_the_inline_records():
     """rom_records hands the rom runs to the plate runs' executor (a process per worker; measured: the committed
-    crosscheck's rom part 184 s inline, 98 s on 2 workers); the records are those of the runs one by one here,
-    in design order, both models (the enriched one on a coarse step, to be quick)."""
+    crosscheck's rom part 184 s inline, 98 s on 2 workers); the records are those of the runs one by one here
+    (to round-off), in design order, both models (the enriched one on a coarse step, to be quick)."""
     from comparison.crosscheck_designs import rom_records
 
     solver = solver_settings(100, 2)
@@ -204,8 +204,10 @@ def test_rom_runs_on_worker_processes_give_the_inline_records():
         assert ex.kind == "local"
         pooled = rom_records(designs, outcomes, models, "8x4", solver, quiet=True, executor=ex)
     assert [(r["label"], r["model"]) for r in pooled] == [(d.label, m) for d in designs for m in models]
-    assert [r["rom"] for r in pooled] == [r["rom"] for r in inline]
     assert all(r["rom"] is not None for r in pooled)
+    for p, q in zip(pooled, inline):  # the same runs; BLAS's sums may round differently in another process
+        assert p["rom"].keys() == q["rom"].keys()
+        assert all(p["rom"][k] == pytest.approx(q["rom"][k], rel=1e-9, abs=1e-15) for k in p["rom"]), p["label"]
 
 
 def test_crosscheck_json_keys_and_second_run_all_cached(tmp_path, monkeypatch):

@@ -370,7 +370,7 @@ def test_enriched_cases_run_one_per_task_and_report_as_they_go(monkeypatch):
 def test_enriched_map_defaults_to_a_process_per_core_with_the_in_process_numbers(tmp_path, capsys):
     """`map --model enriched` without --workers runs its designs in one worker process per core (the enriched model
     has no threaded kernel, so one process would use one core; measured 1.6x faster on 2 cores), and gives the
-    numbers of --workers 1 exactly (the same simulation of each design, only elsewhere)."""
+    numbers of --workers 1 (the same simulation of each design, only elsewhere: to round-off)."""
     import json
     import os
 
@@ -378,12 +378,27 @@ def test_enriched_map_defaults_to_a_process_per_core_with_the_in_process_numbers
 
     a, b = tmp_path / "a.json", tmp_path / "b.json"
     args = ["map", "--model", "enriched", "--grid", "2", "--frequency", "25", "--steps-per-cycle", "100",
-            "--strips", "10", "--gauss-points", "6"]
+            "--strips", "10"]
     assert main(args + ["--json", str(a)]) == 0
     note = capsys.readouterr().out
     n = os.cpu_count() or 1
     assert f"in each of {n} worker process" in note
     assert main(args + ["--workers", "1", "--json", str(b)]) == 0
     for k in ("lift_mean_g", "power_kers_W_per_kg"):
-        np.testing.assert_array_equal(np.array(json.loads(a.read_text())[k], float),
-                                      np.array(json.loads(b.read_text())[k], float))
+        va, vb = (np.array(json.loads(f.read_text())[k], float) for f in (a, b))
+        assert np.isfinite(va).all(), (k, va)  # every design ran (NaN == NaN would hide a failed map)
+        # the same simulations; BLAS's sums may round differently in another process (measured 1.3e-13)
+        np.testing.assert_allclose(va, vb, rtol=1e-9, atol=0)
+
+
+def test_enriched_map_refuses_settings_of_the_paper_model_before_any_run(capsys):
+    """--gauss-points 6 is valid for the paper model, not the enriched one (>= 8): refused by name before the map,
+    where each design used to fail silently into a NaN cell."""
+    from rom.cli import main
+
+    try:
+        code = main(["map", "--model", "enriched", "--grid", "2", "--frequency", "25", "--gauss-points", "6"])
+    except SystemExit as e:  # the CLI's exit for bad input
+        code = e.code
+    err = capsys.readouterr().err
+    assert code == 2 and "SolverSettings.gauss_points must be >= 8 (or None) for the enriched model, got 6" in err

@@ -108,13 +108,7 @@ class EnrichedModel:
         if np.any(np.diff(self.kind) < 0):
             raise AssertionError("EnrichedModel: the field's coordinates must come field by field")
         self.first = tuple(int(np.searchsorted(self.kind, kk)) for kk in (K_U, K_V, K_D))
-        steady = getattr(s, "steady", "transient")  # SolverSettings.steady where the periodic solve exists
-        if steady != "transient":
-            raise ParameterError(f"SolverSettings.steady={steady!r} is not supported by the enriched model (its "
-                                 "Newmark loop runs 'transient' only)")
-        if s.gauss_points is not None and s.gauss_points < 8:  # refused rather than silently raised to 8
-            raise ParameterError(f"SolverSettings.gauss_points must be >= 8 (or None) for the enriched model, got "
-                                 f"{s.gauss_points!r}")
+        # SolverSettings.steady != 'transient' and gauss_points < 8 are refused by Case (rom.params)
         ng = s.gauss_points or 2 * m.order + 4
         self.quad = energy_quadrature(fld, max(ng, 8), m.curvature)
         a, wa = np.polynomial.legendre.leggauss(max(ng, 8))
