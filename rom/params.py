@@ -372,8 +372,8 @@ class Case:
                                  "newmark_gamma/newmark_beta (leave spectral_radius None)")
         if self.model.structure == "enriched":  # here, so that a batch refuses them before its first run
             if self.solver.steady != "transient":
-                raise ParameterError(f"SolverSettings.steady={self.solver.steady!r} is not supported by the enriched "
-                                     "model (its loop runs 'transient' only)")
+                raise ParameterError(f"SolverSettings.steady={self.solver.steady!r} is for ModelParams.structure="
+                                     "'paper' only, got structure='enriched' (its loop runs 'transient' only)")
             if self.solver.gauss_points is not None and self.solver.gauss_points < 8:
                 raise ParameterError(f"SolverSettings.gauss_points must be >= 8 (or None) for the enriched model, "
                                      f"got {self.solver.gauss_points!r}")

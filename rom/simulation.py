@@ -181,9 +181,7 @@ def simulate(case: Case | None = None, z0=None, zd0=None, model: ModelArrays | N
     if not isinstance(case, Case):
         raise ParameterError(f"simulate: case must be a rom.params.Case, got {case!r}")
     if case.solver.steady == "periodic":  # one cycle from the periodic state (rom.periodic)
-        if case.model.structure != "paper":
-            raise ParameterError(f"simulate: SolverSettings.steady='periodic' is for ModelParams.structure='paper' "
-                                 f"only, got structure={case.model.structure!r}")
+        # (the enriched model with steady='periodic' is refused by Case itself)
         if z0 is not None or zd0 is not None:
             raise ParameterError("simulate: z0/zd0 are for steady='transient'; the periodic state is found by shooting")
         from .periodic import simulate_periodic

@@ -147,9 +147,8 @@ def test_steady_setting_validated():
         SolverSettings(periodic_tol=0.0)
     with pytest.raises(ParameterError, match="z0/zd0"):
         rom.simulate(wing_case(STIFF_WING), z0=[0.0, 0.0, 0.0, 0.0])
-    enriched = dataclasses.replace(wing_case(STIFF_WING), model=ModelParams(structure="enriched"))
     with pytest.raises(ParameterError, match="steady='periodic' is for ModelParams.structure='paper' only"):
-        rom.simulate(enriched)
+        dataclasses.replace(wing_case(STIFF_WING), model=ModelParams(structure="enriched"))  # by the Case itself
 
 
 def test_cli_simulate_periodic(tmp_path):
