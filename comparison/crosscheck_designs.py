@@ -164,12 +164,12 @@ def rom_records(designs, outcomes, models, mesh: str, solver: SolverSettings, *,
     the runs go to its workers as they are free, as the plate runs do; inline or None: one by one here."""
     from tqdm.auto import tqdm
 
-    jobs = [(i, d, o, model) for i, (d, o) in enumerate(zip(designs, outcomes)) for model in models]
+    jobs = [(d, o, model) for d, o in zip(designs, outcomes) for model in models]
     results: dict[int, tuple] = {}
     with tqdm(total=len(jobs), desc=desc, unit="run", disable=quiet or not jobs, file=sys.stderr,
               dynamic_ncols=True) as bar:
         futs = {}
-        for n, (_, d, _, model) in enumerate(jobs):
+        for n, (d, _, model) in enumerate(jobs):
             fut = executor.submit_call(rom_metrics, d, model, solver) if executor is not None else None
             if fut is None:
                 results[n] = rom_metrics(d, model, solver)
@@ -183,7 +183,7 @@ def rom_records(designs, outcomes, models, mesh: str, solver: SolverSettings, *,
         except BaseException:
             executor.kill()  # Ctrl-C or a lost worker: stop at once, as run_tasks does
             raise
-    return [compare(d, model, *results[n], o, mesh, solver) for n, (_, d, o, model) in enumerate(jobs)]
+    return [compare(d, model, *results[n], o, mesh, solver) for n, (d, o, model) in enumerate(jobs)]
 
 
 def per_kg(power_W: float, lift_N: float) -> float:

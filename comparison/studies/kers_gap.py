@@ -191,8 +191,7 @@ def modes(quiet: bool = False) -> dict:
     import exudyn.solver as exu_solver
 
     from reference.dynamic import DynamicModel, DynamicSettings
-    from rom.enriched.dynamics import K_D, K_ETA, K_TWIST, K_U, K_V, EnrichedModel, _forces
-    from rom.kinematics import frame_rates
+    from rom.enriched.dynamics import K_D, K_ETA, K_TWIST, K_U, K_V, EnrichedModel, instant_forces
 
     base = dataclasses.replace(fig4_case(YOUNG_MODULUS), fluid=FluidParams(density=0.0))
     out = {"plate": {}, "enriched": {}}
@@ -202,13 +201,12 @@ def modes(quiet: bool = False) -> dict:
         f = np.sort(np.asarray(exu_solver.ComputeODE2Eigenvalues(m.mbs, convert2Frequencies=True)[0]))
         out["plate"][mesh] = f[f > 1e-3][:N_MODES].tolist()  # the three locked frame angles give zeros
     groups = (("eta", K_ETA), ("twist", K_TWIST), ("u", K_U), ("v", K_V), ("camber", K_D))
-    fr = frame_rates(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for label, kw in MODE_VARIANTS:
         EM = EnrichedModel(dataclasses.replace(base, model=dataclasses.replace(DEFAULT_ENRICHED, **kw)))
         z = np.zeros(EM.nz)
-        _, _, _, _, Mm, AJ, H, _ = _forces(EM, fr, z, z, z, 0.0, 0.0, jac=True)
-        M = np.array(Mm - AJ)
-        w2, V = scipy.linalg.eigh(np.array(H), M)
+        f = instant_forces(EM, np.zeros(9), z, z, z, mass=True)  # at rest: the frame still, no sweep
+        M = np.array(f.mass)
+        w2, V = scipy.linalg.eigh(np.array(f.stiffness), M)
         shares = []
         for i in range(N_MODES):
             ke = V[:, i] * (M @ V[:, i])  # sums to 1 (mass-normalised modes)

@@ -1886,6 +1886,7 @@ class InstantForces(NamedTuple):
     power_aero: float  # power given to the air [W] (as the simulation records it, Eq. 35)
     power_total: float  # drive power [W] (Eq. 35)
     mass: np.ndarray | None  # dG/dz'' + the added mass of the loads (nz, nz), if asked for
+    stiffness: np.ndarray | None = None  # dK/dz: root spring and strain-energy Hessian (nz, nz), with mass
 
 
 def instant_forces(EM: EnrichedModel, pres_row, z, zd, zdd, mass: bool = False) -> InstantForces:
@@ -1894,7 +1895,8 @@ def instant_forces(EM: EnrichedModel, pres_row, z, zd, zdd, mass: bool = False) 
     as the time loop, at a state given from outside (e.g. a plate's motion projected on the field).
 
     pres_row: the prescribed motion at that instant, a row of rom.simulation.prescribed_motion (phi, theta, eta,
-    their rates, their accelerations). mass: also the mass matrix with the loads' added mass, dR/dz''."""
+    their rates, their accelerations). mass: also the mass matrix with the loads' added mass, dR/dz'', and the
+    elastic stiffness dK/dz."""
     p = np.asarray(pres_row, float)
     z, zd, zdd = (np.asarray(a, float).reshape(EM.nz) for a in (z, zd, zdd))
     fr = frame_rates(p[0], p[1], p[3], p[4], p[6], p[7])
@@ -1903,4 +1905,4 @@ def instant_forces(EM: EnrichedModel, pres_row, z, zd, zdd, mass: bool = False) 
     rec = _record_python(EM, fr, p, free0, z, zd, zdd, 0)
     return InstantForces(residual=Rv, inertial=G, elastic=Kf, aero=A, lift=float(out["lift"]),
                          drag=float(out["drag"]), power_aero=float(rec[6]), power_total=float(rec[5]),
-                         mass=(Mm - AJ) if mass else None)
+                         mass=(Mm - AJ) if mass else None, stiffness=H if mass else None)
