@@ -38,10 +38,14 @@ from pathlib import Path
 
 from rom.executors import TaskExecutor
 from rom.io import atomic_write_bytes, write_json
+from rom.motion_laws import FourierLaw, SampledLaw
 from rom.params import OMITTED_WHEN_NONE, Case, Harmonic, ParameterError
 
 #: bump when a change of the reference (physics, loads, solver defaults) changes its results
 CACHE_VERSION = 2
+#: the prescribed-angle laws a task can key by their parameters: Harmonic keyed by its fields alone (the keys of
+#: the sine cases), the others with their type's name beside them
+CACHEABLE_LAWS = (Harmonic, FourierLaw, SampledLaw)
 #: CycleMetrics fields stored per run (SI units, radians)
 _METRIC_FIELDS = ("lift_mean_N", "drag_mean_N", "power_kers_W", "power_nonkers_W", "power_aero_W",
                   "power_inertial_W", "power_elastic_W", "pitch_amplitude", "twist_amplitude", "tip_pitch_amplitude",
@@ -65,8 +69,9 @@ def _canonical(x):
     """JSON-able canonical form: dataclasses as dicts, floats by repr (exact), laws by their parameters; a field
     marked rom.params.OMITTED_WHEN_NONE is left out when None (a field added so keeps the keys)."""
     if dataclasses.is_dataclass(x) and not isinstance(x, type):
-        return {f.name: _canonical(getattr(x, f.name)) for f in dataclasses.fields(x)
-                if not (getattr(x, f.name) is None and f.metadata.get(OMITTED_WHEN_NONE))}
+        out = {f.name: _canonical(getattr(x, f.name)) for f in dataclasses.fields(x)
+               if not (getattr(x, f.name) is None and f.metadata.get(OMITTED_WHEN_NONE))}
+        return {"law": type(x).__name__, **out} if isinstance(x, CACHEABLE_LAWS[1:]) else out
     if isinstance(x, bool) or x is None or isinstance(x, (int, str)):
         return x
     if isinstance(x, float):
@@ -74,7 +79,7 @@ def _canonical(x):
     if isinstance(x, (tuple, list)):
         return [_canonical(v) for v in x]
     raise ParameterError(f"reference task: cannot key a case holding {type(x).__name__} {x!r} "
-                         "(only numbers and Harmonic laws are cacheable)")
+                         f"(only numbers and {', '.join(t.__name__ for t in CACHEABLE_LAWS)} laws are cacheable)")
 
 
 def _non_default(settings) -> dict:
@@ -114,8 +119,9 @@ class ReferenceTask:
                                  "None); planforms: the paper model")
         for name in ("sweep_law", "heave_law"):
             law = getattr(self.case.kinematics, name)
-            if law is not None and not isinstance(law, Harmonic):
-                raise ParameterError(f"ReferenceTask: Kinematics.{name} {law!r} is not cacheable (use Harmonic)")
+            if law is not None and not isinstance(law, CACHEABLE_LAWS):
+                raise ParameterError(f"ReferenceTask: Kinematics.{name} {law!r} is not cacheable (use one of "
+                                     f"{', '.join(t.__name__ for t in CACHEABLE_LAWS)})")
 
     def settings(self):
         from reference.dynamic import DynamicSettings

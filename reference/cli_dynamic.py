@@ -10,8 +10,8 @@ from __future__ import annotations
 import sys
 import time
 
-from rom.cli_simulate import (add_case_arguments, add_output_arguments, case_from_args, check_output_arguments,
-                              metrics_record, warn, write_outputs)
+from rom.cli_simulate import (add_case_arguments, add_kinematics_argument, add_output_arguments, case_from_args,
+                              check_output_arguments, metrics_record, warn, write_outputs)
 from rom.checks import finite_number
 from rom.cli_options import CASE_RULES, Rule, refuse_inert
 
@@ -38,10 +38,11 @@ def history_columns(res) -> dict:
 
 def _run(a) -> int:
     from .dynamic import DynamicSettings, simulate_reference
-    from .plate import MeshParams
+    from .plate import MeshParams, check_rectangular
 
     refuse_inert(a, REFERENCE_RULES)
     case = case_from_args(a)
+    check_rectangular(case.wing)
     mesh = MeshParams.parse(a.mesh)
     settings = DynamicSettings(mesh=mesh, spectral_radius=a.spectral_radius,
                                load_coupling="lagged" if a.lagged_loads else "implicit")
@@ -72,6 +73,7 @@ def register(rsub) -> None:
     p = rsub.add_parser("simulate", help="simulate the Exudyn plate reference for one wing",
                         description=__doc__.split("\n\n")[1].replace("\n", " "), allow_abbrev=False)
     add_case_arguments(p)
+    add_kinematics_argument(p)
     g = p.add_argument_group("reference")
     g.add_argument("--mesh", default="8x4", metavar="NXxNY",
                    help="plate elements spanwise x chordwise (%(default)s)")

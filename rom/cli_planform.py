@@ -41,12 +41,18 @@ PLANFORM_RULES = (
 
 def planform_from_args(a):
     """The Planform named by the SHAPE argument and the options (validated by rom.planform)."""
+    return shape_planform(a.shape, a.span, _W.chord if a.chord is None else a.chord, a.min_chord_ratio, a.stations)
+
+
+def shape_planform(shape: str, span: float, chord: float, min_chord_ratio: float | None = None,
+                   stations: int | None = None):
+    """The Planform of SHAPE (:data:`SHAPES`) of span ``span`` [m] and root chord ``chord`` [m] (beta: the mean
+    chord S/R); a file gives its own chords. ``min_chord_ratio`` and ``stations``: elliptic and beta (defaults
+    :data:`DEFAULT_MIN_CHORD_RATIO`, rom.planform.DEFAULT_SHAPE_STATIONS)."""
     from .planform import Planform
 
-    shape = a.shape
-    chord, span = (_W.chord if a.chord is None else a.chord), a.span
-    ratio = DEFAULT_MIN_CHORD_RATIO if a.min_chord_ratio is None else a.min_chord_ratio
-    stations = DEFAULT_SHAPE_STATIONS if a.stations is None else a.stations
+    ratio = DEFAULT_MIN_CHORD_RATIO if min_chord_ratio is None else min_chord_ratio
+    stations = DEFAULT_SHAPE_STATIONS if stations is None else stations
     if shape == "rectangle":
         return Planform.rectangle(span, chord)
     if shape == "elliptic":
@@ -65,6 +71,56 @@ def planform_from_args(a):
         raise ParameterError(f"planform: {shape!r}: the shapes are {SHAPES} (taper:0.5, beta:0.5,0.55; a file "
                              "of that name: ./NAME)")
     return Planform.from_csv(shape, span)
+
+
+# --------------------------------------------------------------------------------------------------
+# the wing options of the commands that run a model (simulate, static, optimize, map, reference ...)
+# --------------------------------------------------------------------------------------------------
+def add_wing_shape_arguments(g) -> None:
+    """``--planform SHAPE`` and ``--thickness-file FILE`` in the argument group ``g`` (:func:`wing_of_args`)."""
+    g.add_argument("--planform", metavar="SHAPE", default=None,
+                   help=f"{SHAPES}: the wing's planform (docs/wings.md): a CSV planform file (x_over_R,chord_m"
+                        "[,thickness_m]) or a shape of --span and --chord (the root chord; beta: the mean chord); "
+                        "default: the rectangle --span x --chord. The paper model only")
+    g.add_argument("--thickness-file", metavar="FILE", default=None,
+                   help="a thickness table h(x/R) from a CSV thickness file (x_over_R,thickness_m) on the planform "
+                        "(default: the rectangle's); replaces --thickness. The paper model only")
+
+
+def wing_of_args(a, **fields) -> WingParams:
+    """The WingParams of the options: --span, --chord, --thickness (None: not given), --planform,
+    --thickness-file, and --mass or ``fields['density']``; ``fields``: the others (E, nu, k_eta)."""
+    chord = _W.chord if a.chord is None else a.chord
+    mass = getattr(a, "mass", None)
+    if a.planform is None and a.thickness_file is None:
+        kw = dict(span=a.span, chord=chord, thickness=_W.thickness if a.thickness is None else a.thickness, **fields)
+        if mass is not None:
+            kw.pop("density", None)
+            return WingParams.from_mass(mass, **kw)
+        return WingParams(**kw)
+    shape = "rectangle" if a.planform is None else a.planform
+    if a.chord is not None and _a_file(shape):
+        raise ParameterError(f"--planform {shape!r} is a planform file, which gives the chords; "
+                             f"--chord {a.chord!r} would contradict it (leave it out)")
+    pf = shape_planform(shape, a.span, chord)
+    if a.thickness_file is not None:
+        if a.thickness is not None:
+            raise ParameterError(f"--thickness-file {a.thickness_file!r} gives the thickness; "
+                                 f"--thickness {a.thickness!r} would contradict it (give one or the other)")
+        if pf.thickness is not None:
+            raise ParameterError(f"--planform {shape!r} has a thickness_m column; --thickness-file "
+                                 f"{a.thickness_file!r} would contradict it (give one or the other)")
+        pf = pf.with_thickness_csv(a.thickness_file)
+    elif pf.thickness is not None and a.thickness is not None:
+        raise ParameterError(f"--planform {shape!r} has a thickness_m column; --thickness "
+                             f"{a.thickness!r} would contradict it (give one or the other)")
+    thickness = None if pf.thickness is not None else (_W.thickness if a.thickness is None else a.thickness)
+    if mass is not None:
+        from .checks import positive
+
+        m = positive("WingParams", "mass", mass)
+        fields = {**fields, "density": m / pf.mass(1.0, thickness)}  # the mass is linear in the density
+    return WingParams.from_planform(pf, thickness, **fields)
 
 
 def planform_record(pf, shape: str, density: float, thickness) -> dict:

@@ -11,6 +11,7 @@ from .outputs import check_outputs
 from .params import (MIN_NEWTON_ITER, Case, FluidParams, Kinematics, ModelParams, ParameterError, SolverSettings,
                      WingParams)
 from .cli_options import CASE_RULES, NEWMARK_RULES, Rule, refuse_inert
+from .cli_planform import add_wing_shape_arguments, wing_of_args
 from .structures import get_model, model_names, model_of
 
 _W, _K, _S = WingParams(), Kinematics(), SolverSettings()
@@ -20,8 +21,11 @@ def add_case_arguments(p) -> None:
     """Options for every parameter of a :class:`rom.params.Case` (angles in degrees here, radians inside)."""
     g = p.add_argument_group("wing")
     g.add_argument("--span", type=finite_number, default=_W.span, metavar="M", help="span R [m] (%(default)s)")
-    g.add_argument("--chord", type=finite_number, default=_W.chord, metavar="M", help="chord c [m] (%(default)s)")
-    g.add_argument("--thickness", type=finite_number, default=_W.thickness, metavar="M", help="thickness h [m] (%(default)s)")
+    g.add_argument("--chord", type=finite_number, default=None, metavar="M",
+                   help=f"chord c [m], of a --planform shape its root chord ({_W.chord})")
+    g.add_argument("--thickness", type=finite_number, default=None, metavar="M",
+                   help=f"uniform thickness h [m] ({_W.thickness})")
+    add_wing_shape_arguments(g)
     m = g.add_mutually_exclusive_group()
     m.add_argument("--density", type=finite_number, default=None, metavar="KG_PER_M3",
                    help=f"wing density [kg/m^3] ({_W.density})")
@@ -83,14 +87,9 @@ def _or(value, default):
 
 def case_from_args(a) -> Case:
     """Build (and so validate) the Case named by the options of :func:`add_case_arguments`."""
-    wkw = dict(span=a.span, chord=a.chord, thickness=a.thickness,
-               young_modulus=_or(a.young_modulus, _W.young_modulus),
-               poisson_ratio=_or(a.poisson_ratio, _W.poisson_ratio),
-               root_stiffness=_or(a.root_stiffness, _W.root_stiffness))
-    if a.mass is not None:
-        wing = WingParams.from_mass(a.mass, **wkw)
-    else:
-        wing = WingParams(density=_W.density if a.density is None else a.density, **wkw)
+    wing = wing_of_args(a, density=_or(a.density, _W.density), young_modulus=_or(a.young_modulus, _W.young_modulus),
+                        poisson_ratio=_or(a.poisson_ratio, _W.poisson_ratio),
+                        root_stiffness=_or(a.root_stiffness, _W.root_stiffness))
     kin = Kinematics(frequency=_or(a.frequency, _K.frequency), sweep_amplitude=math.radians(a.sweep_amplitude),
                      heave_amplitude=math.radians(a.heave_amplitude),
                      heave_phase=math.radians(_or(a.heave_phase, 0.0)),

@@ -6,6 +6,7 @@ from .io import write_json
 from .outputs import check_outputs
 from .checks import finite_number, whole_number, positive
 from .cli_options import Rule, refuse_inert
+from .cli_planform import add_wing_shape_arguments, wing_of_args
 from .params import ENRICHED_ORDER_RANGES, ModelParams, WingParams, as_dict
 from .structures import get_model, model_names
 
@@ -23,13 +24,13 @@ STATIC_RULES = tuple(
 
 def _run(a) -> int:
     refuse_inert(a, STATIC_RULES)
-    wing = WingParams(span=a.span, chord=a.chord, thickness=a.thickness, young_modulus=a.young_modulus,
-                      poisson_ratio=a.poisson_ratio)
+    wing = wing_of_args(a, young_modulus=a.young_modulus, poisson_ratio=a.poisson_ratio)
     factor = positive("static", "load_factor", a.load_factor)
     load = static_case(a.case).scaled(factor)
     orders = {name: getattr(a, name) for name, _, _ in ENRICHED_ORDER_RANGES if getattr(a, name) is not None}
     check_outputs({"--json": a.json})
     structure = get_model(a.model)
+    structure.rules.check_wing(wing)  # a planform only where the model takes one, before any solve
     model = ModelParams(**{**as_dict(structure.default_params), "prescribed_pitch": None, **orders,
                            **({} if a.order is None else {"order": a.order})})
     rec = structure.static_record(load, wing, model)
@@ -66,8 +67,11 @@ def register(sub) -> None:
                             f"{lo}..{hi} (default: ModelParams.{name})")
     g = p.add_argument_group("wing")
     g.add_argument("--span", type=finite_number, default=_W.span, metavar="M", help="span R [m] (%(default)s)")
-    g.add_argument("--chord", type=finite_number, default=_W.chord, metavar="M", help="chord c [m] (%(default)s)")
-    g.add_argument("--thickness", type=finite_number, default=_W.thickness, metavar="M", help="thickness h [m] (%(default)s)")
+    g.add_argument("--chord", type=finite_number, default=None, metavar="M",
+                   help=f"chord c [m], of a --planform shape its root chord ({_W.chord})")
+    g.add_argument("--thickness", type=finite_number, default=None, metavar="M",
+                   help=f"uniform thickness h [m] ({_W.thickness})")
+    add_wing_shape_arguments(g)
     g.add_argument("--poisson-ratio", type=finite_number, default=_W.poisson_ratio, metavar="NU",
                    help="Poisson's ratio (%(default)s)")
     p.add_argument("--json", metavar="PATH", help="write u_A_m, u_B_m, tip_twist_deg, wall_time_s and the parameters")

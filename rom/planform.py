@@ -35,6 +35,8 @@ MAX_STATIONS = 100_000
 #: the CSV planform file's columns: required, then optional (docs/wings.md)
 CSV_COLUMNS = ("x_over_R", "chord_m")
 CSV_OPTIONAL = ("thickness_m",)
+#: the CSV thickness file's columns (docs/wings.md): a thickness table h(x/R) for a planform without one
+THICKNESS_CSV_COLUMNS = ("x_over_R", "thickness_m")
 #: why a zero chord is refused (Planform's docstring)
 ZERO_CHORD = ("a zero chord is not representable (the models' chordwise coordinate is z/c and a strip's load acts "
               "on a chord of finite length); end a pointed wing at a small chord")
@@ -261,6 +263,40 @@ class Planform:
                                        f"{names.index(column) + 1 if column in names else '?'} ({column})"))
         return cls(R, tuple(columns["x_over_R"]), tuple(columns["chord_m"]),
                    None if "thickness_m" not in columns else tuple(columns["thickness_m"]), spar)
+
+    def with_thickness(self, stations, thickness, where=None) -> "Planform":
+        """This planform with the thickness table h_j [m] at the stations xi_j = x_j/R [-] (0 first, 1 last,
+        strictly increasing), on the union of both tables' stations: exact, the chord and the thickness each being
+        linear between their own stations. ``where(column, j)`` names an entry at fault (default: the arguments)."""
+        import numpy as np
+
+        if self.thickness is not None:
+            raise ParameterError("Planform.with_thickness: the planform has a thickness table already; a second "
+                                 "one would contradict it (give one or the other)")
+        xi = _as_floats("Planform.with_thickness", "stations", stations)
+        h = _as_floats("Planform.with_thickness", "thickness", thickness)
+        field = {"x_over_R": "stations", "thickness_m": "thickness"}
+        where = where or (lambda column, j: f"Planform.with_thickness: {field.get(column, column)}[{j}]")
+        check_table(self.span, xi, (1.0,) * len(xi), h, where)  # unit chords: only the stations and h are checked
+        union = np.union1d(np.asarray(self.stations), np.asarray(xi))
+        if union.size > MAX_STATIONS:
+            raise ParameterError(f"{where('x_over_R', len(xi) - 1)}: the two tables have {union.size} stations "
+                                 f"together, at most {MAX_STATIONS}")
+        chords = np.interp(union, self.stations, self.chords)
+        return Planform(self.span, tuple(float(v) for v in union), tuple(float(v) for v in chords),
+                        tuple(float(v) for v in np.interp(union, xi, h)), self.spar)
+
+    def with_thickness_csv(self, path) -> "Planform":
+        """This planform with the thickness table of a CSV thickness file (columns ``x_over_R,thickness_m``, a
+        header row; docs/wings.md), by :meth:`with_thickness`; a bad file is refused with its line and column."""
+        from .io import read_csv_columns
+
+        columns, lines = read_csv_columns(path, "thickness file", THICKNESS_CSV_COLUMNS)
+        names = list(columns)
+        return self.with_thickness(
+            columns["x_over_R"], columns["thickness_m"],
+            lambda column, i: (f"thickness file {str(path)!r}, line {lines[min(i, len(lines) - 1)]}, column "
+                               f"{names.index(column) + 1 if column in names else '?'} ({column})"))
 
     def to_csv(self, path):
         """Write the table as a CSV planform file (exact floats; :meth:`from_csv` reads it back), atomically."""

@@ -20,7 +20,7 @@ from ..cli_simulate import add_case_arguments, case_from_args
 from ..executors import SCHEDULER_TIMEOUT_HELP
 from ..io import write_csv, write_json
 from ..outputs import OutputLock, check_outputs
-from ..params import G0, ParameterError
+from ..params import G0, ParameterError, as_dict
 from ..structures import get_model, model_names
 from .fidelity_cli import add_fidelity_arguments, runs_text
 
@@ -464,7 +464,7 @@ def _run_map(a) -> int:
     print_warnings(data.warnings)
     if a.json:
         write_json(a.json, {"grid": a.grid, "frequency_Hz": freq, "lift_required_g": a.lift_g, "wall_time_s": wall,
-                            "optimum": optimum, "warnings": data.warnings,
+                            "optimum": optimum, "warnings": data.warnings, "wing": as_dict(prob.base.wing),
                             **{k: np.asarray(v).tolist() for k, v in data.items()}})
     if a.csv:
         write_csv(a.csv, op.map_table(data))

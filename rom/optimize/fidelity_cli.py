@@ -65,6 +65,12 @@ def check_fidelity_args(a) -> None:
     if a.wing != "twistable" and fid == ENRICHED:
         raise ParameterError(f"--fidelity enriched needs --wing twistable (the enriched model has no rigid wing), "
                              f"got --wing {a.wing}")
+    shape = [f"--{n.replace('_', '-')} {getattr(a, n)!r}" for n in ("planform", "thickness_file")
+             if getattr(a, n, None) is not None]
+    if shape:
+        raise ParameterError(f"--fidelity {fid} climbs to the enriched model and the plate, which take rectangular "
+                             f"wings of uniform thickness; {' and '.join(shape)} {'is' if len(shape) == 1 else 'are'} for --fidelity "
+                             "paper")
     if a.cache is not None and fid == ENRICHED:
         raise ParameterError("--cache is for registered levels that store their runs; the enriched model's runs "
                              "are not stored")
