@@ -127,3 +127,65 @@ class NodeConstraint:
     def jacobian(self, mbs, t, itemNumber, q, q_t, velocityLevel):
         self._evaluate(q)
         return self._J.copy()
+
+
+@njit
+def _plate_constraint_kernel(q, cols, root, z, n_le, le0, off, n_eq, g, J):
+    """g and dg/dq of :class:`PlateAttachment` for q = [phi, theta, eta, plate coordinates]: for each constrained
+    node c, :func:`_node_constraint_kernel` on [phi, theta, eta, its 9 coordinates q[cols[c]:cols[c] + 9]], its
+    rows at off[c]; only those blocks of J are written (the other entries stay the zeros they were made with)."""
+    qn = np.empty(12)
+    for c in range(cols.shape[0]):
+        qn[0], qn[1], qn[2] = q[0], q[1], q[2]
+        for m in range(9):
+            qn[3 + m] = q[cols[c] + m]
+        a, b = off[c], off[c] + n_eq[c]
+        Jc = np.empty((n_eq[c], 12))
+        _node_constraint_kernel(qn, root[c], z[c], n_le[c], le0[c], g[a:b], Jc)
+        for k in range(n_eq[c]):
+            for m in range(3):
+                J[a + k, m] = Jc[k, m]
+            for m in range(9):
+                J[a + k, cols[c] + m] = Jc[k, 3 + m]
+
+
+class PlateAttachment:
+    """All the :class:`NodeConstraint` equations of the plate as one constraint on q = [phi, theta, eta, the plate
+    coordinates of all nodes (9 per node, in the load object's node order)]: the equations of ``constraints``
+    ((node row, NodeConstraint) pairs) one after the other, the same numbers as the node constraints one by one.
+    One user-function constraint instead of one per node: Exudyn calls its equations and its Jacobian at every
+    Newton residual, two Python calls instead of two per node; the Jacobian's zero entries are not assembled
+    (Exudyn skips exact zeros), so the system matrix is the same."""
+
+    def __init__(self, constraints, n_nodes: int):
+        self.constraints = [con for _, con in constraints]
+        rows = np.array([r for r, _ in constraints], np.int64)
+        self._cols = 3 + 9 * rows
+        self._root = np.array([con.root for con in self.constraints], np.bool_)
+        self._z = np.array([con.z for con in self.constraints], float)
+        self._n_le = np.array([con._n_le for con in self.constraints], np.int64)
+        self._le0 = np.array([con._le0 for con in self.constraints], np.int64)
+        self._n_eq = np.array([con.n for con in self.constraints], np.int64)
+        self._off = np.concatenate([[0], np.cumsum(self._n_eq)[:-1]]).astype(np.int64)
+        self.n = int(self._n_eq.sum())
+        self.n_q = 3 + 9 * int(n_nodes)
+        self._g = np.zeros(self.n)
+        self._J = np.zeros((self.n, self.n_q))
+        self._q_last = None
+
+    def _evaluate(self, q):
+        """g and J of q into self._g, self._J; Exudyn asks for the equations and then the Jacobian at the same q
+        (a list), so the kernel runs only when q changed (the same numbers either way)."""
+        q = list(q)
+        if q != self._q_last:
+            _plate_constraint_kernel(np.fromiter(q, float, self.n_q), self._cols, self._root, self._z, self._n_le,
+                                     self._le0, self._off, self._n_eq, self._g, self._J)
+            self._q_last = q
+
+    def constraint(self, mbs, t, itemNumber, q, q_t, velocityLevel):
+        self._evaluate(q)
+        return self._J @ np.fromiter(q_t, float, self.n_q) if velocityLevel else self._g.copy()
+
+    def jacobian(self, mbs, t, itemNumber, q, q_t, velocityLevel):
+        self._evaluate(q)
+        return self._J  # Exudyn copies it into its own matrix

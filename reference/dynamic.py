@@ -86,7 +86,7 @@ from rom.metrics import CycleMetrics, analysed_cycle, cycle_metrics
 from rom.params import Case, Harmonic, ParameterError
 from rom.simulation import check_prescribed_motion, prescribed_motion, time_grid
 
-from .attachment import NodeConstraint, frame_A
+from .attachment import NodeConstraint, PlateAttachment, frame_A
 from .plate import MeshParams, build_plate, check_rectangular
 from .plate_strips import PlateMap, StripLoads, StripState, strip_frame
 
@@ -299,18 +299,6 @@ class DynamicModel:
             cur = ref @ RA0.T  # rows r, r_x, r_s rotated by R_A(0)
             mbs.SetNodeParameter(n, "initialCoordinates", (cur - ref).ravel().tolist())
             mbs.SetNodeParameter(n, "initialVelocities", np.cross(om0, cur).ravel().tolist())
-        mFrame = mbs.AddMarker(eii.MarkerNodeCoordinates(nodeNumber=self.nFrame))
-        self._constraints = []
-        for (i, j), node in np.ndenumerate(plate.nodes):
-            root, le = i == 0, j == 0
-            if root or le:
-                con = NodeConstraint(root, le, z=-j * plate.ds)
-                mNode = mbs.AddMarker(eii.MarkerNodeCoordinates(nodeNumber=int(node)))
-                mbs.AddObject(eii.ObjectConnectorCoordinateVector(
-                    markerNumbers=[mFrame, mNode], scalingMarker0=np.zeros((con.n, 1)),
-                    constraintUserFunction=con.constraint, jacobianUserFunction=con.jacobian,
-                    visualization={"show": False}))
-                self._constraints.append(con)
 
         # aerodynamic loads: a generic object on the plate nodes whose mass matrix (the added mass) is set before
         # each step, and whose force (all but the added mass) is its force user function (implicit coupling) or
@@ -328,6 +316,23 @@ class DynamicModel:
             nodeNumbers=list(self.plate_nodes), massMatrix=self._M_add, stiffnessMatrix=self._zero,
             forceVector=np.zeros(nq), jacobianUserFunction=lambda mbs_, t, item, q, q_t, f, f_t: self._zero,
             **extra))
+        # the attachment (reference.attachment): the node constraints of the root chord and LE nodes as one
+        # constraint between the root node and the constrained nodes' coordinates, which a generic object without
+        # matrices (no terms in the equations of motion) carries for the constraint's marker (a marker on all
+        # the plate's coordinates would make Exudyn set up its identity Jacobian, 405 x 405 on 8x4, at every call)
+        con_nodes = [(int(node), NodeConstraint(i == 0, j == 0, z=-j * plate.ds))
+                     for (i, j), node in np.ndenumerate(plate.nodes) if i == 0 or j == 0]
+        self._constraints = [(k, con) for k, (_, con) in enumerate(con_nodes)]
+        self.attachment = att = PlateAttachment(self._constraints, len(con_nodes))
+        n_con = 9 * len(con_nodes)
+        no_mass = exu.MatrixContainer()
+        no_mass.SetWithSparseMatrixCSR(n_con, n_con, np.zeros((0, 3)), useDenseMatrix=False)
+        oCarrier = mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=[n for n, _ in con_nodes], massMatrix=no_mass))
+        mFrame = mbs.AddMarker(eii.MarkerNodeCoordinates(nodeNumber=self.nFrame))
+        mPlate = mbs.AddMarker(eii.MarkerObjectODE2Coordinates(objectNumber=oCarrier))
+        mbs.AddObject(eii.ObjectConnectorCoordinateVector(
+            markerNumbers=[mFrame, mPlate], scalingMarker0=np.zeros((att.n, 1)), constraintUserFunction=att.constraint,
+            jacobianUserFunction=att.jacobian, visualization={"show": False}))
         self.strips = StripLoads(case, pmap)
         self._zero_force = np.zeros(nq)
         mbs.Assemble()
@@ -335,6 +340,7 @@ class DynamicModel:
         self.ltg_frame = np.array(mbs.systemData.GetNodeLTGODE2(self.nFrame))
         self.q_ref = np.array([mbs.GetNodeParameter(n, "referenceCoordinates") for n in self.plate_nodes])
         self._q_ref3 = self.q_ref.reshape(-1, 3)
+        self._q_ref_flat = self.q_ref.ravel().copy()
         self.M_plate = None
         self._trip = None
         self._prev_mass = None  # the added-mass entries of the last step, for the extrapolation
@@ -350,8 +356,10 @@ class DynamicModel:
         from the reference) and velocities, node by node."""
         if not self.strips.active:
             return self._zero_force
-        Q = np.asarray(q).reshape(-1, 3) + self._q_ref3
-        return self.strips.rest_forces(Q, np.asarray(q_t).reshape(-1, 3)).ravel()
+        n = self.nq
+        Q = np.fromiter(q, float, n)  # q, q_t come as lists: fromiter is their quickest conversion
+        Q += self._q_ref_flat
+        return self.strips.rest_forces(Q.reshape(-1, 3), np.fromiter(q_t, float, n).reshape(-1, 3)).ravel()
 
     def plate_state(self):
         """Current nodal coordinates (total), velocities, accelerations, each (3 n_nodes, 3)."""
@@ -393,7 +401,10 @@ class DynamicModel:
             fr, fc = self.strips.added_mass_triplets()
             self._trip = np.column_stack([fr, fc, np.zeros(fr.size)]).astype(float)
             self._trip_values = np.zeros(fr.size)
-        Q_rest = self.strips.split_sparse(Q, Qd, self._trip_values)
+        if self._implicit:  # the force vector is the force user function's: the added mass alone
+            self.strips.added_mass_values(Q, self._trip_values)
+        else:
+            Q_rest = self.strips.split_sparse(Q, Qd, self._trip_values)
         if extrapolate:
             prev, self._prev_mass = self._prev_mass, self._trip_values.copy()
             if prev is not None:  # linear in time through t_{n-1}, t_n to t_{n+1} = t_n + h (equal steps)

@@ -601,6 +601,28 @@ class StripLoads:
                             csr(nz(np.abs(Wtan) + np.abs(Wb))))
         return self._sparse[0], self._sparse[1]
 
+    def added_mass_values(self, Q, values):
+        """The entries of :meth:`split_sparse`'s M_a alone into ``values`` (no force vector): the added mass depends
+        on the positions only (the frames of the am_I and am_II lines and omega's unit-rate columns), so Q is all
+        it reads. The same numbers as :meth:`split_sparse`'s ``values`` (to round-off; checked in the tests), by
+        compiled kernels: the implicit coupling's pre-step needs these and nothing else."""
+        values[:] = 0.0
+        if not self.active:
+            return
+        self.added_mass_triplets()
+        if getattr(self, "_am_args", None) is None:
+            csr = lambda M: (M.indptr.astype(np.int64), M.indices.astype(np.int64), M.data.astype(float))  # noqa: E731
+            Wle, Wtan, Wb, Sa, Sal = self._blocks
+            _, _, pos, (ra_p, ra_i), (ral_p, ral_i), (ca_p, ca_i), (cal_p, cal_i) = self._sparse
+            ns = self.ns
+            self._am_args = ((*csr(self.W_tan), *csr(self.W_B), self._fixed_line[4] * ns, self._fixed_line[5] * ns),
+                             (self.width * self.c_a, self.width * self.c_al),
+                             (Sa, Sal, Wle, Wtan, Wb, ra_p, ra_i, ral_p, ral_i, ca_p, ca_i, cal_p, cal_i, pos),
+                             tuple(np.empty((self.ns, 3)) for _ in range(4)))
+        frames, coef, pattern, (ey_a, ey_al, gA, gB) = self._am_args
+        _added_mass_frames_kernel(*frames, np.ascontiguousarray(Q, dtype=float), ey_a, ey_al, gA, gB)
+        _added_mass_kernel(*coef, ey_a, ey_al, gA, gB, *pattern, values)
+
     def split_sparse(self, Q, Qd, values):
         """:meth:`split` with M_a written as its possibly nonzero entries into ``values`` (in the order of
         :meth:`added_mass_triplets`; the same numbers as M_block, summed in another order) by a compiled kernel
@@ -649,6 +671,36 @@ def _added_mass_kernel(wca, wcal, ey_a, ey_al, gA, gB, Sa, Sal, Wle, Wtan, Wb, r
                     fa = fr * ey_al[n, a]
                     for b in range(3):
                         out[k + 3 * a + b] += fa * (wt * gA[n, b] + wb * gB[n, b])
+
+
+@njit
+def _added_mass_frames_kernel(tp, ti, tv, bp, bi, bv, row_a, row_al, Q, ey_a, ey_al, gA, gB):
+    """The state-dependent factors of the added mass (StripLoads._split_parts), strip by strip: e_y of the am_I
+    line's frame (secant rows row_a + j of W_B), e_y of the am_II line's frame, and e_x . A, e_x . B on the am_II
+    line, where omega = A t' + B b' (omega is linear in the rates: A's and B's columns are omega of unit rates)."""
+    t, b, z = np.empty(3), np.empty(3), np.zeros(3)
+    E = np.empty((3, 3))
+    om = np.empty(3)
+    u = np.zeros(3)
+    for j in range(ey_a.shape[0]):
+        _csr_row(tp, ti, tv, j, Q, t)
+        _csr_row(bp, bi, bv, row_a + j, Q, b)
+        _frame_one(t[0], t[1], t[2], 0.0, 0.0, 0.0, b[0], b[1], b[2], 0.0, 0.0, 0.0, E, om)
+        for i in range(3):
+            ey_a[j, i] = E[i, 1]
+        _csr_row(bp, bi, bv, row_al + j, Q, b)
+        for k in range(6):  # unit t'_k (k < 3) or b'_{k-3}
+            u[:] = 0.0
+            u[k % 3] = 1.0
+            td, bd = (u, z) if k < 3 else (z, u)
+            _frame_one(t[0], t[1], t[2], td[0], td[1], td[2], b[0], b[1], b[2], bd[0], bd[1], bd[2], E, om)
+            g = E[0, 0] * om[0] + E[1, 0] * om[1] + E[2, 0] * om[2]
+            if k < 3:
+                gA[j, k] = g
+            else:
+                gB[j, k - 3] = g
+        for i in range(3):
+            ey_al[j, i] = E[i, 1]
 
 
 @njit_inline
