@@ -538,16 +538,15 @@ class DynamicModel:
             power_elastic=ptot - d["p_aero"] - d["p_iner"], kinetic_energy=d["ek"],
             tip_shortening=d["u_tip"], wall_time_s=time.perf_counter() - t_start)
 
-    def _derived(self, rec, states, W_tip_le, W_tip_te, Mp, chunk: int = 100) -> dict:
+    def _derived(self, rec, states, W_tip_le, W_tip_te, Mp) -> dict:
         """Loads, drive torques, tip twist and shortening, energies and powers of the recorded steps, from their
         stored states, vectorised over the steps (the exact quasi-steady loads of each recorded state)."""
         Q, Qd, Qdd = states
         n = Q.shape[0]
         lift, drag, p_aero = np.zeros(n), np.zeros(n), np.zeros(n)
         if self.strips.active:
-            for a in range(0, n, chunk):
-                F, P = self.strips.forces_many(Q[a:a + chunk], Qd[a:a + chunk], Qdd[a:a + chunk])
-                lift[a:a + chunk], drag[a:a + chunk], p_aero[a:a + chunk] = F[:, 2], F[:, 1], P
+            F, p_aero = self.strips.forces_many_compiled(Q, Qd, Qdd)
+            lift, drag = F[:, 2], F[:, 1]
         RA = np.array([frame_A(ph, th)[0] for ph, th in zip(rec["phi"], rec["theta"])])  # (n, 3, 3)
         le, te = (W_tip_le @ Q)[:, 0], (W_tip_te @ Q)[:, 0]  # tip chord's LE and TE points (n, 3)
         dA = np.einsum("nji,nj->ni", RA, le - te)  # tip chord TE -> LE in A components

@@ -494,6 +494,19 @@ class StripLoads:
         power = -power
         return forces.sum(axis=(1, 2)), power
 
+    def forces_many_compiled(self, Q, Qd, Qdd):
+        """:meth:`forces_many` by one compiled kernel over the states (the same numbers to round-off; checked in
+        the tests): the reference's recorded loads of every step, where the vectorised numpy path's temporaries
+        (S x lines x strips x 3 x 3) cost more than the loads."""
+        S = Q.shape[0]
+        force, power = np.zeros((S, 3)), np.zeros(S)
+        if not self.active:
+            return force, power
+        a = self._rest_kernel_args()
+        X = [np.ascontiguousarray(v, dtype=float) for v in (Q, Qd, Qdd)]
+        _totals_kernel(*a[:9], *X, *a[9:], force, power)
+        return force, power
+
     def _dense_maps(self):
         if getattr(self, "_dense", None) is None:
             self._dense = (self.W_le.toarray(), self.W_tan.toarray(), self.W_B.toarray())
@@ -541,6 +554,13 @@ class StripLoads:
         out = np.zeros((3 * self.pmap.n_nodes, 3))
         if not self.active:
             return out
+        a = self._rest_kernel_args()
+        _rest_forces_kernel(*a[:9], np.ascontiguousarray(Q, dtype=float), np.ascontiguousarray(Qd, dtype=float),
+                            *a[9:], out)
+        return out
+
+    def _rest_kernel_args(self):
+        """The constant arguments of :func:`_rest_forces_kernel` and :func:`_totals_kernel` (made once)."""
         if getattr(self, "_kernel_args", None) is None:
             csr = lambda M: (M.indptr.astype(np.int64), M.indices.astype(np.int64), M.data.astype(float))  # noqa: E731
             part_line = np.array([self._fixed_line.get(k, -1) for k in range(6)], np.int64)
@@ -549,10 +569,7 @@ class StripLoads:
                                  force_coefficient_slope(float(w.aspect_ratio)),
                                  float(self.case.fluid.density), self.width, self.x, part_line,
                                  self._line_of[0.25], self._line_of[0.75], pm.elem_nodes, pm.dx, pm.ds, pm.R, pm.c)
-        a = self._kernel_args
-        _rest_forces_kernel(*a[:9], np.ascontiguousarray(Q, dtype=float), np.ascontiguousarray(Qd, dtype=float),
-                            *a[9:], out)
-        return out
+        return self._kernel_args
 
     def _generalised(self, F, d, ey):
         """Work-consistent generalised forces (3 n_nodes, 3) of the strip load parts F, d, ey."""
@@ -757,3 +774,69 @@ def _rest_forces_kernel(tp, ti, tv, lp, li, lv, bp, bi, bv, Q, Qd, L, eps, K, rh
             dk = min(max(d[0, k], 0.0), 1.0)
             i, jj = _point_shape(elem_nodes, dx, ds, R, c, xs[j], -c * dk, S)
             _add_point_force(elem_nodes, i, jj, S, f * E[ln, 0, 1], f * E[ln, 1, 1], f * E[ln, 2, 1], out)
+
+
+@njit
+def _totals_kernel(tp, ti, tv, lp, li, lv, bp, bi, bv, Q, Qd, Qdd, L, eps, K, rho, width, xs, part_line, l25, l75,
+                   elem_nodes, dx, ds, R, c, force, power):
+    """force[s] (3,) and power[s] of StripLoads.forces_many for each state s (Q[s], Qd[s], Qdd[s]): per strip,
+    the loads of :func:`_rest_forces_kernel` with the accelerations in (a_ye = e_y . p'' on each line, alpha's
+    directional difference along (q', q'')), each part's force F_k w e_y summed and its power f . v on the
+    velocity v = S q' of its point (x_j, -c d_k); power = -sum (the power given to the air)."""
+    ns = xs.shape[0]
+    E = np.empty((L, 3, 3))
+    Ed = np.empty((3, 3))
+    om, omp, omm = np.empty(3), np.empty(3), np.empty(3)
+    t, td, tdd, pd, pdd = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    b, bd, bdd = np.empty(3), np.empty(3), np.empty(3)
+    F = np.empty((L, 6))
+    d = np.empty((L, 6))
+    S = np.empty(12)
+    for s in range(Q.shape[0]):
+        X, Xd, Xdd = Q[s], Qd[s], Qdd[s]
+        f0 = f1 = f2 = pw = 0.0
+        for j in range(ns):
+            _csr_row(tp, ti, tv, j, X, t)
+            _csr_row(tp, ti, tv, j, Xd, td)
+            _csr_row(tp, ti, tv, j, Xdd, tdd)
+            _csr_row(lp, li, lv, j, Xd, pd)
+            _csr_row(lp, li, lv, j, Xdd, pdd)
+            for ln in range(L):
+                _csr_row(bp, bi, bv, ln * ns + j, X, b)
+                _csr_row(bp, bi, bv, ln * ns + j, Xd, bd)
+                _csr_row(bp, bi, bv, ln * ns + j, Xdd, bdd)
+                _frame_one(t[0], t[1], t[2], td[0], td[1], td[2], b[0], b[1], b[2], bd[0], bd[1], bd[2], E[ln], om)
+                _frame_one(t[0] + eps * td[0], t[1] + eps * td[1], t[2] + eps * td[2],
+                           td[0] + eps * tdd[0], td[1] + eps * tdd[1], td[2] + eps * tdd[2],
+                           b[0] + eps * bd[0], b[1] + eps * bd[1], b[2] + eps * bd[2],
+                           bd[0] + eps * bdd[0], bd[1] + eps * bdd[1], bd[2] + eps * bdd[2], Ed, omp)
+                _frame_one(t[0] - eps * td[0], t[1] - eps * td[1], t[2] - eps * td[2],
+                           td[0] - eps * tdd[0], td[1] - eps * tdd[1], td[2] - eps * tdd[2],
+                           b[0] - eps * bd[0], b[1] - eps * bd[1], b[2] - eps * bd[2],
+                           bd[0] - eps * bdd[0], bd[1] - eps * bdd[1], bd[2] - eps * bdd[2], Ed, omm)
+                vy = vz = wx = ay = alx = 0.0
+                for i in range(3):
+                    vy += E[ln, i, 1] * pd[i]
+                    vz += E[ln, i, 2] * pd[i]
+                    wx += E[ln, i, 0] * om[i]
+                    ay += E[ln, i, 1] * pdd[i]
+                    alx += E[ln, i, 0] * (omp[i] - omm[i]) / (2.0 * eps)
+                qs_terms(vy, vz, wx, ay, alx, c, K, rho, F[ln], d[ln])
+            for k in range(6):
+                ln = part_line[k]
+                if ln < 0:
+                    ln = l25 if d[0, k] < 0.5 else l75
+                f = F[ln, k] * width
+                fx, fy, fz = f * E[ln, 0, 1], f * E[ln, 1, 1], f * E[ln, 2, 1]
+                f0 += fx
+                f1 += fy
+                f2 += fz
+                dk = min(max(d[0, k], 0.0), 1.0)
+                i, jj = _point_shape(elem_nodes, dx, ds, R, c, xs[j], -c * dk, S)
+                for a in range(4):
+                    r = 3 * elem_nodes[i, jj, a]
+                    for slot in range(3):
+                        w = S[3 * a + slot]
+                        pw += w * (Xd[r + slot, 0] * fx + Xd[r + slot, 1] * fy + Xd[r + slot, 2] * fz)
+        force[s, 0], force[s, 1], force[s, 2] = f0, f1, f2
+        power[s] = -pw
