@@ -438,26 +438,28 @@ class DynamicModel:
         states = np.zeros((3, nsteps + 1) + (3 * pm.n_nodes, 3))  # plate Q, Q', Q'' of every recorded step
         k_step = [0]
 
+        sd, ltg, ltg_frame, q_ref = mbs.systemData, self.ltg, self.ltg_frame, self.q_ref
+
         def record(k, t):
-            """Store the state of step k; the loads, energies and powers follow after the run (:func:`_derived`)."""
-            states[0, k], states[1, k], states[2, k] = self.plate_state()
-            fq, fqd, fqdd = self.frame_state()
+            """Store the state of step k (read once: :meth:`plate_state` and :meth:`frame_state` in one); the loads,
+            energies and powers follow after the run (:func:`_derived`). Returns the plate's Q, Q'."""
+            q, qd, qdd = (np.asarray(v) for v in (sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t(),
+                                                   sd.GetODE2Coordinates_tt()))
+            states[0, k] = (q[ltg] + q_ref).reshape(-1, 3)
+            states[1, k] = qd[ltg].reshape(-1, 3)
+            states[2, k] = qdd[ltg].reshape(-1, 3)
             rec["t"][k] = t
-            rec["phi"][k], rec["theta"][k], rec["eta"][k] = fq
-            rec["phid"][k], rec["thd"][k], rec["etad"][k] = fqd
-            rec["phidd"][k], rec["thdd"][k], rec["etadd"][k] = fqdd
+            rec["phi"][k], rec["theta"][k], rec["eta"][k] = q[ltg_frame]
+            rec["phid"][k], rec["thd"][k], rec["etad"][k] = qd[ltg_frame]
+            rec["phidd"][k], rec["thdd"][k], rec["etadd"][k] = qdd[ltg_frame]
             rec["lam_phi"][k] = float(mbs.GetObjectOutput(self.oSweep, exu.OutputVariableType.Force))
             rec["lam_th"][k] = float(mbs.GetObjectOutput(self.oHeave, exu.OutputVariableType.Force))
-
-        def apply_loads():
-            Q, Qd, _ = self.plate_state()
-            self.set_loads(Q, Qd, extrapolate=self._implicit)
+            return states[0, k], states[1, k]
 
         def pre_step(mbs_, t):
             k = k_step[0]
-            if k <= nsteps:
-                record(k, k * h)
-            apply_loads()
+            Q, Qd = record(k, k * h) if k <= nsteps else self.plate_state()[:2]
+            self.set_loads(Q, Qd, extrapolate=self._implicit)
             # the system mass matrix (plate + added mass) once per step, here, instead of at every Newton
             # residual (reuseConstantMassMatrix below): the added mass is constant over the step, so this is exact
             mbs_.sys["dynamicSolver"].ComputeMassMatrix(mbs_)

@@ -738,7 +738,10 @@ def _rest_forces_kernel(tp, ti, tv, lp, li, lv, bp, bi, bv, Q, Qd, L, eps, K, rh
     tangent t = W_tan Q and secant b = W_B[l] Q, alpha's velocity part by the directional difference of
     :meth:`StripLoads._lines`, rom.aero's qs_terms (Eq. A.2-A.7) at zero accelerations a_ye, the acceleration
     part of alpha_xe; then each part k from its own line (``part_line[k]``, or the 1/4 or 3/4 line by the line-0
-    centre of pressure for the coupling parts) scattered as F_k w e_y at (x_j, -c d_k) (:func:`_scatter_kernel`)."""
+    centre of pressure for the coupling parts) scattered as F_k w e_y at (x_j, -c d_k) (:func:`_scatter_kernel`).
+    Only what a scattered part reads is computed (exact: the rest is never read): the lines of parts 0-3 and 5
+    (line 0 for the centres of pressure), alpha on part 5's line alone; part 4 (am_I, -pi/4 rho c^2 a_ye, Eq. A.7)
+    is zero at zero accelerations, and its scatter would add zeros."""
     ns = xs.shape[0]
     E = np.empty((L, 3, 3))
     Ed = np.empty((3, 3))
@@ -747,26 +750,39 @@ def _rest_forces_kernel(tp, ti, tv, lp, li, lv, bp, bi, bv, Q, Qd, L, eps, K, rh
     F = np.empty((L, 6))
     d = np.empty((L, 6))
     S = np.empty(12)
+    used = np.zeros(L, np.bool_)
+    used[0] = used[l25] = used[l75] = True
+    for k in (0, 1, 2, 3, 5):
+        if part_line[k] >= 0:
+            used[part_line[k]] = True
+    l_alpha = part_line[5]
     for j in range(ns):
         _csr_row(tp, ti, tv, j, Q, t)
         _csr_row(tp, ti, tv, j, Qd, td)
         _csr_row(lp, li, lv, j, Qd, pd)
         for ln in range(L):
+            if not used[ln]:
+                continue
             _csr_row(bp, bi, bv, ln * ns + j, Q, b)
             _csr_row(bp, bi, bv, ln * ns + j, Qd, bd)
             _frame_one(t[0], t[1], t[2], td[0], td[1], td[2], b[0], b[1], b[2], bd[0], bd[1], bd[2], E[ln], om)
-            _frame_one(t[0] + eps * td[0], t[1] + eps * td[1], t[2] + eps * td[2], td[0], td[1], td[2],
-                       b[0] + eps * bd[0], b[1] + eps * bd[1], b[2] + eps * bd[2], bd[0], bd[1], bd[2], Ed, omp)
-            _frame_one(t[0] - eps * td[0], t[1] - eps * td[1], t[2] - eps * td[2], td[0], td[1], td[2],
-                       b[0] - eps * bd[0], b[1] - eps * bd[1], b[2] - eps * bd[2], bd[0], bd[1], bd[2], Ed, omm)
-            vy = vz = wx = alx = 0.0
+            alx = 0.0
+            if ln == l_alpha:
+                _frame_one(t[0] + eps * td[0], t[1] + eps * td[1], t[2] + eps * td[2], td[0], td[1], td[2],
+                           b[0] + eps * bd[0], b[1] + eps * bd[1], b[2] + eps * bd[2], bd[0], bd[1], bd[2], Ed, omp)
+                _frame_one(t[0] - eps * td[0], t[1] - eps * td[1], t[2] - eps * td[2], td[0], td[1], td[2],
+                           b[0] - eps * bd[0], b[1] - eps * bd[1], b[2] - eps * bd[2], bd[0], bd[1], bd[2], Ed, omm)
+                for i in range(3):
+                    alx += E[ln, i, 0] * (omp[i] - omm[i]) / (2.0 * eps)
+            vy = vz = wx = 0.0
             for i in range(3):
                 vy += E[ln, i, 1] * pd[i]
                 vz += E[ln, i, 2] * pd[i]
                 wx += E[ln, i, 0] * om[i]
-                alx += E[ln, i, 0] * (omp[i] - omm[i]) / (2.0 * eps)
             qs_terms(vy, vz, wx, 0.0, alx, c, K, rho, F[ln], d[ln])
         for k in range(6):
+            if k == 4:
+                continue
             ln = part_line[k]
             if ln < 0:
                 ln = l25 if d[0, k] < 0.5 else l75
