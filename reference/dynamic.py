@@ -327,7 +327,8 @@ class DynamicModel:
         n_con = 9 * len(con_nodes)
         no_mass = exu.MatrixContainer()
         no_mass.SetWithSparseMatrixCSR(n_con, n_con, np.zeros((0, 3)), useDenseMatrix=False)
-        oCarrier = mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=[n for n, _ in con_nodes], massMatrix=no_mass))
+        self.oCarrier = oCarrier = mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=[n for n, _ in con_nodes],
+                                                                       massMatrix=no_mass))
         mFrame = mbs.AddMarker(eii.MarkerNodeCoordinates(nodeNumber=self.nFrame))
         mPlate = mbs.AddMarker(eii.MarkerObjectODE2Coordinates(objectNumber=oCarrier))
         mbs.AddObject(eii.ObjectConnectorCoordinateVector(

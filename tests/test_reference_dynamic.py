@@ -168,6 +168,65 @@ def test_compiled_rest_forces_are_the_split_force_vector(seed):
     assert np.allclose(got, ref, rtol=0, atol=1e-10 * np.abs(ref).max())
 
 
+def test_added_mass_alone_is_split_sparse():
+    """added_mass_values (the implicit coupling's pre-step: frames and unit-rate columns by a compiled kernel, no
+    force vector) gives split_sparse's added-mass entries on a deformed, moving plate. The same products, the
+    frames from the same kernel: 1e-13 of the largest entry (round-off of the sums)."""
+    m = _model(mesh="8x4", strips=20)
+    Q, Qd, _ = _deformed_moving_state(m, 5)
+    n = m.strips.added_mass_triplets()[0].size
+    ref, got = np.zeros(n), np.full(n, np.nan)
+    m.strips.split_sparse(Q, Qd, ref)
+    m.strips.added_mass_values(Q, got)
+    assert np.abs(ref).max() > 0
+    assert np.allclose(got, ref, rtol=0, atol=1e-13 * np.abs(ref).max())
+
+
+def test_compiled_recorded_loads_are_forces_many():
+    """forces_many_compiled (the recorded lift, drag and aerodynamic power of every step) is forces_many (the
+    vectorised numpy path) on deformed, moving, accelerating states, both coupling-part lines visited. Same
+    arithmetic in another order; alpha_xe's directional difference (step 1e-6 T) amplifies round-off by
+    ~1/(omega 1e-6 T): 1e-10 of the largest."""
+    m = _model(mesh="8x4", strips=20)
+    states = [_deformed_moving_state(m, seed) for seed in (3, 4, 6)]
+    Q, Qd, Qdd = (np.array(x) for x in zip(*states))
+    Qd = Qd + 3.0 * np.random.default_rng(7).standard_normal(Qd.shape)  # flow from the LE and from the TE
+    F_ref, P_ref = m.strips.forces_many(Q, Qd, Qdd)
+    F, P = m.strips.forces_many_compiled(Q, Qd, Qdd)
+    assert np.abs(F_ref).max() > 0 and np.abs(P_ref).max() > 0
+    assert np.allclose(F, F_ref, rtol=0, atol=1e-10 * np.abs(F_ref).max())
+    assert np.allclose(P, P_ref, rtol=0, atol=1e-10 * np.abs(P_ref).max())
+
+
+def test_plate_attachment_is_the_node_constraints():
+    """The attachment's single constraint (PlateAttachment, the one Exudyn calls) is the root and LE node
+    constraints one after the other: each node's equations and Jacobian in its own rows, its own 9 columns and the
+    root angles' 3, zeros elsewhere, and the velocity-level form J q'. The same kernel per node: equal to the last
+    bit. Its marker's carrier object holds exactly the constrained nodes, in the constraints' order."""
+    m = _model(mesh="4x2")
+    att = m.attachment
+    nodes = [int(n) for (i, j), n in np.ndenumerate(m.plate.nodes) if i == 0 or j == 0]
+    assert [int(n) for n in m.mbs.GetObject(m.oCarrier)["nodeNumbers"]] == nodes
+    rng = np.random.default_rng(11)
+    q, q_t = rng.standard_normal(att.n_q), rng.standard_normal(att.n_q)
+    g = np.array(att.constraint(None, 0.0, 0, list(q), list(q_t), False))
+    J = np.array(att.jacobian(None, 0.0, 0, list(q), list(q_t), False))
+    assert J.shape == (att.n, 3 + 9 * len(nodes))
+    J_ref, g_ref = np.zeros_like(J), []
+    row = 0
+    for k, con in m._constraints:
+        qn = np.concatenate([q[:3], q[3 + 9 * k:12 + 9 * k]])
+        g_ref.append(con.constraint(None, 0.0, 0, list(qn), list(qn), False))
+        Jn = con.jacobian(None, 0.0, 0, list(qn), list(qn), False)
+        J_ref[row:row + con.n, :3] = Jn[:, :3]
+        J_ref[row:row + con.n, 3 + 9 * k:12 + 9 * k] = Jn[:, 3:]
+        row += con.n
+    assert row == att.n
+    assert np.array_equal(g, np.concatenate(g_ref))
+    assert np.array_equal(J, J_ref)
+    assert np.array_equal(att.constraint(None, 0.0, 0, list(q), list(q_t), True), J_ref @ q_t)
+
+
 def test_recorded_power_is_the_generalised_forces_power():
     """forces_many (the loads recorded after the run, with the compiled point-power kernel) against generalised()
     state by state: total force and -Q_aero . q' of each state. Roundoff of sums over ~300 load points: 1e-11."""
@@ -384,6 +443,30 @@ def test_speed_work_keeps_the_metrics(E):
     m = simulate_reference(case, settings=DynamicSettings.with_mesh("8x4", load_coupling="lagged")).metrics()
     for name, pinned in _PINNED_74a368d[E].items():
         assert getattr(m, name) == pytest.approx(pinned, rel=1e-8), name
+
+
+# recorded from commit f3b19db (its code extracted with git archive) on 8x4, 200 steps per cycle, 2 cycles, implicit
+# loads, the default settings (Newton tolerance 3e-5 at E = 1e6; 1e-6 and a Jacobian every step at E = 1e10)
+_PINNED_f3b19db = {
+    1e6: dict(lift_mean_N=0.013524997061562209, power_kers_W=0.0660105590471772, power_nonkers_W=0.06684941418555757, pitch_amplitude=0.9843452116470396, twist_amplitude=0.6746089705505742, tip_pitch_amplitude=1.4609987174586467),
+    1e10: dict(lift_mean_N=0.016374481942423687, power_kers_W=0.09945015075249806, power_nonkers_W=0.10449936363699056, pitch_amplitude=1.174133834997211, twist_amplitude=0.0006347460504203539, tip_pitch_amplitude=1.1747565406489888),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("E", sorted(_PINNED_f3b19db))
+def test_implicit_loads_speed_work_keeps_the_metrics(E):
+    """Metrics of a soft and the rigid-limit plate (implicit loads, the default) against values pinned from commit
+    f3b19db, a reference with one user-function constraint per attachment node, the added mass computed with the
+    force vector in the pre-step, every chord line's alpha in the force function and the numpy recorded loads:
+    these compute the same model, Newton iteration for Newton iteration. Only the order of floating-point sums
+    differs (measured 1e-13 here, 1.6e-13 at the paper's resolution, bench/bench_reference_dynamic.py --ref), so
+    1e-9 relative: far above round-off, below what one Newton iteration more or less moves at the tolerance 3e-5
+    (~1e-6: the metrics of f3b19db at 3e-5 and at 1e-7 differ by 2e-6 on the E = 1e7 wing)."""
+    case = dataclasses.replace(fig4_case(E), solver=SolverSettings(steps_per_cycle=200, cycles=2))
+    m = simulate_reference(case, settings=DynamicSettings.with_mesh("8x4")).metrics()
+    for name, pinned in _PINNED_f3b19db[E].items():
+        assert getattr(m, name) == pytest.approx(pinned, rel=1e-9), name
 
 
 @pytest.mark.slow
