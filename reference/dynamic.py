@@ -14,9 +14,9 @@ Model (Exudyn, one fresh SystemContainer per run)
 * Pitch joint: eta is the joint angle itself, so a ``CoordinateSpringDamper`` on eta of stiffness k_eta is a
   torsional spring that is exact at any angle (no linearisation in slopes).
 * Plate: ``ObjectANCFThinPlate`` elements (``reference.plate.build_plate``), undeformed in the x-z plane (LE
-  z0 = 0 along +x, TE at z0 = -c), attached to the root body by coordinate-vector constraints on the root
-  chord and leading-edge nodes (:mod:`reference.attachment`: hinged root chord turning with the pitch, LE on
-  the pitch axis and straight).
+  z0 = 0 along +x, TE at z0 = -c), attached to the root body by one coordinate-vector constraint holding the
+  equations of all the root chord and leading-edge nodes (:mod:`reference.attachment`: hinged root chord turning
+  with the pitch, LE on the pitch axis and straight; one compiled kernel, two Python calls per Newton residual).
 * Start (as rom): undeformed, eta = 0, the whole wing at the prescribed phi(0), theta(0) and moving rigidly with
   the frame's prescribed angular velocity (impulsive start); initial accelerations from the equations of motion.
 
@@ -42,10 +42,10 @@ Time accuracy (``DynamicSettings.load_coupling``):
   the states of t_n and t_{n-1}, M_a = 2 M_a(t_n) - M_a(t_{n-1}) = M_a(t_{n+1}) + O(h^2) (the first step: M_a(t_0)).
   The loads' state derivatives are left out of the Jacobian (modified Newton converges on them linearly: about
   6 force evaluations per step at 500 steps per cycle). The force function is one compiled kernel
-  (``StripLoads.rest_forces``, 0.05 ms a call). Measured on 8x4 at E = 1e6, 3 cycles, CPU: 13.3-14.3 s against
-  10.7 s for the lagged coupling (8098 against 7546 Newton iterations at the same tolerance 3e-5, 6724 at its 1e-4;
-  0.9 s of the difference is the 9599 Python calls, the rest Exudyn's side of the user function and the extra
-  iterations). Second order, as the integrator.
+  (``StripLoads.rest_forces``, 36 us a call, 48 us with the conversion of Exudyn's lists); the pre-step computes
+  the added mass alone (``StripLoads.added_mass_values``, 0.12 ms). 8098 Newton iterations for 3 cycles on 8x4 at
+  E = 1e6 against 7546 for the lagged coupling at the same tolerance 3e-5 (6724 at its 1e-4). Second order, as the
+  integrator.
 * ``"lagged"`` (``--lagged-loads``): the force vector of the state at t_n, constant over the step, and the
   added mass of t_n: positions and velocities lag one step h (0.72 deg of phase at 500 steps per cycle), an error
   of first order in the step.
@@ -63,7 +63,10 @@ at 200 steps per cycle, where the implicit loads' linear convergence leaves 1.2e
 The Jacobian (about 30 ms on 8x4, most of a step's cost) of a stiff, fast-turning plate is stale after one step;
 measured on 8x4, one cycle of 500 steps: E = 1e10 Pa 14.5 s with a Jacobian every step against 16.6 s with
 Exudyn's update rule, E = 1e8 the same, E = 1e7 14.1 s against 8.5 s, E = 1e5 14.6 s against 7.3 s;
-so ``jacobian_every_step`` defaults to E > 3e8 Pa.
+so ``jacobian_every_step`` defaults to E > 3e8 Pa. Exudyn's other Newton settings change the iterates, and with
+them the metrics by about the Newton error (measured on 8x4, one cycle, E = 1e7: ``modifiedNewtonContractivity``
+0.8 or 0.95 instead of 0.5, 34 % fewer Jacobians and 0.85x the CPU time, 3.0e-6 and 4.1e-6 relative; tolerance
+1e-7, 2.1e-6; E = 1e6: ``numericalDifferentiation.forODE2``, 7e-6 at 2.8x the CPU time), so they stay Exudyn's.
 The system mass matrix (plate + added mass) is computed once per step, in the pre-step after the added mass is
 set (``reuseConstantMassMatrix`` keeps Exudyn from recomputing it at every Newton residual; exact, the added mass
 is constant over the step), and Eigen's sparsity analysis is reused (bench/bench_reference_speed.py times a run
