@@ -150,12 +150,12 @@ def _plate_constraint_kernel(q, cols, root, z, n_le, le0, off, n_eq, g, J):
 
 
 class PlateAttachment:
-    """All the :class:`NodeConstraint` equations of the plate as one constraint on q = [phi, theta, eta, the plate
-    coordinates of all nodes (9 per node, in the load object's node order)]: the equations of ``constraints``
-    ((node row, NodeConstraint) pairs) one after the other, the same numbers as the node constraints one by one.
-    One user-function constraint instead of one per node: Exudyn calls its equations and its Jacobian at every
-    Newton residual, two Python calls instead of two per node; the Jacobian's zero entries are not assembled
-    (Exudyn skips exact zeros), so the system matrix is the same."""
+    """All the :class:`NodeConstraint` equations of the plate as one constraint on q = [phi, theta, eta, the total
+    coordinates of ``n_nodes`` plate nodes, 9 each]: the equations of ``constraints`` ((k, NodeConstraint) pairs,
+    node k's coordinates at q[3 + 9 k : 12 + 9 k]) one after the other, the same numbers as the node constraints
+    one by one. One user-function constraint instead of one per node: Exudyn calls its equations and its Jacobian
+    at every Newton residual, two Python calls instead of two per node; the Jacobian's zero entries are not
+    assembled (Exudyn skips exact zeros), so the system matrix is the same."""
 
     def __init__(self, constraints, n_nodes: int):
         self.constraints = [con for _, con in constraints]

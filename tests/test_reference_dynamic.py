@@ -448,8 +448,12 @@ def test_speed_work_keeps_the_metrics(E):
 # recorded from commit f3b19db (its code extracted with git archive) on 8x4, 200 steps per cycle, 2 cycles, implicit
 # loads, the default settings (Newton tolerance 3e-5 at E = 1e6; 1e-6 and a Jacobian every step at E = 1e10)
 _PINNED_f3b19db = {
-    1e6: dict(lift_mean_N=0.013524997061562209, power_kers_W=0.0660105590471772, power_nonkers_W=0.06684941418555757, pitch_amplitude=0.9843452116470396, twist_amplitude=0.6746089705505742, tip_pitch_amplitude=1.4609987174586467),
-    1e10: dict(lift_mean_N=0.016374481942423687, power_kers_W=0.09945015075249806, power_nonkers_W=0.10449936363699056, pitch_amplitude=1.174133834997211, twist_amplitude=0.0006347460504203539, tip_pitch_amplitude=1.1747565406489888),
+    1e6: dict(lift_mean_N=0.013524997061562209, power_kers_W=0.0660105590471772, power_nonkers_W=0.06684941418555757,
+              pitch_amplitude=0.9843452116470396, twist_amplitude=0.6746089705505742,
+              tip_pitch_amplitude=1.4609987174586467),
+    1e10: dict(lift_mean_N=0.016374481942423687, power_kers_W=0.09945015075249806,
+               power_nonkers_W=0.10449936363699056, pitch_amplitude=1.174133834997211,
+               twist_amplitude=0.0006347460504203539, tip_pitch_amplitude=1.1747565406489888),
 }
 
 
