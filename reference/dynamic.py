@@ -14,9 +14,9 @@ Model (Exudyn, one fresh SystemContainer per run)
 * Pitch joint: eta is the joint angle itself, so a ``CoordinateSpringDamper`` on eta of stiffness k_eta is a
   torsional spring that is exact at any angle (no linearisation in slopes).
 * Plate: ``ObjectANCFThinPlate`` elements (``reference.plate.build_plate``), undeformed in the x-z plane (LE
-  z0 = 0 along +x, TE at z0 = -c), attached to the root body by coordinate-vector constraints on the root
-  chord and leading-edge nodes (:mod:`reference.attachment`: hinged root chord turning with the pitch, LE on
-  the pitch axis and straight).
+  z0 = 0 along +x, TE at z0 = -c), attached to the root body by one coordinate-vector constraint holding the
+  equations of all the root chord and leading-edge nodes (:mod:`reference.attachment`: hinged root chord turning
+  with the pitch, LE on the pitch axis and straight; one compiled kernel, two Python calls per Newton residual).
 * Start (as rom): undeformed, eta = 0, the whole wing at the prescribed phi(0), theta(0) and moving rigidly with
   the frame's prescribed angular velocity (impulsive start); initial accelerations from the equations of motion.
 
@@ -42,10 +42,10 @@ Time accuracy (``DynamicSettings.load_coupling``):
   the states of t_n and t_{n-1}, M_a = 2 M_a(t_n) - M_a(t_{n-1}) = M_a(t_{n+1}) + O(h^2) (the first step: M_a(t_0)).
   The loads' state derivatives are left out of the Jacobian (modified Newton converges on them linearly: about
   6 force evaluations per step at 500 steps per cycle). The force function is one compiled kernel
-  (``StripLoads.rest_forces``, 0.05 ms a call). Measured on 8x4 at E = 1e6, 3 cycles, CPU: 13.3-14.3 s against
-  10.7 s for the lagged coupling (8098 against 7546 Newton iterations at the same tolerance 3e-5, 6724 at its 1e-4;
-  0.9 s of the difference is the 9599 Python calls, the rest Exudyn's side of the user function and the extra
-  iterations). Second order, as the integrator.
+  (``StripLoads.rest_forces``, 36 us a call, 48 us with the conversion of Exudyn's lists); the pre-step computes
+  the added mass alone (``StripLoads.added_mass_values``, 0.12 ms). 8098 Newton iterations for 3 cycles on 8x4 at
+  E = 1e6 against 7546 for the lagged coupling at the same tolerance 3e-5 (6724 at its 1e-4). Second order, as the
+  integrator.
 * ``"lagged"`` (``--lagged-loads``): the force vector of the state at t_n, constant over the step, and the
   added mass of t_n: positions and velocities lag one step h (0.72 deg of phase at 500 steps per cycle), an error
   of first order in the step.
@@ -63,7 +63,10 @@ at 200 steps per cycle, where the implicit loads' linear convergence leaves 1.2e
 The Jacobian (about 30 ms on 8x4, most of a step's cost) of a stiff, fast-turning plate is stale after one step;
 measured on 8x4, one cycle of 500 steps: E = 1e10 Pa 14.5 s with a Jacobian every step against 16.6 s with
 Exudyn's update rule, E = 1e8 the same, E = 1e7 14.1 s against 8.5 s, E = 1e5 14.6 s against 7.3 s;
-so ``jacobian_every_step`` defaults to E > 3e8 Pa.
+so ``jacobian_every_step`` defaults to E > 3e8 Pa. Exudyn's other Newton settings change the iterates, and with
+them the metrics by about the Newton error (measured on 8x4, one cycle, E = 1e7: ``modifiedNewtonContractivity``
+0.8 or 0.95 instead of 0.5, 34 % fewer Jacobians and 0.85x the CPU time, 3.0e-6 and 4.1e-6 relative; tolerance
+1e-7, 2.1e-6; E = 1e6: ``numericalDifferentiation.forODE2``, 7e-6 at 2.8x the CPU time), so they stay Exudyn's.
 The system mass matrix (plate + added mass) is computed once per step, in the pre-step after the added mass is
 set (``reuseConstantMassMatrix`` keeps Exudyn from recomputing it at every Newton residual; exact, the added mass
 is constant over the step), and Eigen's sparsity analysis is reused (bench/bench_reference_speed.py times a run
@@ -86,7 +89,7 @@ from rom.metrics import CycleMetrics, analysed_cycle, cycle_metrics
 from rom.params import Case, Harmonic, ParameterError
 from rom.simulation import check_prescribed_motion, prescribed_motion, time_grid
 
-from .attachment import NodeConstraint, frame_A
+from .attachment import NodeConstraint, PlateAttachment, frame_A
 from .plate import MeshParams, build_plate, check_rectangular
 from .plate_strips import PlateMap, StripLoads, StripState, strip_frame
 
@@ -299,18 +302,6 @@ class DynamicModel:
             cur = ref @ RA0.T  # rows r, r_x, r_s rotated by R_A(0)
             mbs.SetNodeParameter(n, "initialCoordinates", (cur - ref).ravel().tolist())
             mbs.SetNodeParameter(n, "initialVelocities", np.cross(om0, cur).ravel().tolist())
-        mFrame = mbs.AddMarker(eii.MarkerNodeCoordinates(nodeNumber=self.nFrame))
-        self._constraints = []
-        for (i, j), node in np.ndenumerate(plate.nodes):
-            root, le = i == 0, j == 0
-            if root or le:
-                con = NodeConstraint(root, le, z=-j * plate.ds)
-                mNode = mbs.AddMarker(eii.MarkerNodeCoordinates(nodeNumber=int(node)))
-                mbs.AddObject(eii.ObjectConnectorCoordinateVector(
-                    markerNumbers=[mFrame, mNode], scalingMarker0=np.zeros((con.n, 1)),
-                    constraintUserFunction=con.constraint, jacobianUserFunction=con.jacobian,
-                    visualization={"show": False}))
-                self._constraints.append(con)
 
         # aerodynamic loads: a generic object on the plate nodes whose mass matrix (the added mass) is set before
         # each step, and whose force (all but the added mass) is its force user function (implicit coupling) or
@@ -328,6 +319,24 @@ class DynamicModel:
             nodeNumbers=list(self.plate_nodes), massMatrix=self._M_add, stiffnessMatrix=self._zero,
             forceVector=np.zeros(nq), jacobianUserFunction=lambda mbs_, t, item, q, q_t, f, f_t: self._zero,
             **extra))
+        # the attachment (reference.attachment): the node constraints of the root chord and LE nodes as one
+        # constraint between the root node and the constrained nodes' coordinates, which a generic object without
+        # matrices (no terms in the equations of motion) carries for the constraint's marker (a marker on all
+        # the plate's coordinates would make Exudyn set up its identity Jacobian, 405 x 405 on 8x4, at every call)
+        con_nodes = [(int(node), NodeConstraint(i == 0, j == 0, z=-j * plate.ds))
+                     for (i, j), node in np.ndenumerate(plate.nodes) if i == 0 or j == 0]
+        self._constraints = [(k, con) for k, (_, con) in enumerate(con_nodes)]
+        self.attachment = att = PlateAttachment(self._constraints, len(con_nodes))
+        n_con = 9 * len(con_nodes)
+        no_mass = exu.MatrixContainer()
+        no_mass.SetWithSparseMatrixCSR(n_con, n_con, np.zeros((0, 3)), useDenseMatrix=False)
+        self.oCarrier = oCarrier = mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=[n for n, _ in con_nodes],
+                                                                       massMatrix=no_mass))
+        mFrame = mbs.AddMarker(eii.MarkerNodeCoordinates(nodeNumber=self.nFrame))
+        mPlate = mbs.AddMarker(eii.MarkerObjectODE2Coordinates(objectNumber=oCarrier))
+        mbs.AddObject(eii.ObjectConnectorCoordinateVector(
+            markerNumbers=[mFrame, mPlate], scalingMarker0=np.zeros((att.n, 1)), constraintUserFunction=att.constraint,
+            jacobianUserFunction=att.jacobian, visualization={"show": False}))
         self.strips = StripLoads(case, pmap)
         self._zero_force = np.zeros(nq)
         mbs.Assemble()
@@ -335,6 +344,7 @@ class DynamicModel:
         self.ltg_frame = np.array(mbs.systemData.GetNodeLTGODE2(self.nFrame))
         self.q_ref = np.array([mbs.GetNodeParameter(n, "referenceCoordinates") for n in self.plate_nodes])
         self._q_ref3 = self.q_ref.reshape(-1, 3)
+        self._q_ref_flat = self.q_ref.ravel().copy()
         self.M_plate = None
         self._trip = None
         self._prev_mass = None  # the added-mass entries of the last step, for the extrapolation
@@ -350,8 +360,10 @@ class DynamicModel:
         from the reference) and velocities, node by node."""
         if not self.strips.active:
             return self._zero_force
-        Q = np.asarray(q).reshape(-1, 3) + self._q_ref3
-        return self.strips.rest_forces(Q, np.asarray(q_t).reshape(-1, 3)).ravel()
+        n = self.nq
+        Q = np.fromiter(q, float, n)  # q, q_t come as lists: fromiter is their quickest conversion
+        Q += self._q_ref_flat
+        return self.strips.rest_forces(Q.reshape(-1, 3), np.fromiter(q_t, float, n).reshape(-1, 3)).ravel()
 
     def plate_state(self):
         """Current nodal coordinates (total), velocities, accelerations, each (3 n_nodes, 3)."""
@@ -393,7 +405,10 @@ class DynamicModel:
             fr, fc = self.strips.added_mass_triplets()
             self._trip = np.column_stack([fr, fc, np.zeros(fr.size)]).astype(float)
             self._trip_values = np.zeros(fr.size)
-        Q_rest = self.strips.split_sparse(Q, Qd, self._trip_values)
+        if self._implicit:  # the force vector is the force user function's: the added mass alone
+            self.strips.added_mass_values(Q, self._trip_values)
+        else:
+            Q_rest = self.strips.split_sparse(Q, Qd, self._trip_values)
         if extrapolate:
             prev, self._prev_mass = self._prev_mass, self._trip_values.copy()
             if prev is not None:  # linear in time through t_{n-1}, t_n to t_{n+1} = t_n + h (equal steps)
@@ -427,26 +442,28 @@ class DynamicModel:
         states = np.zeros((3, nsteps + 1) + (3 * pm.n_nodes, 3))  # plate Q, Q', Q'' of every recorded step
         k_step = [0]
 
+        sd, ltg, ltg_frame, q_ref = mbs.systemData, self.ltg, self.ltg_frame, self.q_ref
+
         def record(k, t):
-            """Store the state of step k; the loads, energies and powers follow after the run (:func:`_derived`)."""
-            states[0, k], states[1, k], states[2, k] = self.plate_state()
-            fq, fqd, fqdd = self.frame_state()
+            """Store the state of step k (read once: :meth:`plate_state` and :meth:`frame_state` in one); the loads,
+            energies and powers follow after the run (:func:`_derived`). Returns the plate's Q, Q'."""
+            q, qd, qdd = (np.asarray(v) for v in (sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t(),
+                                                   sd.GetODE2Coordinates_tt()))
+            states[0, k] = (q[ltg] + q_ref).reshape(-1, 3)
+            states[1, k] = qd[ltg].reshape(-1, 3)
+            states[2, k] = qdd[ltg].reshape(-1, 3)
             rec["t"][k] = t
-            rec["phi"][k], rec["theta"][k], rec["eta"][k] = fq
-            rec["phid"][k], rec["thd"][k], rec["etad"][k] = fqd
-            rec["phidd"][k], rec["thdd"][k], rec["etadd"][k] = fqdd
+            rec["phi"][k], rec["theta"][k], rec["eta"][k] = q[ltg_frame]
+            rec["phid"][k], rec["thd"][k], rec["etad"][k] = qd[ltg_frame]
+            rec["phidd"][k], rec["thdd"][k], rec["etadd"][k] = qdd[ltg_frame]
             rec["lam_phi"][k] = float(mbs.GetObjectOutput(self.oSweep, exu.OutputVariableType.Force))
             rec["lam_th"][k] = float(mbs.GetObjectOutput(self.oHeave, exu.OutputVariableType.Force))
-
-        def apply_loads():
-            Q, Qd, _ = self.plate_state()
-            self.set_loads(Q, Qd, extrapolate=self._implicit)
+            return states[0, k], states[1, k]
 
         def pre_step(mbs_, t):
             k = k_step[0]
-            if k <= nsteps:
-                record(k, k * h)
-            apply_loads()
+            Q, Qd = record(k, k * h) if k <= nsteps else self.plate_state()[:2]
+            self.set_loads(Q, Qd, extrapolate=self._implicit)
             # the system mass matrix (plate + added mass) once per step, here, instead of at every Newton
             # residual (reuseConstantMassMatrix below): the added mass is constant over the step, so this is exact
             mbs_.sys["dynamicSolver"].ComputeMassMatrix(mbs_)
@@ -527,16 +544,15 @@ class DynamicModel:
             power_elastic=ptot - d["p_aero"] - d["p_iner"], kinetic_energy=d["ek"],
             tip_shortening=d["u_tip"], wall_time_s=time.perf_counter() - t_start)
 
-    def _derived(self, rec, states, W_tip_le, W_tip_te, Mp, chunk: int = 100) -> dict:
+    def _derived(self, rec, states, W_tip_le, W_tip_te, Mp) -> dict:
         """Loads, drive torques, tip twist and shortening, energies and powers of the recorded steps, from their
         stored states, vectorised over the steps (the exact quasi-steady loads of each recorded state)."""
         Q, Qd, Qdd = states
         n = Q.shape[0]
         lift, drag, p_aero = np.zeros(n), np.zeros(n), np.zeros(n)
         if self.strips.active:
-            for a in range(0, n, chunk):
-                F, P = self.strips.forces_many(Q[a:a + chunk], Qd[a:a + chunk], Qdd[a:a + chunk])
-                lift[a:a + chunk], drag[a:a + chunk], p_aero[a:a + chunk] = F[:, 2], F[:, 1], P
+            F, p_aero = self.strips.forces_many_compiled(Q, Qd, Qdd)
+            lift, drag = F[:, 2], F[:, 1]
         RA = np.array([frame_A(ph, th)[0] for ph, th in zip(rec["phi"], rec["theta"])])  # (n, 3, 3)
         le, te = (W_tip_le @ Q)[:, 0], (W_tip_te @ Q)[:, 0]  # tip chord's LE and TE points (n, 3)
         dA = np.einsum("nji,nj->ni", RA, le - te)  # tip chord TE -> LE in A components

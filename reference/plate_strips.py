@@ -494,6 +494,19 @@ class StripLoads:
         power = -power
         return forces.sum(axis=(1, 2)), power
 
+    def forces_many_compiled(self, Q, Qd, Qdd):
+        """:meth:`forces_many` by one compiled kernel over the states (the same numbers to round-off; checked in
+        the tests): the reference's recorded loads of every step, where the vectorised numpy path's temporaries
+        (S x lines x strips x 3 x 3) cost more than the loads."""
+        S = Q.shape[0]
+        force, power = np.zeros((S, 3)), np.zeros(S)
+        if not self.active:
+            return force, power
+        a = self._rest_kernel_args()
+        X = [np.ascontiguousarray(v, dtype=float) for v in (Q, Qd, Qdd)]
+        _totals_kernel(*a[:9], *X, *a[9:], force, power)
+        return force, power
+
     def _dense_maps(self):
         if getattr(self, "_dense", None) is None:
             self._dense = (self.W_le.toarray(), self.W_tan.toarray(), self.W_B.toarray())
@@ -541,6 +554,13 @@ class StripLoads:
         out = np.zeros((3 * self.pmap.n_nodes, 3))
         if not self.active:
             return out
+        a = self._rest_kernel_args()
+        _rest_forces_kernel(*a[:9], np.ascontiguousarray(Q, dtype=float), np.ascontiguousarray(Qd, dtype=float),
+                            *a[9:], out)
+        return out
+
+    def _rest_kernel_args(self):
+        """The constant arguments of :func:`_rest_forces_kernel` and :func:`_totals_kernel` (made once)."""
         if getattr(self, "_kernel_args", None) is None:
             csr = lambda M: (M.indptr.astype(np.int64), M.indices.astype(np.int64), M.data.astype(float))  # noqa: E731
             part_line = np.array([self._fixed_line.get(k, -1) for k in range(6)], np.int64)
@@ -549,10 +569,7 @@ class StripLoads:
                                  force_coefficient_slope(float(w.aspect_ratio)),
                                  float(self.case.fluid.density), self.width, self.x, part_line,
                                  self._line_of[0.25], self._line_of[0.75], pm.elem_nodes, pm.dx, pm.ds, pm.R, pm.c)
-        a = self._kernel_args
-        _rest_forces_kernel(*a[:9], np.ascontiguousarray(Q, dtype=float), np.ascontiguousarray(Qd, dtype=float),
-                            *a[9:], out)
-        return out
+        return self._kernel_args
 
     def _generalised(self, F, d, ey):
         """Work-consistent generalised forces (3 n_nodes, 3) of the strip load parts F, d, ey."""
@@ -600,6 +617,28 @@ class StripLoads:
             self._sparse = (fr, fc, pos, csr(nz(Sa)), csr(nz(Sal)), csr(nz(Wle)),
                             csr(nz(np.abs(Wtan) + np.abs(Wb))))
         return self._sparse[0], self._sparse[1]
+
+    def added_mass_values(self, Q, values):
+        """The entries of :meth:`split_sparse`'s M_a alone into ``values`` (no force vector): the added mass depends
+        on the positions only (the frames of the am_I and am_II lines and omega's unit-rate columns), so Q is all
+        it reads. The same numbers as :meth:`split_sparse`'s ``values`` (to round-off; checked in the tests), by
+        compiled kernels: the implicit coupling's pre-step needs these and nothing else."""
+        values[:] = 0.0
+        if not self.active:
+            return
+        self.added_mass_triplets()
+        if getattr(self, "_am_args", None) is None:
+            csr = lambda M: (M.indptr.astype(np.int64), M.indices.astype(np.int64), M.data.astype(float))  # noqa: E731
+            Wle, Wtan, Wb, Sa, Sal = self._blocks
+            _, _, pos, (ra_p, ra_i), (ral_p, ral_i), (ca_p, ca_i), (cal_p, cal_i) = self._sparse
+            ns = self.ns
+            self._am_args = ((*csr(self.W_tan), *csr(self.W_B), self._fixed_line[4] * ns, self._fixed_line[5] * ns),
+                             (self.width * self.c_a, self.width * self.c_al),
+                             (Sa, Sal, Wle, Wtan, Wb, ra_p, ra_i, ral_p, ral_i, ca_p, ca_i, cal_p, cal_i, pos),
+                             tuple(np.empty((self.ns, 3)) for _ in range(4)))
+        frames, coef, pattern, (ey_a, ey_al, gA, gB) = self._am_args
+        _added_mass_frames_kernel(*frames, np.ascontiguousarray(Q, dtype=float), ey_a, ey_al, gA, gB)
+        _added_mass_kernel(*coef, ey_a, ey_al, gA, gB, *pattern, values)
 
     def split_sparse(self, Q, Qd, values):
         """:meth:`split` with M_a written as its possibly nonzero entries into ``values`` (in the order of
@@ -651,6 +690,36 @@ def _added_mass_kernel(wca, wcal, ey_a, ey_al, gA, gB, Sa, Sal, Wle, Wtan, Wb, r
                         out[k + 3 * a + b] += fa * (wt * gA[n, b] + wb * gB[n, b])
 
 
+@njit
+def _added_mass_frames_kernel(tp, ti, tv, bp, bi, bv, row_a, row_al, Q, ey_a, ey_al, gA, gB):
+    """The state-dependent factors of the added mass (StripLoads._split_parts), strip by strip: e_y of the am_I
+    line's frame (secant rows row_a + j of W_B), e_y of the am_II line's frame, and e_x . A, e_x . B on the am_II
+    line, where omega = A t' + B b' (omega is linear in the rates: A's and B's columns are omega of unit rates)."""
+    t, b, z = np.empty(3), np.empty(3), np.zeros(3)
+    E = np.empty((3, 3))
+    om = np.empty(3)
+    u = np.zeros(3)
+    for j in range(ey_a.shape[0]):
+        _csr_row(tp, ti, tv, j, Q, t)
+        _csr_row(bp, bi, bv, row_a + j, Q, b)
+        _frame_one(t[0], t[1], t[2], 0.0, 0.0, 0.0, b[0], b[1], b[2], 0.0, 0.0, 0.0, E, om)
+        for i in range(3):
+            ey_a[j, i] = E[i, 1]
+        _csr_row(bp, bi, bv, row_al + j, Q, b)
+        for k in range(6):  # unit t'_k (k < 3) or b'_{k-3}
+            u[:] = 0.0
+            u[k % 3] = 1.0
+            td, bd = (u, z) if k < 3 else (z, u)
+            _frame_one(t[0], t[1], t[2], td[0], td[1], td[2], b[0], b[1], b[2], bd[0], bd[1], bd[2], E, om)
+            g = E[0, 0] * om[0] + E[1, 0] * om[1] + E[2, 0] * om[2]
+            if k < 3:
+                gA[j, k] = g
+            else:
+                gB[j, k - 3] = g
+        for i in range(3):
+            ey_al[j, i] = E[i, 1]
+
+
 @njit_inline
 def _csr_row(ptr, idx, val, row, X, out):
     """out (3,) = W[row] @ X for a CSR matrix W (ptr, idx, val) and X (n, 3)."""
@@ -669,7 +738,10 @@ def _rest_forces_kernel(tp, ti, tv, lp, li, lv, bp, bi, bv, Q, Qd, L, eps, K, rh
     tangent t = W_tan Q and secant b = W_B[l] Q, alpha's velocity part by the directional difference of
     :meth:`StripLoads._lines`, rom.aero's qs_terms (Eq. A.2-A.7) at zero accelerations a_ye, the acceleration
     part of alpha_xe; then each part k from its own line (``part_line[k]``, or the 1/4 or 3/4 line by the line-0
-    centre of pressure for the coupling parts) scattered as F_k w e_y at (x_j, -c d_k) (:func:`_scatter_kernel`)."""
+    centre of pressure for the coupling parts) scattered as F_k w e_y at (x_j, -c d_k) (:func:`_scatter_kernel`).
+    Only what a scattered part reads is computed (exact: the rest is never read): the lines of parts 0-3 and 5
+    (line 0 for the centres of pressure), alpha on part 5's line alone; part 4 (am_I, -pi/4 rho c^2 a_ye, Eq. A.7)
+    is zero at zero accelerations, and its scatter would add zeros."""
     ns = xs.shape[0]
     E = np.empty((L, 3, 3))
     Ed = np.empty((3, 3))
@@ -678,26 +750,39 @@ def _rest_forces_kernel(tp, ti, tv, lp, li, lv, bp, bi, bv, Q, Qd, L, eps, K, rh
     F = np.empty((L, 6))
     d = np.empty((L, 6))
     S = np.empty(12)
+    used = np.zeros(L, np.bool_)
+    used[0] = used[l25] = used[l75] = True
+    for k in (0, 1, 2, 3, 5):
+        if part_line[k] >= 0:
+            used[part_line[k]] = True
+    l_alpha = part_line[5]
     for j in range(ns):
         _csr_row(tp, ti, tv, j, Q, t)
         _csr_row(tp, ti, tv, j, Qd, td)
         _csr_row(lp, li, lv, j, Qd, pd)
         for ln in range(L):
+            if not used[ln]:
+                continue
             _csr_row(bp, bi, bv, ln * ns + j, Q, b)
             _csr_row(bp, bi, bv, ln * ns + j, Qd, bd)
             _frame_one(t[0], t[1], t[2], td[0], td[1], td[2], b[0], b[1], b[2], bd[0], bd[1], bd[2], E[ln], om)
-            _frame_one(t[0] + eps * td[0], t[1] + eps * td[1], t[2] + eps * td[2], td[0], td[1], td[2],
-                       b[0] + eps * bd[0], b[1] + eps * bd[1], b[2] + eps * bd[2], bd[0], bd[1], bd[2], Ed, omp)
-            _frame_one(t[0] - eps * td[0], t[1] - eps * td[1], t[2] - eps * td[2], td[0], td[1], td[2],
-                       b[0] - eps * bd[0], b[1] - eps * bd[1], b[2] - eps * bd[2], bd[0], bd[1], bd[2], Ed, omm)
-            vy = vz = wx = alx = 0.0
+            alx = 0.0
+            if ln == l_alpha:
+                _frame_one(t[0] + eps * td[0], t[1] + eps * td[1], t[2] + eps * td[2], td[0], td[1], td[2],
+                           b[0] + eps * bd[0], b[1] + eps * bd[1], b[2] + eps * bd[2], bd[0], bd[1], bd[2], Ed, omp)
+                _frame_one(t[0] - eps * td[0], t[1] - eps * td[1], t[2] - eps * td[2], td[0], td[1], td[2],
+                           b[0] - eps * bd[0], b[1] - eps * bd[1], b[2] - eps * bd[2], bd[0], bd[1], bd[2], Ed, omm)
+                for i in range(3):
+                    alx += E[ln, i, 0] * (omp[i] - omm[i]) / (2.0 * eps)
+            vy = vz = wx = 0.0
             for i in range(3):
                 vy += E[ln, i, 1] * pd[i]
                 vz += E[ln, i, 2] * pd[i]
                 wx += E[ln, i, 0] * om[i]
-                alx += E[ln, i, 0] * (omp[i] - omm[i]) / (2.0 * eps)
             qs_terms(vy, vz, wx, 0.0, alx, c, K, rho, F[ln], d[ln])
         for k in range(6):
+            if k == 4:
+                continue
             ln = part_line[k]
             if ln < 0:
                 ln = l25 if d[0, k] < 0.5 else l75
@@ -705,3 +790,69 @@ def _rest_forces_kernel(tp, ti, tv, lp, li, lv, bp, bi, bv, Q, Qd, L, eps, K, rh
             dk = min(max(d[0, k], 0.0), 1.0)
             i, jj = _point_shape(elem_nodes, dx, ds, R, c, xs[j], -c * dk, S)
             _add_point_force(elem_nodes, i, jj, S, f * E[ln, 0, 1], f * E[ln, 1, 1], f * E[ln, 2, 1], out)
+
+
+@njit
+def _totals_kernel(tp, ti, tv, lp, li, lv, bp, bi, bv, Q, Qd, Qdd, L, eps, K, rho, width, xs, part_line, l25, l75,
+                   elem_nodes, dx, ds, R, c, force, power):
+    """force[s] (3,) and power[s] of StripLoads.forces_many for each state s (Q[s], Qd[s], Qdd[s]): per strip,
+    the loads of :func:`_rest_forces_kernel` with the accelerations in (a_ye = e_y . p'' on each line, alpha's
+    directional difference along (q', q'')), each part's force F_k w e_y summed and its power f . v on the
+    velocity v = S q' of its point (x_j, -c d_k); power = -sum (the power given to the air)."""
+    ns = xs.shape[0]
+    E = np.empty((L, 3, 3))
+    Ed = np.empty((3, 3))
+    om, omp, omm = np.empty(3), np.empty(3), np.empty(3)
+    t, td, tdd, pd, pdd = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    b, bd, bdd = np.empty(3), np.empty(3), np.empty(3)
+    F = np.empty((L, 6))
+    d = np.empty((L, 6))
+    S = np.empty(12)
+    for s in range(Q.shape[0]):
+        X, Xd, Xdd = Q[s], Qd[s], Qdd[s]
+        f0 = f1 = f2 = pw = 0.0
+        for j in range(ns):
+            _csr_row(tp, ti, tv, j, X, t)
+            _csr_row(tp, ti, tv, j, Xd, td)
+            _csr_row(tp, ti, tv, j, Xdd, tdd)
+            _csr_row(lp, li, lv, j, Xd, pd)
+            _csr_row(lp, li, lv, j, Xdd, pdd)
+            for ln in range(L):
+                _csr_row(bp, bi, bv, ln * ns + j, X, b)
+                _csr_row(bp, bi, bv, ln * ns + j, Xd, bd)
+                _csr_row(bp, bi, bv, ln * ns + j, Xdd, bdd)
+                _frame_one(t[0], t[1], t[2], td[0], td[1], td[2], b[0], b[1], b[2], bd[0], bd[1], bd[2], E[ln], om)
+                _frame_one(t[0] + eps * td[0], t[1] + eps * td[1], t[2] + eps * td[2],
+                           td[0] + eps * tdd[0], td[1] + eps * tdd[1], td[2] + eps * tdd[2],
+                           b[0] + eps * bd[0], b[1] + eps * bd[1], b[2] + eps * bd[2],
+                           bd[0] + eps * bdd[0], bd[1] + eps * bdd[1], bd[2] + eps * bdd[2], Ed, omp)
+                _frame_one(t[0] - eps * td[0], t[1] - eps * td[1], t[2] - eps * td[2],
+                           td[0] - eps * tdd[0], td[1] - eps * tdd[1], td[2] - eps * tdd[2],
+                           b[0] - eps * bd[0], b[1] - eps * bd[1], b[2] - eps * bd[2],
+                           bd[0] - eps * bdd[0], bd[1] - eps * bdd[1], bd[2] - eps * bdd[2], Ed, omm)
+                vy = vz = wx = ay = alx = 0.0
+                for i in range(3):
+                    vy += E[ln, i, 1] * pd[i]
+                    vz += E[ln, i, 2] * pd[i]
+                    wx += E[ln, i, 0] * om[i]
+                    ay += E[ln, i, 1] * pdd[i]
+                    alx += E[ln, i, 0] * (omp[i] - omm[i]) / (2.0 * eps)
+                qs_terms(vy, vz, wx, ay, alx, c, K, rho, F[ln], d[ln])
+            for k in range(6):
+                ln = part_line[k]
+                if ln < 0:
+                    ln = l25 if d[0, k] < 0.5 else l75
+                f = F[ln, k] * width
+                fx, fy, fz = f * E[ln, 0, 1], f * E[ln, 1, 1], f * E[ln, 2, 1]
+                f0 += fx
+                f1 += fy
+                f2 += fz
+                dk = min(max(d[0, k], 0.0), 1.0)
+                i, jj = _point_shape(elem_nodes, dx, ds, R, c, xs[j], -c * dk, S)
+                for a in range(4):
+                    r = 3 * elem_nodes[i, jj, a]
+                    for slot in range(3):
+                        w = S[3 * a + slot]
+                        pw += w * (Xd[r + slot, 0] * fx + Xd[r + slot, 1] * fy + Xd[r + slot, 2] * fz)
+        force[s, 0], force[s, 1], force[s, 2] = f0, f1, f2
+        power[s] = -pw
