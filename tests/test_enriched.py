@@ -552,8 +552,8 @@ def test_fast_strip_loads_equal_the_general_kernel():
     A1, A2, X = np.empty(nz), np.empty(nz), np.empty((1, 1))
     out1 = aero(Om, Omd, R_A, zm, zdm, zddm, EM.kind, EM.pi, EM.pj, EM.R, EM.c, EM.xs, EM.ws, EM.N_s, EM.PHI_s,
                 EM.K, EM.rho, 0.0, 0.0, A1, X, X, False)
-    out2 = aero_loads(Om, Omd, R_A, zm, zdm, zddm, EM.first, EM.c, EM.xs, EM.ws, EM.zeta_polynomials(), EM.K,
-                      EM.rho, A2)
+    out2 = aero_loads(Om, Omd, R_A, zm, zdm, zddm, EM.first, EM.pj, EM.c, EM.xs, EM.ws, EM.zeta_polynomials(),
+                      EM.K, EM.rho, A2)
     np.testing.assert_allclose(A2, A1, rtol=0, atol=1e-12 * np.abs(A1).max())
     np.testing.assert_allclose(out2[0], out1[0], rtol=0, atol=1e-12 * np.abs(out1[0]).max())
     assert out2[1] == pytest.approx(out1[1], rel=1e-12) and out2[2] == pytest.approx(out1[2], rel=1e-12)

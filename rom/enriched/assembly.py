@@ -141,9 +141,10 @@ def _to_coordinates(T, tlo, thi, Xm, X, TX):
 def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W, transform=True):
     """:func:`_forces` compiled, into W: the residual R = G + K - A and, with ``jac``, the matrices (W.out: the
     moments, lift, drag and energies). The same kernels on the monomial coefficients, mapped back with T; without
-    ``transform`` the inertia and load matrices stay on the monomials (W.Xm;
-    the time loop maps their Newton combination back at once) and W.Mm, W.C, W.Kd, W.Kg,
-    W.AJ, W.AW are not set."""
+    ``transform`` (every coordinate dynamic: EA.inplane) the inertia and load matrices stay on the monomials, the
+    inertia's as its Newton combination W.Xm[0] = Mm + cv C + cq Kd (rom.enriched.inertia.inertia_full's
+    ``combine``; W.Xm[1], W.Xm[2] are not set), the loads' AJ in W.Xm[4] (the time loop maps W.Xm[0] - W.Xm[4]
+    back at once) and W.Mm, W.C, W.Kd, W.Kg, W.AJ, W.AW are not set."""
     nz = z.shape[0]
     T = EA.T
     zm, zdm, zddm = W.zm[0], W.zm[1], W.zm[2]
@@ -162,7 +163,7 @@ def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W, transform=True):
         if jac:
             Kg[:, :] = 0.0
         GTh, Ek = inertia_full(Om, Omd, zm, zdm, zddm, EA.kind, EA.pi, EA.pj, EA.R, EA.c, EA.xi_in, EA.zeta_in,
-                               EA.w_in, EA.PHI_in, Gm, Mm, C, Kd, jac)
+                               EA.w_in, EA.PHI_in, Gm, Mm, C, Kd, jac, not transform, cv, cq)
     else:
         GTh, Ek = inertia(Om, Omd, zm, zdm, zddm, EA.kind, EA.pi, EA.pj, EA.dynamic, EA.R, EA.c, EA.xi_in,
                           EA.zeta_in, EA.w_in, EA.PHI_in, Gm, Mm, C, Kd, Kg, jac)
@@ -172,16 +173,12 @@ def forces(EA, R_A, Om, Omd, z, zd, zdd, cv, cq, jac, W, transform=True):
         AW[:, :] = 0.0
     ATh, lift, drag = np.zeros(3), 0.0, 0.0
     if EA.rho > 0.0 and not jac:  # the loads alone (the same numbers as aero's)
-        ATh, lift, drag = aero_loads(Om, Omd, R_A, zm, zdm, zddm, EA.first, EA.c, EA.xs, EA.ws, EA.PZT_s, EA.K,
-                                     EA.rho, Am)
+        ATh, lift, drag = aero_loads(Om, Omd, R_A, zm, zdm, zddm, EA.first, EA.pj, EA.c, EA.xs, EA.ws, EA.PZT_s,
+                                     EA.K, EA.rho, Am)
     elif EA.rho > 0.0:
+        # u, v dynamic (EA.inplane): their load derivatives (positions) times beta h^2 go into AJ (aero's fold)
         ATh, lift, drag = aero(Om, Omd, R_A, zm, zdm, zddm, EA.kind, EA.pi, EA.pj, EA.R, EA.c, EA.xs, EA.ws,
-                               EA.N_s, EA.PHI_s, EA.K, EA.rho, cv, cq, Am, AJ, AW, jac)
-        if jac and EA.inplane:  # u, v dynamic: their load derivatives (positions) times beta h^2
-            for i in range(nz):
-                for j in range(nz):
-                    AJ[i, j] += cq * AW[i, j]
-                    AW[i, j] = 0.0
+                               EA.N_s, EA.PHI_s, EA.K, EA.rho, cv, cq, Am, AJ, AW, jac, EA.inplane)
     for i in range(nz):
         g = a = 0.0
         for j in range(EA.tlo[i], EA.thi[i]):

@@ -27,22 +27,24 @@ from .arrays import EnrichedModel
 from .assembly import _forces, newton_jacobian
 from .basis import K_ETA
 from .instant import _record_python
-from .integrator import (REFRESH_CONTRACTION, SPECTRAL_RADIUS, ST_NONFINITE, ST_OK, ST_SINGULAR, _newmark_update,
-                         generalized_alpha, integrate)
+from .integrator import (BROYDEN_CAPACITY, DEFAULT_ITERATION, SPECTRAL_RADIUS, ST_NONFINITE, ST_OK, ST_SINGULAR,
+                         IterationSettings, _newmark_update, generalized_alpha, integrate)
 from .result import EnrichedSimulationResult, _result
 from .substeps import substep_recovery
 
 
-def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True,
-                      compiled: bool = True) -> EnrichedSimulationResult:
+def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True, compiled: bool = True,
+                      iteration: IterationSettings = DEFAULT_ITERATION) -> EnrichedSimulationResult:
     """Time integration of the enriched model (rom.enriched.integrator's docstring); same outputs as rom.simulate.
 
     zd0: initial body rates (default: at rest, the sweep at its prescribed velocity). The start is undeformed,
     or (``solver.start == 'relaxed'``) with the elastic coordinates in equilibrium with the loads at t = 0.
     modified_newton: after the start, keep the factored Jacobian across iterations and steps while the updates
-    contract by REFRESH_CONTRACTION per iteration or better (the converged state is the same to the Newton
-    tolerance; residual-only evaluations skip most of the kernels' work). False: the Jacobian at every iteration
-    (the loop as first written; for benchmarks).
+    contract by iteration.refresh_contraction per iteration or better (the converged state is the same to the
+    Newton tolerance; residual-only evaluations skip most of the kernels' work). False: the Jacobian at every
+    iteration (for benchmarks).
+    iteration: the modified iteration's predictor, Broyden corrections and refresh rules
+    (rom.enriched.integrator.IterationSettings).
     compiled: the loop in one compiled kernel (rom.enriched.integrator.integrate; a step it cannot take is redone
     in sub-steps here, rom.enriched.substeps.substep_recovery, and the kernel resumes after it); False: the same
     iteration in Python (:func:`_simulate_python`, kept to check the compiled one). Raises NewtonError if a step
@@ -51,8 +53,10 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True,
     """
     from ..newmark import NewtonError
 
+    if not isinstance(iteration, IterationSettings):
+        raise ParameterError(f"simulate_enriched: iteration must be an IterationSettings, got {iteration!r}")
     if not compiled:
-        return _simulate_python(case, zd0, modified_newton)
+        return _simulate_python(case, zd0, modified_newton, iteration)
     t_wall = time.perf_counter()
     EM, zd0 = _model_and_rates(case, zd0)
     s = case.solver
@@ -74,7 +78,10 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True,
     k0 = n_jac = 0
     while k0 < nt:
         status, kf, res, nj = integrate(EA, pres, k0, free0, s.start == "relaxed", h, ga, s.newton_tol,
-                                        s.newton_max_iter, modified_newton, z, zd, zdd, acc, hist, iters)
+                                        s.newton_max_iter, modified_newton, z, zd, zdd, acc, hist, iters,
+                                        iteration.predictor_order, iteration.broyden,
+                                        float(iteration.refresh_contraction), iteration.refresh_excess,
+                                        float(iteration.error_fraction))
         n_jac += nj
         if status == ST_OK:
             break
@@ -107,7 +114,8 @@ def _model_and_rates(case: Case, zd0):
 
 
 
-def _simulate_python(case: Case, zd0, modified_newton: bool) -> EnrichedSimulationResult:
+def _simulate_python(case: Case, zd0, modified_newton: bool,
+                     iteration: IterationSettings = DEFAULT_ITERATION) -> EnrichedSimulationResult:
     """:func:`simulate_enriched`'s loop in Python on :func:`rom.enriched.assembly._forces` (kept to check the
     compiled one); records each step at its converged state."""
     from ..newmark import NewtonError
@@ -135,6 +143,8 @@ def _simulate_python(case: Case, zd0, modified_newton: bool) -> EnrichedSimulati
     # the kept Jacobian's inverse (modified Newton; nz x nz, 63 on the default field: a product is cheaper than a
     # solve call)
     Jinv = None
+    nb = 0  # Broyden corrections of Jinv since it was computed
+    excess = 0  # evaluations beyond three per step since (IterationSettings.refresh_excess)
     n_jac = 0  # Jacobian evaluations
     for k in range(nt):
         if free0:
@@ -150,12 +160,13 @@ def _simulate_python(case: Case, zd0, modified_newton: bool) -> EnrichedSimulati
         else:
             cv, cq = gam * h * ga_r, beta * h * h * ga_r
             pos = ~dyn
+            order = min(iteration.predictor_order, k - 1)  # the predictor (IterationSettings)
+            coef = [(-1) ** (j + 1) * math.comb(order + 1, j) for j in range(1, order + 2)]
             for i in free:
-                if dyn[i]:
-                    zdd[k, i] = 2 * zdd[k - 1, i] - zdd[k - 2, i] if k > 1 else zdd[k - 1, i]
-                else:
-                    z[k, i] = 2 * z[k - 1, i] - z[k - 2, i] if k > 1 else z[k - 1, i]
+                X = zdd if dyn[i] else z
+                X[k, i] = sum(cj * X[k - j, i] for j, cj in enumerate(coef, 1))
         it = 0
+        s_prev = None  # this step's previous update, made with the current inverse (Broyden)
         prev_step = math.inf
         full_step = False  # set when the modified iteration runs out of iterations: the step again, full Newton
         z_pred, zdd_pred = z[k].copy(), zdd[k].copy()
@@ -175,7 +186,7 @@ def _simulate_python(case: Case, zd0, modified_newton: bool) -> EnrichedSimulati
             finite = np.all(np.isfinite(Rf))
             if not finite or it >= (s.newton_max_iter if k > 0 else 10 * s.newton_max_iter):
                 if k > 0 and modified_newton and not full_step:
-                    full_step, it, prev_step = True, 0, math.inf
+                    full_step, it, prev_step, s_prev = True, 0, math.inf, None
                     z[k], zdd[k] = z_pred, zdd_pred
                     z_pred, zdd_pred = z_pred.copy(), zdd_pred.copy()
                     continue
@@ -190,8 +201,18 @@ def _simulate_python(case: Case, zd0, modified_newton: bool) -> EnrichedSimulati
                 raise NewtonError(f"enriched model: Newton did not converge at t = {t[k]:.6g} s (step {k} of "
                                   f"{nt - 1}); residual norm {np.linalg.norm(Rf):.3e}")
             if not new_J:
+                if iteration.broyden and s_prev is not None and nb < BROYDEN_CAPACITY:
+                    # Broyden's good update of the inverse (rom.enriched.integrator.integrate): it maps the
+                    # residual change y to the last update s, the correction smallest in the scaled norm
+                    ws = s_prev / EM.scale[free] ** 2
+                    Hy = Jinv @ (Rf - R_prev)
+                    den = ws @ Hy
+                    if np.isfinite(den) and abs(den) > 1e-12 * (ws @ s_prev):
+                        Jinv = Jinv + np.outer(s_prev - Hy, ws @ Jinv) / den
+                        nb += 1
                 dx = -(Jinv @ Rf)
             else:
+                nb, excess, s_prev = 0, 0, None
                 J = newton_jacobian(Mm, AJ, H, out, cv, cq, pos)
                 if k == 0 and np.any(pos & dyn):  # relaxed start: position unknowns of dynamic coordinates
                     AJ1 = _forces(EM, fr, z[k], zd[k], zdd[k], 0.0, 1.0)[5] - AJ  # their load stiffness
@@ -203,6 +224,8 @@ def _simulate_python(case: Case, zd0, modified_newton: bool) -> EnrichedSimulati
                     dx = -(Jinv @ Rf)
                 else:
                     dx = -np.linalg.solve(Jf, Rf)
+            if k > 0 and modified_newton:
+                s_prev, R_prev = dx.copy(), Rf.copy()
             if k == 0:  # the start's quasi-static solve may begin far from its solution: limit the step
                 big = np.max(np.abs(dx) / EM.scale[free] * pos[free])
                 if big > 0.05:
@@ -214,11 +237,17 @@ def _simulate_python(case: Case, zd0, modified_newton: bool) -> EnrichedSimulati
             zdd[k, ia] += dx[~pf]
             step = max(np.max(np.abs(dx[pf]) / EM.scale[ip], initial=0.0),
                        np.max(np.abs(dx[~pf]) * (cq if k > 0 else h * h) / EM.scale[ia], initial=0.0))
-            if step < s.newton_tol:
+            # after the start also the next update the contraction predicts below error_fraction of the tolerance
+            if step < s.newton_tol and (k == 0 or iteration.error_fraction >= 1.0 or (
+                    it > 1 and step * step < iteration.error_fraction * s.newton_tol * prev_step)):
                 break
-            if modified_newton and not new_J and step > REFRESH_CONTRACTION * prev_step:
+            if modified_newton and not new_J and step > iteration.refresh_contraction * prev_step:
                 Jinv = None  # slow contraction: a fresh Jacobian at the next iteration
             prev_step = step
+        if k > 0 and modified_newton and Jinv is not None and not substeps[k]:
+            excess += max(it - 3, 0)
+            if 0 < iteration.refresh_excess <= excess:
+                Jinv = None  # the kept inverse has cost about a Jacobian in extra evaluations: a fresh one
         if not substeps[k]:  # (sub-steps: their own updates)
             acc[k] = zdd[k]  # a_0 = z''_0; the prescribed and massless coordinates' a is not used
             if k > 0:

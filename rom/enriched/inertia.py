@@ -172,7 +172,8 @@ def inertia(Om, Omd, z, zd, zdd, kind, pi, pj, dynamic, R, c, xi_in, zeta_in, w_
 
 
 @njit
-def inertia_full(Om, Omd, z, zd, zdd, kind, pi, pj, R, c, xi_in, zeta_in, w_in, PHI_in, G, Mm, C, Kd, jac=True):
+def inertia_full(Om, Omd, z, zd, zdd, kind, pi, pj, R, c, xi_in, zeta_in, w_in, PHI_in, G, Mm, C, Kd, jac=True,
+                 combine=False, cv=0.0, cq=0.0):
     """:func:`inertia` with the in-plane coordinates u, v dynamic as well (ModelParams.inplane_inertia; beyond
     the paper): their rates enter the motion, r'_rel = psi' e_psi + d' m + u' e_x + v' n and
 
@@ -182,11 +183,14 @@ def inertia_full(Om, Omd, z, zd, zdd, kind, pi, pj, R, c, xi_in, zeta_in, w_in, 
     and every coordinate is loaded by the full d'Alembert force int mu a . dr/dq_k dA, so the equations are
     Lagrange's of the kinetic energy int mu |v|^2 / 2 dA and conserve E_k + E_p in free vibration (the
     massless treatment does not: a free twist of 35 deg gained 30x its energy within three periods, docs/
-    validation/enriched_dynamic.md). Mm, C, Kd over all coordinates (no Kg); returns as :func:`inertia`."""
+    validation/enriched_dynamic.md). Mm, C, Kd over all coordinates (no Kg); returns as :func:`inertia`.
+    With ``combine`` (and ``jac``) Mm holds their Newton combination Mm + cv C + cq Kd (cv, cq: generalised-alpha's
+    gamma' h and beta' h^2, rom.enriched.integrator) and C, Kd are left untouched: one sum per entry instead of
+    three (the same terms, the three sums' products added per point first: round-off only)."""
     nz = z.shape[0]
     for i in range(nz):
         G[i] = 0.0
-        if not jac:
+        if not jac or combine:
             continue
         for j in range(nz):
             Mm[i, j] = 0.0
@@ -308,6 +312,20 @@ def inertia_full(Om, Omd, z, zd, zdd, kind, pi, pj, R, c, xi_in, zeta_in, w_in, 
             fk[k] = 0 if (kk == K_ETA or kk == K_TWIST) else (1 if kk == K_U else (2 if kk == K_V else 3))
             for q in range(npt):
                 PT[k, q] = PHI_in[q, k]
+        if combine:  # Mm + cv C + cq Kd: one table, one sum
+            for f in range(4):
+                for g in range(4):
+                    for q in range(npt):
+                        TM[f, g, q] += cv * TC[f, g, q] + cq * TK[f, g, q]
+            for k in range(nz):
+                f = fk[k]
+                for l in range(nz):
+                    g = fk[l]
+                    sm = 0.0
+                    for q in range(npt):
+                        sm += PT[k, q] * PT[l, q] * TM[f, g, q]
+                    Mm[k, l] = sm
+            return GTh, Ek
         for k in range(nz):
             f = fk[k]
             for l in range(nz):

@@ -13,11 +13,14 @@ pressure (rom.enriched.loads._load_stiffness); only the loads' switches with the
 Newton converges quadratically (a finite-difference Jacobian agrees to ~1e-7). It stops on the coordinate update
 as rom's, or when the residual is below 1e-12 of the forces (the soft wing's near-singular directions can keep the
 update above the tolerance at a residual of round-off size). After the start the iteration is a modified Newton
-one: the Jacobian (inverted) is kept across iterations and steps while the updates contract by
-REFRESH_CONTRACTION or better, and the kernels are called without their derivative work (``jac=False``) in
-between; it stops on the same criteria, so the states are the same to the Newton tolerance. A step whose Newton
-iteration fails (also with a fresh Jacobian) is redone in 2, 4, .. MAX_SUBSTEPS sub-steps
-(by the caller); the outputs stay on the step grid.
+one (:class:`IterationSettings`): the step starts from the extrapolation of the previous steps' accelerations
+(degree 5); the factored Jacobian is kept across iterations and steps, corrected by Broyden's rank-one updates
+from each iteration's residual change, and refreshed when an update contracts by less than refresh_contraction or
+when the slow steps since it have cost about one Jacobian in extra evaluations; the kernels are called without
+their derivative work (``jac=False``) in between. It stops on the same criteria as Newton's, the update also
+with the next update it predicts below error_fraction of the tolerance, so the states are the same to the Newton
+tolerance. A step whose Newton iteration fails (also with a fresh Jacobian) is redone in 2, 4,
+.. MAX_SUBSTEPS sub-steps (by the caller); the outputs stay on the step grid.
 
 Loop (speed, beyond the paper): compiled in one kernel (:func:`integrate`: steps, Newton iterations, the residual
 assembly rom.enriched.assembly.forces with the T transforms, LU factors (rom.dense), history). It returns a status
@@ -29,21 +32,80 @@ tolerance of the converged one (as rom.newmark.integrate). The same iteration in
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..dense import lu_factor, lu_solve
 from ..jit import njit
 from ..kinematics import frame_rates
+from ..params import ParameterError
 from .assembly import O_ATH, O_DRAG, O_EK, O_EP, O_GTH, O_LIFT, _to_coordinates, forces, work
 from .basis import K_ETA
 
 #: status codes of :func:`integrate` (the caller acts on a failure: sub-steps, then NewtonError)
 ST_OK, ST_NONFINITE, ST_NOT_CONVERGED, ST_SINGULAR = range(4)
 
-#: modified Newton: the Jacobian is kept (inverted) across iterations and steps while the updates contract at
-#: least by this factor per iteration; a slower iteration refreshes it at once
-REFRESH_CONTRACTION = 0.25
+#: highest order of the predictor (IterationSettings.predictor_order)
+MAX_PREDICTOR_ORDER = 8
+#: most Broyden corrections kept on one factored Jacobian (IterationSettings.broyden); more leave it as it is
+BROYDEN_CAPACITY = 64
+
+
+@dataclass(frozen=True)
+class IterationSettings:
+    """How the time loop's modified Newton iteration runs (beyond the paper; speed only: every choice stops on the
+    same tolerance, SolverSettings.newton_tol, so the states agree to it).
+
+    predictor_order: the step's first guess of the accelerations (and of the massless coordinates' positions),
+    the polynomial through the previous 1 + predictor_order steps' values, extrapolated: 0 the previous value,
+    1 linear, .. MAX_PREDICTOR_ORDER [-]. The accelerations are smooth to high order at 500 steps per cycle: on
+    the standard 3-cycle case (E = 1e7 Pa) degree 1, 2, 3, 4, 5, 6, 8 take 6472 (the plain iteration), 5903,
+    5613, 5297, 5067, 5008 and 5084 evaluations (with the other defaults, error_fraction 1); a step's predictor
+    does not change the converged state.
+    broyden: Broyden's (good) rank-one corrections of the kept inverse Jacobian, one per iteration from the
+    residual change of the step (scaled by the coordinates' scales: the correction is the smallest in the
+    norm of the Newton tolerance); they keep a factor contracting for longer. False: the factor unchanged.
+    refresh_contraction: a fresh Jacobian at the next iteration when an update is not below this fraction of
+    the previous one [-], in (0, 1).
+    refresh_excess: a fresh Jacobian at the next step once the steps since the last one have taken this many
+    evaluations beyond three per step (the fewest the stop on the update takes from a fresh factor) [-], 0:
+    never for that reason. A Jacobian costs about 13 residual evaluations (bench/bench_enriched.py's breakdown):
+    a factor that keeps the iteration slow is refreshed when it has cost about that much.
+    error_fraction: after the start a step stops on the update below the tolerance (SolverSettings.newton_tol)
+    when also the distance left that the contraction predicts, theta |dx| with theta = |dx| / |dx_prev| (the next
+    update of a contracting iteration), is below this fraction of the tolerance [-], in (0, 1]; 1: on the update
+    alone. Why: the update's stop leaves the state about theta |dx| from the solution, and a predictor that
+    starts closer ends on an update nearer the tolerance: with degree 5 and the update alone the residuals along
+    the E = 1e7 Pa run are 2.5x larger (median 1.2e-9 of the forces against 4.7e-10 with the linear predictor;
+    largest 1.4e-7 against 3.1e-8); 0.01 brings them to 2.7e-10 and 2.0e-8 (the states as converged as the plain
+    iteration's) for 8 % more evaluations.
+    """
+
+    predictor_order: int = 5  # [-] 0 .. MAX_PREDICTOR_ORDER
+    broyden: bool = True
+    refresh_contraction: float = 0.25  # [-]
+    refresh_excess: int = 15  # [-] >= 0
+    error_fraction: float = 0.01  # [-] in (0, 1]
+
+    def __post_init__(self):
+        if isinstance(self.predictor_order, bool) or self.predictor_order not in range(MAX_PREDICTOR_ORDER + 1):
+            raise ParameterError(f"IterationSettings.predictor_order must be an integer in [0, "
+                                 f"{MAX_PREDICTOR_ORDER}], got {self.predictor_order!r}")
+        if not isinstance(self.broyden, bool):
+            raise ParameterError(f"IterationSettings.broyden must be True or False, got {self.broyden!r}")
+        r = self.refresh_contraction
+        if isinstance(r, bool) or not isinstance(r, (int, float)) or not 0.0 < r < 1.0:
+            raise ParameterError(f"IterationSettings.refresh_contraction must be in (0, 1), got {r!r}")
+        f = self.error_fraction
+        if isinstance(f, bool) or not isinstance(f, (int, float)) or not 0.0 < f <= 1.0:
+            raise ParameterError(f"IterationSettings.error_fraction must be in (0, 1], got {f!r}")
+        e = self.refresh_excess
+        if isinstance(e, bool) or not isinstance(e, int) or not 0 <= e <= 1_000_000:
+            raise ParameterError(f"IterationSettings.refresh_excess must be an integer in [0, 1000000], got {e!r}")
+
+
+DEFAULT_ITERATION = IterationSettings()
 #: default generalised-alpha spectral radius at infinity (SolverSettings.spectral_radius None; see
 #: generalized_alpha): the largest value that runs the four validation wings (E = 1e5 and 1e6 Pa, in air and in
 #: vacuo from the undeformed start). The plate reference's 0.8 leaves the enriched field's camber-twist modes at
@@ -94,12 +156,14 @@ def _ga_update(z, zd, zdd, acc, k, free0, dyn, h, am, af, gam, beta, a_k):
 
 
 @njit
-def integrate(EA, pres, k0, free0, relaxed, h, ga, tol, maxit, modified, z, zd, zdd, acc, hist, iters):
+def integrate(EA, pres, k0, free0, relaxed, h, ga, tol, maxit, modified, z, zd, zdd, acc, hist, iters,
+              pred_order=5, broyden=True, refresh=0.25, refresh_excess=15, error_fraction=0.01):
     """The time loop (the Python one's iteration) from step k0 on, compiled (in place): generalised-alpha (ga =
     (alpha_m, alpha_f, gamma, beta)), Newton with the modified iteration (``modified``: the LU factors kept across
-    iterations and steps while the updates contract by REFRESH_CONTRACTION or better, a full-Newton retry of a step
-    that fails so), the forces recorded from each step's last evaluation (within the Newton tolerance of the
-    converged state, as rom.newmark.integrate). Returns (status, step, residual norm, Jacobian evaluations): ST_OK,
+    iterations and steps while the updates contract by ``refresh`` or better, with Broyden's corrections if
+    ``broyden``, or after ``refresh_excess`` evaluations beyond three per step; a full-Newton retry of a step that
+    fails so), the predictor of order ``pred_order`` (IterationSettings), the forces recorded from each step's
+    last evaluation (within the Newton tolerance of the converged state, as rom.newmark.integrate). Returns (status, step, residual norm, Jacobian evaluations): ST_OK,
     or the reason Newton stopped at ``step`` (ST_NONFINITE, ST_NOT_CONVERGED, ST_SINGULAR; nothing is raised: the
     caller redoes the step in sub-steps and resumes at step + 1, or raises)."""
     nt, nz = z.shape
@@ -115,9 +179,19 @@ def integrate(EA, pres, k0, free0, relaxed, h, ga, tol, maxit, modified, z, zd, 
     LU = np.empty((nf, nf))
     piv = np.empty(nf, dtype=np.int64)
     dx = np.empty(nf)
+    p = np.empty(nf)
     a_k = np.empty(nz)
     z_pred = np.empty(nz)
     zdd_pred = np.empty(nz)
+    # Broyden's corrections of the factored Jacobian's inverse: J^-1 <- (I + U[b] S[b]^T) J^-1, b < nb
+    U = np.empty((BROYDEN_CAPACITY, nf))
+    S = np.empty((BROYDEN_CAPACITY, nf))
+    wgt = np.empty(nf)  # the weights of the scaled inner product (1 / scale^2)
+    for i in range(nf):
+        wgt[i] = 1.0 / EA.scale[free0 + i] ** 2
+    nb = 0
+    have_s = False  # dx holds this step's previous update, made with the current inverse (Broyden)
+    excess = 0  # evaluations beyond three per step since the last Jacobian (IterationSettings.refresh_excess)
     have_lu = False  # LU holds the kept Jacobian (modified Newton)
     n_jac = 0
     for k in range(k0, nt):
@@ -132,23 +206,30 @@ def integrate(EA, pres, k0, free0, relaxed, h, ga, tol, maxit, modified, z, zd, 
             cv, cq = gam * h * ga_r, beta * h * h * ga_r
             for i in range(nz):
                 pos[i] = not dyn[i]
+            # the predictor (IterationSettings.predictor_order): the polynomial of degree n through the last
+            # n + 1 values, at step k: sum_j (-1)^(j+1) C(n+1, j) X[k - j], j = 1..n+1
+            order = min(pred_order, k - 1)
             for i in range(free0, nz):
-                if dyn[i]:
-                    zdd[k, i] = 2 * zdd[k - 1, i] - zdd[k - 2, i] if k > 1 else zdd[k - 1, i]
-                else:
-                    z[k, i] = 2 * z[k - 1, i] - z[k - 2, i] if k > 1 else z[k - 1, i]
+                X = zdd if dyn[i] else z
+                x = 0.0
+                c = 1.0
+                for j in range(1, order + 2):
+                    c = c * (order + 2 - j) / j  # C(n+1, j)
+                    x += (c if j % 2 == 1 else -c) * X[k - j, i]
+                X[k, i] = x
         it = 0
         prev_step = math.inf
         full_step = False  # set when the modified iteration runs out of iterations: the step again, full Newton
         z_pred[:] = z[k]
         zdd_pred[:] = zdd[k]
+        have_s = False
         while True:
             if k > 0:
                 _ga_update(z, zd, zdd, acc, k, free0, dyn, h, am, af, gam, beta, a_k)
             new_J = k == 0 or not modified or not have_lu or full_step
             # no position unknowns (every coordinate dynamic, after the start): the Newton matrix's inertia and
             # load part is mapped from the monomials as one matrix (T^T (Mm - AJ + cv C + cq Kd) T, the same
-            # terms as the four mapped apart)
+            # terms as the four mapped apart; the inertia's three summed in its kernel, forces' ``transform``)
             combined = k > 0 and EA.inplane and not np.any(pos)
             forces(EA, R_A, Om, Omd, z[k], zd[k], zdd[k], cv, cq, new_J, W, not combined)
             n_jac += new_J
@@ -170,7 +251,7 @@ def integrate(EA, pres, k0, free0, relaxed, h, ga, tol, maxit, modified, z, zd, 
                     Xm = W.Xm
                     for i in range(nz):
                         for l in range(nz):
-                            Jm[i, l] = Xm[0, i, l] - Xm[4, i, l] + cv * Xm[1, i, l] + cq * Xm[2, i, l]
+                            Jm[i, l] = Xm[0, i, l] - Xm[4, i, l]
                     _to_coordinates(EA.T, EA.tlo, EA.thi, Jm, J, W.TX)
                     for i in range(nz):
                         for l in range(nz):
@@ -200,18 +281,48 @@ def integrate(EA, pres, k0, free0, relaxed, h, ga, tol, maxit, modified, z, zd, 
                         LU[i, l] = J[free0 + i, free0 + l]
                 singular = not lu_factor(LU, piv)
                 have_lu = k > 0 and modified and not singular
+                nb = excess = 0
+                have_s = False
             if not finite or singular or it >= (maxit if k > 0 else 10 * maxit):
                 if k > 0 and modified and not full_step:
-                    full_step, it, prev_step = True, 0, math.inf
+                    full_step, it, prev_step, have_s = True, 0, math.inf, False
                     z[k] = z_pred
                     zdd[k] = zdd_pred
                     continue
                 if not finite:
                     return ST_NONFINITE, k, math.sqrt(rn), n_jac
                 return (ST_SINGULAR if singular else ST_NOT_CONVERGED), k, math.sqrt(rn), n_jac
+            # p = J^-1 R with the kept factor and its corrections
             for i in range(nf):
-                dx[i] = -W.Rv[free0 + i]
-            lu_solve(LU, piv, dx)
+                p[i] = W.Rv[free0 + i]
+            lu_solve(LU, piv, p)
+            for b in range(nb):
+                sp = 0.0
+                for i in range(nf):
+                    sp += S[b, i] * p[i]
+                for i in range(nf):
+                    p[i] += U[b, i] * sp
+            fac = -1.0
+            if broyden and have_s and nb < BROYDEN_CAPACITY:
+                # Broyden's good update from this step's last update s = dx and the residual change y: the
+                # corrected inverse maps y to s (secant) and differs from the kept one by a rank-one term, the
+                # smallest in the scaled norm; since s = -J^-1 R_old, J^-1 y = p + s, and the update is
+                # U = -p / <s, p + s>, S = W s, whose new step is -p <s, s> / <s, p + s> (exact algebra)
+                ss = sps = 0.0
+                for i in range(nf):
+                    ws = wgt[i] * dx[i]
+                    ss += ws * dx[i]
+                    sps += ws * p[i]
+                den = sps + ss
+                if math.isfinite(den) and abs(den) > 1e-12 * ss:
+                    for i in range(nf):
+                        U[nb, i] = -p[i] / den
+                        S[nb, i] = wgt[i] * dx[i]
+                    nb += 1
+                    fac = -ss / den
+            for i in range(nf):
+                dx[i] = fac * p[i]
+            have_s = k > 0 and modified
             if k == 0:  # the start's quasi-static solve may begin far from its solution: limit the step
                 big = 0.0
                 for i in range(nf):
@@ -231,11 +342,18 @@ def integrate(EA, pres, k0, free0, relaxed, h, ga, tol, maxit, modified, z, zd, 
                     zdd[k, g] += dx[i]
                     s = abs(dx[i]) * (cq if k > 0 else h * h) / EA.scale[g]
                 step = max(step, s) if math.isfinite(s) else math.inf
-            if step < tol:
+            # the update below the tolerance, and (after the start) the distance left that the contraction
+            # predicts, theta |dx| (theta = |dx| / |dx_prev|), below ``error_fraction`` of it
+            if step < tol and (k == 0 or error_fraction >= 1.0
+                               or (it > 1 and step * step < error_fraction * tol * prev_step)):
                 break
-            if modified and not new_J and step > REFRESH_CONTRACTION * prev_step:
+            if modified and not new_J and step > refresh * prev_step:
                 have_lu = False  # slow contraction: a fresh Jacobian at the next iteration
             prev_step = step
+        if k > 0 and modified and have_lu:
+            excess += max(it - 3, 0)
+            if refresh_excess > 0 and excess >= refresh_excess:
+                have_lu = False  # the kept factor has cost about a Jacobian in extra evaluations: a fresh one
         acc[k] = zdd[k]  # a_0 = z''_0; the prescribed and massless coordinates' a is not used
         if k > 0:
             _ga_update(z, zd, zdd, acc, k, free0, dyn, h, am, af, gam, beta, a_k)

@@ -69,12 +69,14 @@ def _line(kind, f, c, z, zd, zdd, phi, psi, psid, psidd):
 
 
 @njit
-def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rho, cv, cq, A, AJ, AW, jac=True):
+def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rho, cv, cq, A, AJ, AW, jac=True,
+         fold=False):
     """Generalised strip loads A (module docstring), their Newmark-effective derivative AJ = dA/dz'' + cv dA/dz'
     + cq dA/dz on the dynamic coordinates through the line angles (each part's force at its fixed point and
     direction), AW = dA/dz on the massless coordinates (line angles, LE position, load points), the moment of the
     loads about the origin (A components), lift and drag [N] (Eq. A.8). Without ``jac`` only A (AJ, AW are left
-    untouched)."""
+    untouched). With ``fold`` (every coordinate dynamic, ModelParams.inplane_inertia) AJ holds AJ + cq AW and AW
+    stays zero: the u and v columns' sums go into AJ times cq at once (the same terms; round-off only)."""
     nz = z.shape[0]
     for i in range(nz):
         A[i] = 0.0
@@ -250,13 +252,21 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
                 sa = 0.0
                 for jj in range(ns):
                     sa += wUj[jj] * PH0[l, jj]
-                AW[k, l] += sa
+                if fold:
+                    AJ[k, l] += cq * sa
+                else:
+                    AW[k, l] += sa
             for l in range(id_, nz):
                 sa = 0.0
                 for jj in range(ns):
                     sa += SDm[k, jj] * RP[l, jj * nl]  # the moving point's basis (t = 0, line 0)
                 AJ[k, l] += sa
-        if id_ > iv:
+        if id_ > iv and fold:  # AJ + cq AW in the v columns: one product of the summed row factors
+            PV = PHL[iv:id_]
+            AJ[:, iv:id_] += np.dot(XV2 + cq * XV, PV.T)
+            if iu > 0:
+                AJ[:iu, iv:id_] -= cq * np.dot(XF, RP[iv:id_].T)
+        elif id_ > iv:
             PV = PHL[iv:id_]
             AW[:, iv:id_] += np.dot(XV, PV.T)
             AJ[:, iv:id_] += np.dot(XV2, PV.T)
@@ -268,12 +278,13 @@ def aero(Om, Omd, R_A, z, zd, zdd, kind, pi, pj, R, c, xs, ws, N_s, PHI_s, K, rh
 
 
 @njit
-def aero_loads(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PZT_s, K, rho, A):
+def aero_loads(Om, Omd, R_A, z, zd, zdd, first, pj, c, xs, ws, PZT_s, K, rho, A):
     """The loads of :func:`aero` without its derivatives: A, the moment of the loads about the origin (A
     components), lift and drag [N], the same numbers (the residual-only evaluations call this).
 
     first = (iu, iv, id): the first u, v and d coordinates (the coordinates come field by field: eta, twist, u,
-    v, d); PZT_s[k, p, j]: coordinate k's basis on strip j as a polynomial in zeta (coefficient of zeta^p). Speed,
+    v, d); PZT_s[k, p, j]: coordinate k's basis on strip j as a polynomial in zeta (coefficient of zeta^p), a
+    monomial's: zero but at p = pj[k] (its chordwise power; p = 0 for eta and the twist). Speed,
     exact (the same sums, reordered, their zero terms skipped): per strip the fields are summed into their zeta
     polynomials (all strips at once) and evaluated at the five chord lines (all strips at once) and at the moving
     centre of pressure; the generalised forces are assembled at the end from the loads' zeta moments per strip,
@@ -292,18 +303,19 @@ def aero_loads(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PZT_s, K, rho, A):
             Cf[0, 0, j] += f * z[k]
             Cf[1, 0, j] += f * zd[k]
             Cf[2, 0, j] += f * zdd[k]
+    # a monomial's zeta polynomial has its one term at p = pj[k] (the others are zeros, skipped: exact)
     for k in range(iu, iv):
-        for p in range(npw):
-            for j in range(ns):
-                Cf[3, p, j] += PZT_s[k, p, j] * z[k]
+        p = pj[k]
+        for j in range(ns):
+            Cf[3, p, j] += PZT_s[k, p, j] * z[k]
     for k in range(iv, nz):
         row = 4 if k < id_ else 7
-        for p in range(npw):
-            for j in range(ns):
-                f = PZT_s[k, p, j]
-                Cf[row, p, j] += f * z[k]
-                Cf[row + 1, p, j] += f * zd[k]
-                Cf[row + 2, p, j] += f * zdd[k]
+        p = pj[k]
+        for j in range(ns):
+            f = PZT_s[k, p, j]
+            Cf[row, p, j] += f * z[k]
+            Cf[row + 1, p, j] += f * zd[k]
+            Cf[row + 2, p, j] += f * zdd[k]
     Vl = np.zeros((nl, 7, ns))  # u, v, v', v'', d, d', d'' at each chord line's point, every strip
     for i in range(nl):
         zp = 1.0
@@ -381,10 +393,10 @@ def aero_loads(Om, Omd, R_A, z, zd, zdd, first, c, xs, ws, PZT_s, K, rho, A):
         A[k] = a
     for k in range(iv, nz):
         fk = 1 if k < id_ else 2
+        p = pj[k]  # the one nonzero power (above)
         a = 0.0
-        for p in range(npw):
-            for j in range(ns):
-                a += PZT_s[k, p, j] * Lf[fk, p, j]
+        for j in range(ns):
+            a += PZT_s[k, p, j] * Lf[fk, p, j]
         A[k] = a
     return ATh, lift, drag
 
