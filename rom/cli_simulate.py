@@ -122,11 +122,11 @@ def kinematics_of_file(a, kin: Kinematics) -> Kinematics:
     from .motion_laws import kinematics_from_csv
 
     if a.sweep_amplitude != math.degrees(_K.sweep_amplitude):
-        raise ParameterError(f"simulate: --sweep-amplitude {a.sweep_amplitude!r} and --kinematics {a.kinematics!r} "
+        raise ParameterError(f"--sweep-amplitude {a.sweep_amplitude!r} and --kinematics {a.kinematics!r} "
                              "both give the sweep; give one or the other")
     out = kinematics_from_csv(a.kinematics, kin)
     if out.heave_law is not None and (a.heave_amplitude, a.heave_phase, a.heave_harmonic) != (0.0, None, None):
-        raise ParameterError(f"simulate: --kinematics {a.kinematics!r} gives the heave; --heave-amplitude, "
+        raise ParameterError(f"--kinematics {a.kinematics!r} gives the heave; --heave-amplitude, "
                              "--heave-phase and --heave-harmonic would contradict it (leave them out)")
     return out
 

@@ -6,6 +6,7 @@ The defaults are the paper's Sec. 3 wing (see ``docs/theory.md``).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field, fields
 from typing import TYPE_CHECKING, Callable, Protocol
@@ -271,6 +272,25 @@ class Kinematics:
     def period(self) -> float:
         """T = 1/f [s]."""
         return 1.0 / self.frequency
+
+    def at_frequency(self, frequency: float) -> "Kinematics":
+        """The same motion at the flapping frequency ``frequency`` [Hz]: the laws keep their shape in t/T, each
+        law's own frequency scaled by frequency / f (one of f exactly: the new one). Laws without a ``frequency``
+        field cannot follow and are refused (ParameterError). Beyond the paper (its sine has no law)."""
+        positive("Kinematics.at_frequency", "frequency", frequency)
+        if frequency == self.frequency:
+            return self
+        laws = {}
+        for name in ("sweep_law", "heave_law"):
+            law = getattr(self, name)
+            if law is None:
+                continue
+            if not (dataclasses.is_dataclass(law) and "frequency" in {f.name for f in dataclasses.fields(law)}):
+                raise ParameterError(f"Kinematics.{name} {law!r} has no frequency field, so it cannot follow a new "
+                                     f"flapping frequency ({frequency!r} Hz)")
+            f_law = frequency if law.frequency == self.frequency else law.frequency * (frequency / self.frequency)
+            laws[name] = dataclasses.replace(law, frequency=f_law)
+        return dataclasses.replace(self, frequency=frequency, **laws)
 
     def sweep(self, t):
         """phi, phi_dot, phi_ddot at times t [rad, rad/s, rad/s^2]."""

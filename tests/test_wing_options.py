@@ -159,3 +159,46 @@ def test_an_uncacheable_law_is_refused_by_name():
 
     with pytest.raises(ParameterError, match="not cacheable"):
         _task(Law())
+
+
+def test_at_frequency_keeps_each_law_in_t_over_T():
+    f0, f1 = 25.0, 21.3
+    sweep = FourierLaw(f0, 0.05, (0.1,), (0.9, 0.0, 0.02))
+    heave = Harmonic(0.1, 2 * f0, 0.3)  # a heave at twice the flapping frequency stays at twice it
+    kin = Kinematics(frequency=f0, sweep_law=sweep, heave_law=heave)
+    assert kin.at_frequency(f0) is kin  # the same frequency: the same object, bit for bit
+    new = kin.at_frequency(f1)
+    assert new.frequency == f1 and new.sweep_law.frequency == f1  # the law of f itself gets f1 exactly
+    assert new.heave_law.frequency == pytest.approx(2 * f1, rel=1e-15)
+    s = np.linspace(0.0, 1.0, 23)  # t/T
+    a0, r0, c0 = kin.sweep(s / f0)
+    a1, r1, c1 = new.sweep(s / f1)
+    np.testing.assert_allclose(a1, a0, rtol=1e-13, atol=1e-15)  # the angle in t/T is unchanged
+    np.testing.assert_allclose(r1, r0 * f1 / f0, rtol=1e-13, atol=1e-12)  # the rate scales with f
+    np.testing.assert_allclose(c1, c0 * (f1 / f0) ** 2, rtol=1e-13, atol=1e-9)  # the acceleration with f^2
+    t = tuple(np.linspace(0.0, 1.0, 12, endpoint=False))
+    sampled = Kinematics(frequency=f0, sweep_law=SampledLaw(f0, t, tuple(np.cos(2 * np.pi * np.asarray(t)))))
+    assert sampled.at_frequency(f1).sweep_law.frequency == f1
+
+
+def test_at_frequency_refuses_a_law_without_a_frequency():
+    class Law:
+        def __call__(self, t):
+            w = 2 * np.pi * 25.0
+            return np.sin(w * t), w * np.cos(w * t), -w * w * np.sin(w * t)
+
+    with pytest.raises(ParameterError, match="has no frequency field"):
+        Kinematics(frequency=25.0, sweep_law=Law()).at_frequency(20.0)
+
+
+def test_map_with_the_fourier_sine_file_is_the_sine_map(tmp_path):
+    """The optimiser's designs set the frequency through Kinematics.at_frequency: the Fourier sine of the default
+    amplitude gives the default map bit for bit (the two laws agree bit for bit, rom.motion_laws)."""
+    f = tmp_path / "f.csv"
+    f.write_text("harmonic,sweep_cos_deg,sweep_sin_deg\n1,0,60\n")
+    common = ["map", "--grid", "2", "--frequency", "22", "--quiet", "--cycles", "2", "--steps-per-cycle", "100"]
+    assert cli.main([*common, "--json", str(tmp_path / "d.json")]) == 0
+    assert cli.main([*common, "--kinematics", str(f), "--json", str(tmp_path / "f.json")]) == 0
+    d, k = (json.loads((tmp_path / n).read_text()) for n in ("d.json", "f.json"))
+    for key in ("lift_mean_g", "power_kers_W_per_kg", "pitch_amplitude_deg"):
+        assert k[key] == d[key], key

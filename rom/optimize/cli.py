@@ -16,7 +16,7 @@ from pathlib import Path
 
 from ..checks import finite, finite_number, whole_number, integer, positive
 from ..cli_options import CASE_RULES, WORKERS_RULE, Rule, newmark_model, refuse_inert
-from ..cli_simulate import add_case_arguments, case_from_args
+from ..cli_simulate import add_case_arguments, add_kinematics_argument, case_from_args
 from ..executors import SCHEDULER_TIMEOUT_HELP
 from ..io import write_csv, write_json
 from ..outputs import OutputLock, check_outputs
@@ -62,6 +62,7 @@ def _add_common(p) -> None:
                         "about 0.3-1 s CPU per design, one by one in each of --workers processes, one per core by "
                         "default)")
     add_case_arguments(p)
+    add_kinematics_argument(p)
 
 
 def _twistable(a) -> bool:

@@ -202,7 +202,7 @@ class OptimizationProblem:
         return dataclasses.replace(
             b,
             wing=dataclasses.replace(b.wing, root_stiffness=v["root_stiffness"], young_modulus=v["young_modulus"]),
-            kinematics=dataclasses.replace(b.kinematics, frequency=v["frequency"]),
+            kinematics=b.kinematics.at_frequency(v["frequency"]),
             model=dataclasses.replace(b.model, rigid=self.rigid, **({"order": RIGID_ORDER} if self.rigid else {})),
             solver=dataclasses.replace(b.solver, newmark_gamma=0.5 + a, newmark_beta=(1.0 + a) ** 2 / 4.0))
 
