@@ -191,7 +191,7 @@ def workspace(M):
     return Scratch(np.zeros((G_ROWS, M.xg.shape[0])), np.zeros((S_ROWS, M.xs.shape[0])))
 
 
-@njit_inline
+@njit
 def assemble_frame(M, fr, z, zd, zdd, cv, cq, want_jac, G, Kf, A, J, out, work):
     """:func:`assemble` with the frame quantities fr = :func:`frame_state` (computed once per time step).
 
