@@ -98,7 +98,9 @@ def jit_decorator(**opts):
 njit = jit_decorator(fastmath=FASTMATH, error_model="numpy")
 
 #: for the small per-point kernels called in the inner loops: inlined into the caller (numba IR), so that the
-#: compiler sees the whole loop body (no calls: vectorisable, no tuples passed through memory)
+#: compiler sees the whole loop body (no calls: vectorisable, no tuples passed through memory). numba types and
+#: lowers every inlined copy anew, so the first run's compile time grows with the copies: a large kernel called
+#: from several kernels (rom.model.assemble_frame) is a plain ``njit`` one, compiled once and called
 njit_inline = jit_decorator(fastmath=FASTMATH, error_model="numpy", inline="always")
 
 #: for kernels that run a ``numba.prange`` loop over independent designs on threads
