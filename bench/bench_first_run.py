@@ -3,14 +3,15 @@ and again with the cache it filled (warm), and what each numba kernel costs to c
 
 Target: the cold run at most 2.5x the warm run; the warm run not slower than the reference commit's.
 
-    python bench/bench_first_run.py [--repeat 1] [--ref COMMIT] [--kernels 25] [--no-reference]
+    python bench/bench_first_run.py [--repeat 1] [--warm-repeat 0] [--ref COMMIT] [--kernels 25] [--no-reference]
 
 Each repeat, per tree, runs in subprocesses with a fresh ``NUMBA_CACHE_DIR`` (a new temporary folder, so the
 cache is empty whatever ``__pycache__`` holds):
 
 * cold: ``python -m rom.cli validate --quick --out TMP`` with the empty cache; wall time from start to exit, CPU
   time of the process and its children (``RUSAGE_CHILDREN``);
-* warm: the same command again on the cache the cold run filled.
+* warm: the same command again on the cache the cold run filled (and ``--warm-repeat`` more warm runs per tree
+  after the repeats, the trees in alternating order).
 
 The cold run records every compilation through numba's ``numba:compile`` events (a listener installed by this
 script's ``--child`` mode before the command runs): per kernel (module.qualname) its signatures compiled and its
@@ -122,6 +123,8 @@ def main() -> int:
     p.add_argument("--ref", metavar="COMMIT", help="also time this commit, interleaved")
     p.add_argument("--kernels", type=int, default=25, help="rows of the per-kernel table (25)")
     p.add_argument("--no-reference", action="store_true", help="validate --no-reference (rom only)")
+    p.add_argument("--warm-repeat", type=int, default=0,
+                   help="more warm runs per tree after the repeats, interleaved in alternating order (0)")
     p.add_argument("--json", metavar="FILE", help="also write every figure to FILE")
     p.add_argument("--child", metavar="LOG", help=argparse.SUPPRESS)
     p.add_argument("rest", nargs="*", help=argparse.SUPPRESS)
@@ -148,9 +151,18 @@ def main() -> int:
                 print(f"repeat {rep + 1}, {name}: cold {cold['wall']:.1f} s wall, {cold['cpu']:.1f} s CPU; "
                       f"warm {warm['wall']:.1f} s wall, {warm['cpu']:.1f} s CPU; "
                       f"load {os.getloadavg()[0]:.1f}", flush=True)
+        names = list(trees)
+        for k in range(a.warm_repeat):
+            for name in (names if k % 2 == 0 else names[::-1]):
+                base = Path(tmp) / f"{a.repeat - 1}-{name.replace(' ', '_')}"
+                warm = run_once(trees[name], base / "numba-cache", base / f"out-warm{k}", extra, None)
+                runs[name]["warm"].append(warm)
+                print(f"extra warm {k + 1}, {name}: {warm['wall']:.1f} s wall, {warm['cpu']:.1f} s CPU; "
+                      f"load {os.getloadavg()[0]:.1f}", flush=True)
     med = {name: {kind: {f: statistics.median(r[f] for r in runs[name][kind]) for f in ("wall", "cpu")}
                   for kind in ("cold", "warm")} for name in trees}
-    print(f"\nvalidate --quick{' --no-reference' if a.no_reference else ''}, median of {a.repeat} "
+    print(f"\nvalidate --quick{' --no-reference' if a.no_reference else ''}, median of {a.repeat} cold, "
+          f"{a.repeat + a.warm_repeat} warm "
           f"(load {os.getloadavg()[0]:.1f} at the end)")
     print(f"{'tree':<22}{'cold wall':>11}{'warm wall':>11}{'ratio':>8}{'cold CPU':>11}{'warm CPU':>11}{'ratio':>8}"
           f"{'compile CPU':>13}")

@@ -6,6 +6,8 @@ chain rule through the strains there); the tests check it against the script and
 differences."""
 import math
 
+import numpy as np
+
 from ..jit import njit
 
 POINT_VARIABLES = ('psi', 'psi_x', 'psi_xx', 'u_x', 'u_z', 'v', 'v_x', 'v_z', 'd', 'd_x', 'd_z', 'd_xx', 'd_xz', 'd_zz', 'u_xx', 'u_xz', 'u_zz', 'v_xx', 'v_xz', 'v_zz')
@@ -14,19 +16,30 @@ CURVATURES = ('paper', 'plate')
 
 
 @njit
-def _rank_one(H, c, q):
-    """H += c q q^T on the upper triangle (i <= j)."""
-    n = q.shape[0]
-    for i in range(n):
+def _rank_one(H, c, q, idx):
+    """H += c q q^T on the upper triangle, over the entries idx (ascending) where q is nonzero (the others
+    add zero)."""
+    m = idx.shape[0]
+    for a in range(m):
+        i = idx[a]
         ci = c * q[i]
-        for j in range(i, n):
+        for b in range(a, m):
+            j = idx[b]
             H[i, j] += ci * q[j]
+
+
+_NONZERO_PAPER_0 = np.array([1, 3, 4, 5, 6, 7, 8, 9, 10], dtype=np.int64)  # entries of rank-one vector 0
+_NONZERO_PAPER_1 = np.array([1, 3, 4, 5, 6, 7, 8, 9, 10], dtype=np.int64)  # entries of rank-one vector 1
+_NONZERO_PAPER_2 = np.array([1, 3, 4, 5, 6, 7, 8, 9, 10], dtype=np.int64)  # entries of rank-one vector 2
+_NONZERO_PAPER_3 = np.array([0, 1, 2, 11, 13], dtype=np.int64)  # entries of rank-one vector 3
+_NONZERO_PAPER_4 = np.array([0, 1, 2, 11, 13], dtype=np.int64)  # entries of rank-one vector 4
+_NONZERO_PAPER_5 = np.array([0, 1, 12], dtype=np.int64)  # entries of rank-one vector 5
 
 
 @njit
 def energy_density_paper(z, P, Dm, Db, nu, g, H):
     """w [J/m^2] with the "paper" curvature at chord coordinate z [m] for the pointwise quantities P
-    (POINT_VARIABLES); g, H in place (g also serves as scratch for the rank-one terms)."""
+    (POINT_VARIABLES); g, H in place (g also holds the rank-one terms' vectors before the gradient)."""
     psi = P[0]
     psi_x = P[1]
     psi_xx = P[2]
@@ -124,8 +137,6 @@ def energy_density_paper(z, P, Dm, Db, nu, g, H):
     H[9, 9] = n0*(1)
     H[9, 10] = n2*(1)
     H[10, 10] = n1*(1)
-    for i in range(20):
-        g[i] = 0.0
     g[1] = j0_1
     g[3] = j0_3
     g[4] = j1_4
@@ -135,9 +146,7 @@ def energy_density_paper(z, P, Dm, Db, nu, g, H):
     g[8] = j0_8
     g[9] = j0_9
     g[10] = j1_10
-    _rank_one(H, Dm*(1 + nu)/2, g)
-    for i in range(20):
-        g[i] = 0.0
+    _rank_one(H, Dm*(1 + nu)/2, g, _NONZERO_PAPER_0)
     g[1] = j0_1
     g[3] = j0_3
     g[4] = -j1_4
@@ -147,9 +156,7 @@ def energy_density_paper(z, P, Dm, Db, nu, g, H):
     g[8] = j0_8
     g[9] = j0_9
     g[10] = -j1_10
-    _rank_one(H, Dm*(1 - nu)/2, g)
-    for i in range(20):
-        g[i] = 0.0
+    _rank_one(H, Dm*(1 - nu)/2, g, _NONZERO_PAPER_1)
     g[1] = j2_1
     g[3] = j2_3
     g[4] = j2_4
@@ -159,29 +166,23 @@ def energy_density_paper(z, P, Dm, Db, nu, g, H):
     g[8] = j2_8
     g[9] = j2_9
     g[10] = j2_10
-    _rank_one(H, Dm*(1 - nu)/2, g)
-    for i in range(20):
-        g[i] = 0.0
+    _rank_one(H, Dm*(1 - nu)/2, g, _NONZERO_PAPER_2)
     g[0] = j3_0
     g[1] = j3_1
     g[2] = j3_2
     g[11] = j3_11
     g[13] = j4_13
-    _rank_one(H, Db*(1 + nu)/2, g)
-    for i in range(20):
-        g[i] = 0.0
+    _rank_one(H, Db*(1 + nu)/2, g, _NONZERO_PAPER_3)
     g[0] = j3_0
     g[1] = j3_1
     g[2] = j3_2
     g[11] = j3_11
     g[13] = -j4_13
-    _rank_one(H, Db*(1 - nu)/2, g)
-    for i in range(20):
-        g[i] = 0.0
+    _rank_one(H, Db*(1 - nu)/2, g, _NONZERO_PAPER_4)
     g[0] = j5_0
     g[1] = j5_1
     g[12] = j5_12
-    _rank_one(H, 2*Db*(1 - nu), g)
+    _rank_one(H, 2*Db*(1 - nu), g, _NONZERO_PAPER_5)
     for i in range(20):
         for j in range(i + 1, 20):
             H[j, i] = H[i, j]
@@ -225,81 +226,68 @@ def energy_gradient_paper(z, P, Dm, Db, nu, g):
     d_xx = P[11]
     d_xz = P[12]
     d_zz = P[13]
-    t0 = u_x + 1
-    t1 = d*psi_x + v_x
-    t2 = v + z
-    t3 = d_x - psi_x*t2
-    t4 = v_z + 1
-    t5 = math.cos(psi)
-    t6 = math.sin(psi)
-    t7 = psi_x**2
-    t8 = psi_x*t6
-    e0 = (1/2)*t0**2 + (1/2)*t1**2 + (1/2)*t3**2 - 1/2
-    e1 = (1/2)*d_z**2 + (1/2)*t4**2 + (1/2)*u_z**2 - 1/2
-    e2 = d_z*t3 + t0*u_z + t1*t4
-    e3 = d_xx + z*(-psi_xx*t5 + t6*t7)
-    e4 = d_zz
-    e5 = d_xz - psi_x*t5
-    j0_1 = d*t1 - t2*t3
-    j0_3 = t0
-    j0_5 = -psi_x*t3
-    j0_6 = t1
-    j0_8 = psi_x*t1
-    j0_9 = t3
-    j1_4 = u_z
-    j1_7 = t4
-    j1_10 = d_z
-    j2_1 = d*t4 - d_z*t2
-    j2_3 = u_z
-    j2_4 = t0
-    j2_5 = -d_z*psi_x
-    j2_6 = t4
-    j2_7 = t1
-    j2_8 = psi_x*t4
-    j2_9 = d_z
-    j2_10 = t3
-    j3_0 = z*(psi_xx*t6 + t5*t7)
-    j3_1 = 2*t8*z
-    j3_2 = -t5*z
-    j3_11 = 1
-    j4_13 = 1
-    j5_0 = t8
-    j5_1 = -t5
-    j5_12 = 1
-    n0 = Dm*(e0 + nu*e1)
-    n1 = Dm*(e1 + nu*e0)
-    n2 = Dm*(1 - nu)/2*e2
-    n3 = Db*(e3 + nu*e4)
-    n4 = Db*(e4 + nu*e3)
-    n5 = 2*Db*(1 - nu)*e5
-    w = 0.5*(n0*e0 + n1*e1 + n2*e2 + n3*e3 + n4*e4 + n5*e5)
-    g[0] = n3*j3_0 + n5*j5_0
-    g[1] = n0*j0_1 + n2*j2_1 + n3*j3_1 + n5*j5_1
-    g[2] = n3*j3_2
-    g[3] = n0*j0_3 + n2*j2_3
-    g[4] = n1*j1_4 + n2*j2_4
-    g[5] = n0*j0_5 + n2*j2_5
-    g[6] = n0*j0_6 + n2*j2_6
-    g[7] = n1*j1_7 + n2*j2_7
-    g[8] = n0*j0_8 + n2*j2_8
-    g[9] = n0*j0_9 + n2*j2_9
-    g[10] = n1*j1_10 + n2*j2_10
-    g[11] = n3*j3_11
-    g[12] = n5*j5_12
-    g[13] = n4*j4_13
-    g[14] = 0.0
-    g[15] = 0.0
-    g[16] = 0.0
-    g[17] = 0.0
-    g[18] = 0.0
-    g[19] = 0.0
+    t0 = math.cos(psi)
+    t1 = d_xz - psi_x*t0
+    t2 = nu - 1
+    t3 = 2*t2
+    t4 = math.sin(psi)
+    t5 = psi_x**2
+    t6 = d_xx + z*(-psi_xx*t0 + t4*t5)
+    t7 = d_zz*nu
+    t8 = v_z + 1
+    t9 = d_z**2 + t8**2 + u_z**2 - 1
+    t10 = u_x + 1
+    t11 = d*psi_x + v_x
+    t12 = v + z
+    t13 = d_x - psi_x*t12
+    t14 = t10**2 + t11**2 + t13**2 - 1
+    t15 = d_z*t13 + t10*u_z + t11*t8
+    t16 = nu*t9
+    t17 = z*(psi_xx*t4 + t0*t5)
+    t18 = psi_x*t4*z
+    t19 = d*t11 - t12*t13
+    t20 = t15*t2
+    t21 = (1/2)*Dm
+    t22 = Db*(t6 + t7)
+    t23 = nu*t14
+    t24 = t21*(-d_z*t20 + t13*t14 + t13*t16)
+    t25 = t21*(t11*t14 + t11*t16 - t20*t8)
+    w = (1/2)*Db*(d_zz**2 - t1**2*t3 + t6**2 + 2*t6*t7) + (1/8)*Dm*(t14**2 + 2*t14*t16 - t15**2*t3 + t9**2)
+    g[0] = -Db*(2*psi_x*t1*t2*t4 - t17*t6 - t17*t7)
+    g[1] = 2*Db*(t0*t1*t2 + t18*t6 + t18*t7) + t21*(t14*t19 + t16*t19 - t20*(d*t8 - d_z*t12))
+    g[2] = -t0*t22*z
+    g[3] = t21*(t10*t14 + t10*t16 - t20*u_z)
+    g[4] = t21*(-t10*t20 + t23*u_z + t9*u_z)
+    g[5] = -psi_x*t24
+    g[6] = t25
+    g[7] = t21*(-t11*t20 + t23*t8 + t8*t9)
+    g[8] = psi_x*t25
+    g[9] = t24
+    g[10] = t21*(d_z*t23 + d_z*t9 - t13*t20)
+    g[11] = t22
+    g[12] = -Db*t1*t3
+    g[13] = Db*(d_zz + nu*t6)
+    g[14] = 0
+    g[15] = 0
+    g[16] = 0
+    g[17] = 0
+    g[18] = 0
+    g[19] = 0
     return w
+
+
+_NONZERO_PLATE_0 = np.array([1, 3, 4, 5, 6, 7, 8, 9, 10], dtype=np.int64)  # entries of rank-one vector 0
+_NONZERO_PLATE_1 = np.array([1, 3, 4, 5, 6, 7, 8, 9, 10], dtype=np.int64)  # entries of rank-one vector 1
+_NONZERO_PLATE_2 = np.array([1, 3, 4, 5, 6, 7, 8, 9, 10], dtype=np.int64)  # entries of rank-one vector 2
+_NONZERO_PLATE_3 = np.array([1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 14, 16, 17, 19], dtype=np.int64)  # entries of rank-one vector 3
+_NONZERO_PLATE_4 = np.array([1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 14, 16, 17, 19], dtype=np.int64)  # entries of rank-one vector 4
+_NONZERO_PLATE_5 = np.array([1, 3, 4, 5, 6, 7, 8, 9, 10, 12, 15, 18], dtype=np.int64)  # entries of rank-one vector 5
 
 
 @njit
 def energy_density_plate(z, P, Dm, Db, nu, g, H):
     """w [J/m^2] with the "plate" curvature at chord coordinate z [m] for the pointwise quantities P
-    (POINT_VARIABLES); g, H in place (g also serves as scratch for the rank-one terms)."""
+    (POINT_VARIABLES); g, H in place (g also holds the rank-one terms' vectors before the gradient)."""
     psi_x = P[1]
     psi_xx = P[2]
     u_x = P[3]
@@ -881,8 +869,6 @@ def energy_density_plate(z, P, Dm, Db, nu, g, H):
     H[10, 17] = n3*(t355)
     H[10, 18] = n5*(t355)
     H[10, 19] = n4*(t355)
-    for i in range(20):
-        g[i] = 0.0
     g[1] = j0_1
     g[3] = j0_3
     g[4] = j1_4
@@ -892,9 +878,7 @@ def energy_density_plate(z, P, Dm, Db, nu, g, H):
     g[8] = j0_8
     g[9] = j0_9
     g[10] = j1_10
-    _rank_one(H, Dm*(1 + nu)/2, g)
-    for i in range(20):
-        g[i] = 0.0
+    _rank_one(H, Dm*(1 + nu)/2, g, _NONZERO_PLATE_0)
     g[1] = j0_1
     g[3] = j0_3
     g[4] = -j1_4
@@ -904,9 +888,7 @@ def energy_density_plate(z, P, Dm, Db, nu, g, H):
     g[8] = j0_8
     g[9] = j0_9
     g[10] = -j1_10
-    _rank_one(H, Dm*(1 - nu)/2, g)
-    for i in range(20):
-        g[i] = 0.0
+    _rank_one(H, Dm*(1 - nu)/2, g, _NONZERO_PLATE_1)
     g[1] = j2_1
     g[3] = j2_3
     g[4] = j2_4
@@ -916,9 +898,7 @@ def energy_density_plate(z, P, Dm, Db, nu, g, H):
     g[8] = j2_8
     g[9] = j2_9
     g[10] = j2_10
-    _rank_one(H, Dm*(1 - nu)/2, g)
-    for i in range(20):
-        g[i] = 0.0
+    _rank_one(H, Dm*(1 - nu)/2, g, _NONZERO_PLATE_2)
     g[1] = j3_1 + j4_1
     g[2] = j3_2
     g[3] = j3_3 + j4_3
@@ -935,9 +915,7 @@ def energy_density_plate(z, P, Dm, Db, nu, g, H):
     g[16] = j4_16
     g[17] = j3_17
     g[19] = j4_19
-    _rank_one(H, Db*(1 + nu)/2, g)
-    for i in range(20):
-        g[i] = 0.0
+    _rank_one(H, Db*(1 + nu)/2, g, _NONZERO_PLATE_3)
     g[1] = j3_1 - j4_1
     g[2] = j3_2
     g[3] = j3_3 - j4_3
@@ -954,9 +932,7 @@ def energy_density_plate(z, P, Dm, Db, nu, g, H):
     g[16] = -j4_16
     g[17] = j3_17
     g[19] = -j4_19
-    _rank_one(H, Db*(1 - nu)/2, g)
-    for i in range(20):
-        g[i] = 0.0
+    _rank_one(H, Db*(1 - nu)/2, g, _NONZERO_PLATE_4)
     g[1] = j5_1
     g[3] = j5_3
     g[4] = j5_4
@@ -969,7 +945,7 @@ def energy_density_plate(z, P, Dm, Db, nu, g, H):
     g[12] = j5_12
     g[15] = j5_15
     g[18] = j5_18
-    _rank_one(H, 2*Db*(1 - nu), g)
+    _rank_one(H, 2*Db*(1 - nu), g, _NONZERO_PLATE_5)
     for i in range(20):
         for j in range(i + 1, 20):
             H[j, i] = H[i, j]
@@ -1018,152 +994,141 @@ def energy_gradient_plate(z, P, Dm, Db, nu, g):
     v_xx = P[17]
     v_xz = P[18]
     v_zz = P[19]
-    t0 = u_x + 1
-    t1 = d*psi_x + v_x
-    t2 = v + z
-    t3 = d_x - psi_x*t2
-    t4 = v_z + 1
-    t5 = -t0*t4 + t1*u_z
-    t6 = d_z*t0 - t3*u_z
-    t7 = d_z*t1 - t3*t4
-    t8 = t5**2 + t6**2 + t7**2
-    t9 = t8**(-3/2)
-    t10 = 2*psi_x
-    t11 = psi_x**2
-    t12 = d*t11 - d_xx + psi_xx*t2 + t10*v_x
-    t13 = d*psi_xx + d_x*t10 - t11*t2 + v_xx
-    t14 = t12*t5 - t13*t6 + t7*u_xx
-    t15 = d_zz*t5 + t6*v_zz - t7*u_zz
+    t0 = v_z + 1
+    t1 = d_z**2 + t0**2 + u_z**2 - 1
+    t2 = u_x + 1
+    t3 = d*psi_x + v_x
+    t4 = v + z
+    t5 = d_x - psi_x*t4
+    t6 = t2**2 + t3**2 + t5**2 - 1
+    t7 = d_z*t5 + t0*t3 + t2*u_z
+    t8 = nu - 1
+    t9 = 2*t8
+    t10 = nu*t1
+    t11 = -t0*t2 + t3*u_z
+    t12 = d_z*t2 - t5*u_z
+    t13 = d_z*t3 - t0*t5
+    t14 = d_zz*t11 + t12*v_zz - t13*u_zz
+    t15 = t14**2
     t16 = d_z*psi_x
     t17 = t16 + v_xz
-    t18 = psi_x*t4
+    t18 = psi_x*t0
     t19 = d_xz - t18
-    t20 = t17*t6 + t19*t5 - t7*u_xz
-    t21 = d*d_z + t2*t4
-    t22 = t12*u_z
-    t23 = t3*t6
-    t24 = -t5
-    t25 = t24*u_z
-    t26 = -t6
-    t27 = t26*u_z
-    t28 = -d*t25 - t2*t27 + t21*t7
-    t29 = 1/t8
-    t30 = 3*t29
-    t31 = t14*t30
-    t32 = d_z*t6 - t4*t5
-    t33 = t1*t5 - t23
-    t34 = t4*t7
-    t35 = t34 + t6*u_z
-    t36 = d_z*t7
-    t37 = t31*(-t25 + t36)
-    t38 = t0*t5 + t3*t7
-    t39 = psi_x*t6
-    t40 = t0*t6 + t1*t7
-    t41 = -t5*t9
-    t42 = t7*t9
-    t43 = -t6*t9
-    t44 = d_zz*u_z
-    t45 = u_z*v_zz
-    t46 = -t15*t30
-    t47 = -t32
-    t48 = t15*t30
-    t49 = t4*u_zz
-    t50 = t36 + t5*u_z
-    t51 = t9*(d_z*u_zz - t44 + t48*t50)
-    t52 = t19*u_z
-    t53 = t17*u_z
-    t54 = -t20*t30
-    t55 = t20*t30
-    t56 = t9*(t35*t55 + t4*u_xz - t53)
-    t57 = t9*(d_z*u_xz + t50*t55 - t52)
-    e0 = (1/2)*t0**2 + (1/2)*t1**2 + (1/2)*t3**2 - 1/2
-    e1 = (1/2)*d_z**2 + (1/2)*t4**2 + (1/2)*u_z**2 - 1/2
-    e2 = d_z*t3 + t0*u_z + t1*t4
-    e3 = t14*t9
-    e4 = -t15*t9
-    e5 = -t20*t9
-    j0_1 = d*t1 - t2*t3
-    j0_3 = t0
-    j0_5 = -psi_x*t3
-    j0_6 = t1
-    j0_8 = psi_x*t1
-    j0_9 = t3
-    j1_4 = u_z
-    j1_7 = t4
-    j1_10 = d_z
-    j2_1 = d*t4 - d_z*t2
-    j2_3 = u_z
-    j2_4 = t0
-    j2_5 = -t16
-    j2_6 = t4
-    j2_7 = t1
-    j2_8 = t18
-    j2_9 = d_z
-    j2_10 = t3
-    j3_1 = t9*(d*t22 + 2*t1*t5 - t13*t2*u_z + t21*u_xx - 2*t23 - t28*t31)
-    j3_2 = -t9*(d*t6 - t2*t5)
-    j3_3 = -t9*(d_z*t13 + t12*t4 + t31*t32)
-    j3_4 = t9*(t1*t12 + t13*t3 - t31*t33)
-    j3_5 = -t9*(psi_x*t13*u_z + 3*psi_x*t14*t29*t35 - psi_xx*t5 - t11*t6 - t18*u_xx)
-    j3_6 = -t9*(-d_z*u_xx + t10*t24 - t12*u_z + t37)
-    j3_7 = t9*(-t0*t12 + 3*t14*t29*t38 - t3*u_xx)
-    j3_8 = t9*(psi_x*t22 - psi_x*t37 - psi_xx*t6 + t11*t5 + t16*u_xx)
-    j3_9 = t9*(t13*u_z - t31*(t27 - t34) - 2*t39 - t4*u_xx)
-    j3_10 = t9*(-t0*t13 + t1*u_xx - t31*t40)
-    j3_11 = t41
-    j3_14 = t42
-    j3_17 = t43
-    j4_1 = t9*(-d*t44 - t2*t45 + t21*u_zz - t28*t46)
-    j4_3 = t9*(-d_z*v_zz + d_zz*t4 + t46*t47)
-    j4_4 = t9*(-d_zz*t1 + t3*v_zz + t33*t48)
-    j4_5 = -psi_x*t9*(t35*t46 + t45 - t49)
-    j4_6 = t51
-    j4_7 = t9*(d_zz*t0 - t3*u_zz - t38*t48)
-    j4_8 = psi_x*t51
-    j4_9 = t9*(-t35*t48 - t49 + u_z*v_zz)
-    j4_10 = t9*(-t0*v_zz + t1*u_zz + t40*t48)
-    j4_13 = t41
-    j4_16 = t42
-    j4_19 = t43
-    j5_1 = t9*(-d*t52 - t2*t53 + t21*u_xz - t28*t54 - t32)
-    j5_3 = t9*(-d_z*t17 + t19*t4 + t47*t54)
-    j5_4 = t9*(-t1*t19 + t17*t3 + t33*t55)
-    j5_5 = psi_x*t56
-    j5_6 = t57
-    j5_7 = t9*(psi_x*t5 + t0*t19 - t3*u_xz - t54*(t0*t24 - t3*t7))
-    j5_8 = psi_x*t57
-    j5_9 = -t56
-    j5_10 = t9*(-t0*t17 + t1*u_xz - t39 - t54*(-t0*t26 + t1*t7))
-    j5_12 = t41
-    j5_15 = t42
-    j5_18 = t43
-    n0 = Dm*(e0 + nu*e1)
-    n1 = Dm*(e1 + nu*e0)
-    n2 = Dm*(1 - nu)/2*e2
-    n3 = Db*(e3 + nu*e4)
-    n4 = Db*(e4 + nu*e3)
-    n5 = 2*Db*(1 - nu)*e5
-    w = 0.5*(n0*e0 + n1*e1 + n2*e2 + n3*e3 + n4*e4 + n5*e5)
-    g[0] = 0.0
-    g[1] = n0*j0_1 + n2*j2_1 + n3*j3_1 + n4*j4_1 + n5*j5_1
-    g[2] = n3*j3_2
-    g[3] = n0*j0_3 + n2*j2_3 + n3*j3_3 + n4*j4_3 + n5*j5_3
-    g[4] = n1*j1_4 + n2*j2_4 + n3*j3_4 + n4*j4_4 + n5*j5_4
-    g[5] = n0*j0_5 + n2*j2_5 + n3*j3_5 + n4*j4_5 + n5*j5_5
-    g[6] = n0*j0_6 + n2*j2_6 + n3*j3_6 + n4*j4_6 + n5*j5_6
-    g[7] = n1*j1_7 + n2*j2_7 + n3*j3_7 + n4*j4_7 + n5*j5_7
-    g[8] = n0*j0_8 + n2*j2_8 + n3*j3_8 + n4*j4_8 + n5*j5_8
-    g[9] = n0*j0_9 + n2*j2_9 + n3*j3_9 + n4*j4_9 + n5*j5_9
-    g[10] = n1*j1_10 + n2*j2_10 + n3*j3_10 + n4*j4_10 + n5*j5_10
-    g[11] = n3*j3_11
-    g[12] = n5*j5_12
-    g[13] = n4*j4_13
-    g[14] = n3*j3_14
-    g[15] = n5*j5_15
-    g[16] = n4*j4_16
-    g[17] = n3*j3_17
-    g[18] = n5*j5_18
-    g[19] = n4*j4_19
+    t20 = t11*t19 + t12*t17 - t13*u_xz
+    t21 = t20**2
+    t22 = t13*u_xx
+    t23 = 2*psi_x
+    t24 = psi_x**2
+    t25 = d*t24 - d_xx + psi_xx*t4 + t23*v_x
+    t26 = t11*t25
+    t27 = d*psi_xx + d_x*t23 - t24*t4 + v_xx
+    t28 = t12*t27
+    t29 = t22 + t26 - t28
+    t30 = t29**2
+    t31 = nu*t14
+    t32 = t29*t31
+    t33 = t11**2 + t12**2 + t13**2
+    t34 = Db/t33**3
+    t35 = d*t3 - t4*t5
+    t36 = t7*t8
+    t37 = (1/2)*Dm
+    t38 = d_zz*u_z
+    t39 = u_z*v_zz
+    t40 = d*d_z + t0*t4
+    t41 = d*t38 + t39*t4 - t40*u_zz
+    t42 = nu*t29
+    t43 = t19*u_z
+    t44 = t17*u_z
+    t45 = d_z*t12 - t0*t11
+    t46 = t20*t9
+    t47 = t25*u_z
+    t48 = t27*u_z
+    t49 = t12*t5
+    t50 = d*t47 + 2*t11*t3 - t4*t48 + t40*u_xx - 2*t49
+    t51 = t11*u_z
+    t52 = t12*u_z
+    t53 = d*t51 + t13*t40 + t4*t52
+    t54 = 1/t33
+    t55 = 3*t54
+    t56 = t53*t55
+    t57 = -t22 - t26 + t28 + t31
+    t58 = d_z*v_zz - d_zz*t0
+    t59 = -t14
+    t60 = -t20
+    t61 = t60*t9
+    t62 = -t25
+    t63 = d_z*t27 - t0*t62
+    t64 = nu*t59
+    t65 = t59**2
+    t66 = -t45
+    t67 = t55*t66
+    t68 = 6*t54
+    t69 = t68*t8
+    t70 = t60**2*t69
+    t71 = t29*t64*t68
+    t72 = nu*t6
+    t73 = d_zz*t3 - t5*v_zz
+    t74 = t25*t3 + t27*t5
+    t75 = t11*t3 - t49
+    t76 = t55*t75
+    t77 = t21*t69
+    t78 = t32*t68
+    t79 = t37*(-d_z*t36 + t10*t5 + t5*t6)
+    t80 = -t0*u_zz + t39
+    t81 = psi_x*t80
+    t82 = t0*u_xz - t44
+    t83 = -t11
+    t84 = psi_x*t48 + psi_xx*t83 - t12*t24 - t18*u_xx
+    t85 = t0*t13 + t52
+    t86 = t55*t85
+    t87 = psi_x*t85
+    t88 = -t0*t36 + t10*t3 + t3*t6
+    t89 = d_z*u_zz - t38
+    t90 = d_z*u_xz - t43
+    t91 = t42*t89
+    t92 = -d_z*u_xx + t23*t83 + t62*u_z
+    t93 = d_z*t13
+    t94 = -t83*u_z + t93
+    t95 = t55*t94
+    t96 = d_zz*t2 - t5*u_zz
+    t97 = t2*t25 + t5*u_xx
+    t98 = t11*t2 + t13*t5
+    t99 = t55*t98
+    t100 = psi_x*t47 - psi_xx*t12 + t11*t24 + t16*u_xx
+    t101 = psi_x*(t51 + t93)
+    t102 = t101*t55
+    t103 = psi_x*t12
+    t104 = t0*u_xx + 2*t103 - t48
+    t105 = -t2*v_zz + t3*u_zz
+    t106 = -t2*t27 + t3*u_xx
+    t107 = t12*t2 + t13*t3
+    t108 = t107*t55
+    t109 = t29 + t64
+    t110 = t11*t34
+    t111 = nu*t29 - t14
+    t112 = t13*t34
+    t113 = t12*t34
+    w = (1/8)*Dm*(t1**2 + 2*t10*t6 + t6**2 - t7**2*t9) + (1/2)*t34*(t15 - t21*t9 + t30 - 2*t32)
+    g[0] = 0
+    g[1] = t34*(6*nu*t14*t29*t53*t54 + t14*t41 - t15*t56 + 6*t21*t53*t54*t8 + t29*t50 - t30*t56 - t31*t50 - t41*t42 - t46*(d*t43 + t4*t44 - t40*u_xz + t45)) + t37*(t10*t35 + t35*t6 - t36*(d*t0 - d_z*t4))
+    g[2] = t34*t57*(d*t12 - t11*t4)
+    g[3] = (1/2)*Dm*(t10*t2 + t2*t6 - t36*u_z) - t34*(t29*t63 - t30*t67 + t42*t58 + t58*t59 - t61*(d_z*t17 - t0*t19) + t63*t64 - t65*t67 + t66*t70 - t66*t71)
+    g[4] = t34*(t14*t73 - t15*t76 + t29*t74 - t30*t76 - t31*t74 - t42*t73 + t46*(t17*t5 - t19*t3) + t75*t77 + t75*t78) + t37*(t1*u_z - t2*t36 + t72*u_z)
+    g[5] = -psi_x*t79 - t34*(psi_x*t30*t86 + psi_x*t61*t82 + psi_x*t65*t86 + t29*t84 + t42*t81 + t59*t81 + t64*t84 - t70*t87 + t71*t87)
+    g[6] = (1/2)*Dm*t88 - t34*(t29*t92 + t30*t95 - t59*t89 + t61*t90 + t64*t92 + t65*t95 - t70*t94 + t71*t94 - t91)
+    g[7] = t34*(-t14*t96 + t15*t99 - t29*t97 + t30*t99 + t31*t97 + t42*t96 + t46*(psi_x*t11 + t19*t2 - t5*u_xz) - t77*t98 - t78*t98) + t37*(t0*t1 + t0*t72 - t3*t36)
+    g[8] = psi_x*t37*t88 + t34*(-psi_x*t14*t89 + psi_x*t46*t90 + psi_x*t91 + t100*t29 - t100*t31 + t101*t77 + t101*t78 - t102*t15 - t102*t30)
+    g[9] = t34*(nu*t104*t14 + nu*t29*t80 - t104*t29 - t14*t80 + 3*t15*t54*t85 + 3*t30*t54*t85 - t46*t82 - t77*t85 - t78*t85) + t79
+    g[10] = t34*(nu*t105*t29 + 6*nu*t107*t14*t29*t54 - t105*t14 + t106*t29 - t106*t31 + 6*t107*t21*t54*t8 - t108*t15 - t108*t30 - t46*(t103 + t17*t2 - t3*u_xz)) + t37*(d_z*t1 + d_z*t72 - t36*t5)
+    g[11] = -t109*t110
+    g[12] = -t110*t46
+    g[13] = -t110*t111
+    g[14] = -t112*t57
+    g[15] = t112*t46
+    g[16] = t111*t112
+    g[17] = -t109*t113
+    g[18] = -t113*t46
+    g[19] = -t111*t113
     return w
 
 
