@@ -161,3 +161,24 @@ def test_combined_newton_matrices_equal_the_separate_ones():
     J += cq * Wf.H
     want = Wt.Mm - Wt.AJ + cv * Wt.C + cq * (Wt.H + Wt.Kd)
     np.testing.assert_allclose(J, want, rtol=0, atol=3e-6 * np.abs(want).max())
+
+
+def test_a_run_the_accelerated_iteration_cannot_finish_is_the_plain_iterations_run():
+    """At 100 steps per cycle and E = 1e5 Pa the degree-5 predictor's run fails the energy check (a numerical
+    blow-up), where the plain iteration finishes: simulate_enriched falls back to it, and returns its run exactly
+    (the same function on the same case)."""
+    from rom.enriched.dynamics import PLAIN_ITERATION, _simulate_compiled, simulate_enriched
+    from rom.newmark import NewtonError
+    from rom.params import Case, SolverSettings
+
+    base = Case()
+    case = dataclasses.replace(
+        base, wing=dataclasses.replace(base.wing, root_stiffness=1e-4, young_modulus=1e5),
+        kinematics=dataclasses.replace(base.kinematics, frequency=25.0), model=DEFAULT_ENRICHED,
+        solver=SolverSettings(steps_per_cycle=100, strips=10))
+    with pytest.raises(NewtonError, match="created"):
+        _simulate_compiled(case, None, True, IterationSettings())
+    plain = _simulate_compiled(case, None, True, PLAIN_ITERATION)
+    res = simulate_enriched(case)
+    np.testing.assert_array_equal(res.q, plain.q)
+    assert np.isfinite(res.metrics().lift_mean_N)

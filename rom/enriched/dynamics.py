@@ -47,16 +47,36 @@ def simulate_enriched(case: Case, zd0=None, modified_newton: bool = True, compil
     (rom.enriched.integrator.IterationSettings).
     compiled: the loop in one compiled kernel (rom.enriched.integrator.integrate; a step it cannot take is redone
     in sub-steps here, rom.enriched.substeps.substep_recovery, and the kernel resumes after it); False: the same
-    iteration in Python (:func:`_simulate_python`, kept to check the compiled one). Raises NewtonError if a step
-    fails also so, or if a step created energy as a numerical blow-up does
+    iteration in Python (:func:`_simulate_python`, kept to check the compiled one). A run that fails with
+    ``iteration`` is run again with :data:`PLAIN_ITERATION`; raises NewtonError if that fails too: a step that
+    fails also in sub-steps, or a step that created energy as a numerical blow-up does
     (rom.enriched.result.check_energy_balance).
     """
     from ..newmark import NewtonError
 
     if not isinstance(iteration, IterationSettings):
         raise ParameterError(f"simulate_enriched: iteration must be an IterationSettings, got {iteration!r}")
-    if not compiled:
-        return _simulate_python(case, zd0, modified_newton, iteration)
+    run = _simulate_compiled if compiled else _simulate_python
+    try:
+        return run(case, zd0, modified_newton, iteration)
+    except NewtonError:
+        # a run the accelerated iteration cannot finish (its degree-5 predictor at coarse steps, e.g. 100 per
+        # cycle at E = 1e5 Pa, lands where the energy check fails) is run again with the plain iteration, which
+        # stops on the same tolerance: a run that either iteration finishes has the same states to it
+        if iteration == PLAIN_ITERATION:
+            raise
+        return run(case, zd0, modified_newton, PLAIN_ITERATION)
+
+
+#: the plain modified Newton iteration: the previous step's accelerations extrapolated linearly, the factor kept
+#: without corrections, the stop on the update alone (the fallback of :func:`simulate_enriched`)
+PLAIN_ITERATION = IterationSettings(predictor_order=1, broyden=False, refresh_excess=0, error_fraction=1.0)
+
+
+def _simulate_compiled(case: Case, zd0, modified_newton: bool, iteration: IterationSettings):
+    """:func:`simulate_enriched`'s compiled loop with one iteration's settings (raises NewtonError)."""
+    from ..newmark import NewtonError
+
     t_wall = time.perf_counter()
     EM, zd0 = _model_and_rates(case, zd0)
     s = case.solver
