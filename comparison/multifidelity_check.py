@@ -234,7 +234,9 @@ def _markdown(rows: list, summary: dict) -> str:
             f"of the requirement. {s['plate_lift_holds']} of {s['with_plate_verdict']} corrected optima with a "
             f"plate verdict hold their lift (the paper model's answers: {s['paper_plate_lift_holds']} of "
             f"{s['paper_with_plate_verdict']}); {s['converged']} of {s['optima']} converged by the stationarity "
-            f"test. Of all {s['all_optima']} optima of the baseline, each as corrected here or else as the paper "
+            f"test. The table has {s['rows']} rows for {s['optima']} optima: an optimum run at two fidelities "
+            f"counts once, at the higher. Of all {s['all_optima']} optima of the baseline, each as corrected here "
+            "or else as the paper "
             f"model gave it, {s['all_optima_lift_holds']} hold their lift on the plate.\n\n" + "\n".join(lines) + "\n")
 
 
@@ -260,6 +262,18 @@ def _figure(rows: list, path: Path) -> None:
     save_figure(fig, path)
 
 
+def _top_level(rows: list) -> list:
+    """The rows with one per optimum (case, wing, drive, prescribed value): of an optimum run at several
+    fidelities, the row of the highest level (LEVELS' order), in the order of first appearance."""
+    best: dict = {}
+    for r in rows:
+        key = (r["case"], r["wing"], r["drive"], None if math.isnan(r["prescribed"]) else r["prescribed"])
+        have = best.get(key)
+        if have is None or LEVELS.index(r["fidelity"]) > LEVELS.index(have["fidelity"]):
+            best[key] = r
+    return list(best.values())
+
+
 def run(outdir, optima, crosschecks=(), baseline=None) -> MultiFidelityCheck:
     """The table of the optima files ``optima`` (paths), the plate verdicts from ``crosschecks`` (crosscheck.json
     paths) and the paper model's answers' plate lift from ``baseline`` (a crosscheck.json path or None)."""
@@ -280,9 +294,10 @@ def run(outdir, optima, crosschecks=(), baseline=None) -> MultiFidelityCheck:
     for path, doc in docs:
         recs = doc.get("results", [doc])
         rows += [row_of(path, i, doc, rec, plate_xc, base) for i, rec in enumerate(recs)]
-    verdict = [r for r in rows if math.isfinite(r["plate_lift_g"])]
-    pverdict = [r for r in rows if math.isfinite(r["paper_plate_lift_g"])]
-    summary = {"optima": len(rows), "converged": sum(r["converged"] for r in rows),
+    top = _top_level(rows)  # one row per optimum: an optimum run at several fidelities counts at its highest
+    verdict = [r for r in top if math.isfinite(r["plate_lift_g"])]
+    pverdict = [r for r in top if math.isfinite(r["paper_plate_lift_g"])]
+    summary = {"optima": len(top), "rows": len(rows), "converged": sum(r["converged"] for r in top),
                "with_plate_verdict": len(verdict), "plate_lift_holds": sum(r["plate_lift_holds"] for r in verdict),
                "paper_with_plate_verdict": len(pverdict),
                "paper_plate_lift_holds": sum(abs(r["paper_plate_lift_g"] / r["lift_required_g"] - 1) <= LIFT_TOL
@@ -294,7 +309,7 @@ def run(outdir, optima, crosschecks=(), baseline=None) -> MultiFidelityCheck:
                    and (b[0] == "case1" or _same(b[3], r["prescribed"])) for r in rows)
 
     rest = [b for b in base if not corrected(b)]
-    summary["all_optima"] = len(rows) + len(rest)  # a corrected answer without a plate verdict counts as failing
+    summary["all_optima"] = len(top) + len(rest)  # a corrected answer without a plate verdict counts as failing
     summary["all_optima_lift_holds"] = summary["plate_lift_holds"] + sum(abs(b[4] / b[5] - 1) <= LIFT_TOL for b in rest)
     out = outdir_path(outdir)
     files = {"csv": out / "multifidelity.csv", "json": out / "multifidelity.json", "md": out / "multifidelity.md",

@@ -78,3 +78,17 @@ def test_a_file_that_is_not_a_multifidelity_result_is_refused_by_name(tmp_path, 
     with pytest.raises(ParameterError, match="no such file"):
         mc.run(tmp_path / "out", [tmp_path / "missing.json"])
     assert not (tmp_path / "out").exists()
+
+
+def test_an_optimum_run_at_two_fidelities_counts_once_at_the_higher(tmp_path, files):
+    """The 1e-3 optimum of the fixture (enriched: 0.990 g on the plate, fails) run again with --fidelity plate
+    (0.999 g, holds), in a second file listed first: one optimum, judged by the plate answer; both rows stay in the
+    table."""
+    opt, xc, base = files
+    again = tmp_path / "case3_k1e-3_plate.json"
+    again.write_text(json.dumps({"case": 3, "results": [_record(1e-3, "plate", 0.999)]}))
+    r = mc.run(tmp_path / "out", [again, opt], [xc], base)
+    s = r.summary
+    assert (s["rows"], s["optima"]) == (4, 3)
+    assert (s["plate_lift_holds"], s["with_plate_verdict"]) == (2, 2)  # 6e-4 and 1e-3 (plate) hold; 2e-3 none
+    assert (s["all_optima"], s["all_optima_lift_holds"]) == (5, 4)
