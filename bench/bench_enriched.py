@@ -34,9 +34,10 @@ import os
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
+
+from ref_tree import extract  # bench/ is the script folder on sys.path
 
 ROOT = Path(__file__).resolve().parents[1]
 #: the cycle metrics compared between trees (CycleMetrics fields)
@@ -118,19 +119,6 @@ def breakdown(case, res):
                                                             EA.blocks))):
         rows.append((name, per_call(lambda: fn(False)), per_call(lambda: fn(True), n=50)))
     return rows
-
-
-def extract(commit: str) -> Path:
-    """``git archive`` of ``commit`` in a folder kept under the temporary directory (its numba cache with it)."""
-    sha = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short=12", commit], check=True,
-                         capture_output=True, text=True).stdout.strip()
-    dest = Path(tempfile.gettempdir()) / f"twistwing-bench-ref-{sha}"
-    if not (dest / "rom").is_dir():
-        dest.mkdir(parents=True, exist_ok=True)
-        archive = subprocess.run(["git", "-C", str(ROOT), "archive", "--format=tar", sha], check=True,
-                                 capture_output=True).stdout
-        subprocess.run(["tar", "-x", "-C", str(dest)], input=archive, check=True)
-    return dest
 
 
 def _cases(young_modulus, cycles):

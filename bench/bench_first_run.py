@@ -36,21 +36,10 @@ import tempfile
 import time
 from pathlib import Path
 
+from ref_tree import extract  # bench/ is the script folder on sys.path
+
 ROOT = Path(__file__).resolve().parent.parent
 PY = sys.executable
-
-
-def extract(commit: str) -> Path:
-    """``git archive`` of ``commit`` in a folder kept under the temporary directory."""
-    sha = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short=12", commit], check=True,
-                         capture_output=True, text=True).stdout.strip()
-    dest = Path(tempfile.gettempdir()) / f"twistwing-bench-ref-{sha}"
-    if not (dest / "rom").is_dir():
-        dest.mkdir(parents=True, exist_ok=True)
-        archive = subprocess.run(["git", "-C", str(ROOT), "archive", "--format=tar", sha], check=True,
-                                 capture_output=True).stdout
-        subprocess.run(["tar", "-x", "-C", str(dest)], input=archive, check=True)
-    return dest
 
 
 def child(log: str, argv: list[str]) -> int:

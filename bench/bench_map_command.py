@@ -39,6 +39,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from ref_tree import extract  # bench/ is the script folder on sys.path
+
 ROOT = Path(__file__).resolve().parents[1]
 OPTIMUM = "docs/optimisation/case1_optima.json"
 
@@ -153,19 +155,6 @@ def child(code: str, tree: Path, *args: str) -> dict:
 def in_process(tree: Path, grid: int, out: Path) -> tuple[float, float]:
     rec = child(CHILD, tree, json.dumps(map_argv(2, out, tree)), json.dumps(map_argv(grid, out, tree)))
     return rec["map_s"], rec["map_cpu_s"]
-
-
-def extract(commit: str) -> Path:
-    """``git archive`` of ``commit`` in a folder kept under the temporary directory (its numba cache with it)."""
-    sha = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short=12", commit], check=True,
-                         capture_output=True, text=True).stdout.strip()
-    dest = Path(tempfile.gettempdir()) / f"twistwing-bench-ref-{sha}"
-    if not (dest / "rom").is_dir():
-        dest.mkdir(parents=True, exist_ok=True)
-        archive = subprocess.run(["git", "-C", str(ROOT), "archive", "--format=tar", sha], check=True,
-                                 capture_output=True).stdout
-        subprocess.run(["tar", "-x", "-C", str(dest)], input=archive, check=True)
-    return dest
 
 
 def main() -> int:

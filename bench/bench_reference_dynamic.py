@@ -28,9 +28,10 @@ import json
 import os
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
+
+from ref_tree import extract  # bench/ is the script folder on sys.path
 
 ROOT = Path(__file__).resolve().parents[1]
 #: the cycle metrics compared between the trees (rom.metrics.CycleMetrics fields)
@@ -55,19 +56,6 @@ m = res.metrics().as_dict()
 sys.stderr.write("\nCHILD " + json.dumps({"reference": reference.__file__, "wall": wall, "cpu": cpu,
                  "newton": it.newtonStepsCount, "jacobians": it.newtonJacobiCount, "metrics": m}) + "\n")
 """
-
-
-def extract(commit: str) -> Path:
-    """``git archive`` of ``commit`` in a folder kept under the temporary directory (its numba cache with it)."""
-    sha = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short=12", commit], check=True,
-                         capture_output=True, text=True).stdout.strip()
-    dest = Path(tempfile.gettempdir()) / f"twistwing-bench-ref-{sha}"
-    if not (dest / "reference").is_dir():
-        dest.mkdir(parents=True, exist_ok=True)
-        archive = subprocess.run(["git", "-C", str(ROOT), "archive", "--format=tar", sha], check=True,
-                                 capture_output=True).stdout
-        subprocess.run(["tar", "-x", "-C", str(dest)], input=archive, check=True)
-    return dest
 
 
 def child(tree: Path, args: dict) -> dict:
