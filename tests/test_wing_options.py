@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -89,7 +90,7 @@ def test_a_bad_thickness_file_is_refused_naming_line_and_column(tmp_path, capsys
     trap_computation(monkeypatch, "a model ran before the refusal")
     code, out, err = run_cli(["simulate", "--thickness-file", str(f)], capsys)
     assert code == 2
-    assert pytest.importorskip("re").search(match, err), err
+    assert re.search(match, err), err
 
 
 @pytest.mark.parametrize("argv, match", [
@@ -116,7 +117,7 @@ def test_shapes_a_model_cannot_take_are_refused_before_any_run(tmp_path, capsys,
     trap_computation(monkeypatch, "a model ran before the refusal")
     code, out, err = run_cli(argv, capsys)
     assert code == 2, err
-    assert pytest.importorskip("re").search(match, err), err
+    assert re.search(match, err), err
 
 
 def test_reference_simulate_kinematics_runs_the_file(tmp_path):
